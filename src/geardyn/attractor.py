@@ -1,0 +1,198 @@
+"""Find the attractor reached from an initial state, and say what it is.
+
+Strategy: integrate a transient, look in the stroboscopic points for the
+smallest n <= max_period with P^n(x) ~ x, refine that candidate by Newton
+shooting, and accept it when it converges to a stable orbit of minimal
+period n. Otherwise integrate further and look again. When no period is
+found within ``max_transient`` periods, the motion is taken as non-periodic:
+its window statistics are measured and its largest Lyapunov exponent is
+computed from the exact variational equation (one tangent vector,
+renormalised every period).
+
+Telling quasi-periodic from chaotic motion: on a torus the largest exponent
+is 0, and its estimate over N periods is off by about log(tangent-norm
+ratio)/(N T), a few 1e-4 for N = 2000 here; the chaotic attractors of this
+model have exponents of order 1e-2 per unit tau. A motion is therefore
+called chaotic (CH) when the exponent exceeds ``chaos_threshold`` (5e-3) and
+three standard errors of its block estimates, quasi-periodic (QP) when it is
+within ``chaos_threshold`` of zero, and unresolved when it is clearly negative
+(a stable orbit of period above ``max_period``, or a transient longer than
+``max_transient``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from geardyn.errors import GeardynError
+from geardyn.floquet import Floquet
+from geardyn.integrate import DEFAULT_TOL, Tolerances, flow, tangent_growth
+from geardyn.metrics import OrbitMetrics, label, metrics_from_stats
+from geardyn.params import GearParams
+from geardyn.shooting import Shot, ShootingOptions, shoot
+
+PERIODIC, QUASI_PERIODIC, CHAOTIC, UNRESOLVED = "periodic", "QP", "CH", "unresolved"
+
+
+@dataclass(frozen=True, slots=True)
+class AttractorOptions:
+    """Settings of the attractor search (all counts in forcing periods)."""
+
+    max_period: int = 32
+    transient: int = 100
+    chunk: int = 200
+    max_transient: int = 3000
+    candidate_tol: float = 1e-3
+    window: int = 2000
+    lyapunov_blocks: int = 10
+    chaos_threshold: float = 5e-3
+
+    def __post_init__(self):
+        for name in ("max_period", "transient", "chunk", "max_transient", "window"):
+            if getattr(self, name) < 1:
+                raise GeardynError(f"{name} must be >= 1, got {getattr(self, name)!r}")
+        if self.window < 2 * self.lyapunov_blocks:
+            raise GeardynError(f"window must be >= {2 * self.lyapunov_blocks}, got {self.window!r}")
+        if not self.candidate_tol > 0 or not self.chaos_threshold > 0:
+            raise GeardynError("candidate_tol and chaos_threshold must be > 0")
+
+
+@dataclass(frozen=True, slots=True)
+class Attractor:
+    """An attractor: a periodic orbit, or a non-periodic motion with its window statistics.
+
+    ``period`` is n for a period-n orbit, "QP" or "CH" for non-periodic
+    motion, None when unresolved. ``state`` is a section point (the fixed
+    point of P^n for orbits); ``strobe`` the section points (the n points of
+    the orbit, or those of the window).
+    """
+
+    kind: str
+    period: int | str | None
+    state: np.ndarray
+    metrics: OrbitMetrics
+    strobe: np.ndarray
+    shot: Shot | None = None
+    lyapunov: float | None = None
+    lyapunov_stderr: float | None = None
+    message: str = ""
+
+    @property
+    def floquet(self) -> Floquet | None:
+        return self.shot.floquet if self.shot is not None else None
+
+    @property
+    def label(self) -> str:
+        return label(self.metrics.impact, self.period if self.period is not None else "?")
+
+
+def static_equilibrium(params: GearParams) -> np.ndarray:
+    """Static equilibrium under the mean load with the teeth in drive-side contact.
+
+    With x2 = x4 = x6 = 0, k = 1 and no error excitation: f(x5, b) = fm, and
+    each bearing balances its preload plus its share of the mesh force.
+    """
+    p = params
+    x5 = p.b + p.fm
+    f1 = -(p.fb1 + p.k13 * p.fm) / p.k11 if p.k11 > 0 else 0.0
+    f3 = (p.fb2 + p.k23 * p.fm) / p.k22 if p.k22 > 0 else 0.0
+    x1 = f1 + math.copysign(p.b1, f1)
+    x3 = f3 + math.copysign(p.b2, f3)
+    return np.array([x1, 0.0, x3, 0.0, x5, 0.0])
+
+
+def detect_period(strobe: np.ndarray, max_period: int, tol: float) -> int | None:
+    """Smallest n <= max_period with |x_{k+n} - x_k| <= tol over the last 2 max_period points."""
+    m = min(len(strobe), 2 * max_period + 1)
+    tail = strobe[-m:]
+    for n in range(1, min(max_period, m - 1) + 1):
+        if np.max(np.abs(tail[n:] - tail[:-n])) <= tol:
+            return n
+    return None
+
+
+def minimal_period(orbit_strobe: np.ndarray, tol: float = 1e-7) -> int:
+    """Least d dividing n = len(orbit_strobe) - 1 with x_d = x_0 (the true period of an n-cycle)."""
+    n = len(orbit_strobe) - 1
+    for d in range(1, n):
+        if n % d == 0 and np.max(np.abs(orbit_strobe[d] - orbit_strobe[0])) <= tol:
+            return d
+    return n
+
+
+def periodic_attractor(params: GearParams, shot: Shot, tol: Tolerances = DEFAULT_TOL) -> Attractor:
+    """Metrics and section points of a converged orbit."""
+    fl = flow(params, shot.state, shot.period, stats=True, tol=tol).raise_on_failure()
+    return Attractor(PERIODIC, shot.period, shot.state, metrics_from_stats(params, fl.stats),
+                     fl.strobe[:-1], shot=shot, message=shot.message)
+
+
+def find_attractor(params: GearParams, x0=None, *, options: AttractorOptions = AttractorOptions(),
+                   shooting: ShootingOptions = ShootingOptions(),
+                   tol: Tolerances = DEFAULT_TOL) -> Attractor:
+    """The attractor reached from ``x0`` (default: the static equilibrium)."""
+    x = static_equilibrium(params) if x0 is None else np.array(x0, dtype=float)
+    fl = flow(params, x, options.transient, tol=tol).raise_on_failure()
+    strobe = fl.strobe
+    done = options.transient
+    tried: set[tuple[int, int]] = set()
+    while True:
+        scale = 1.0 + float(np.max(np.abs(strobe[-1])))
+        n = detect_period(strobe, options.max_period, options.candidate_tol * scale)
+        if n is not None and (n, done) not in tried:
+            tried.add((n, done))
+            shot = shoot(params, strobe[-1], n, options=shooting, tol=tol)
+            if shot.success and shot.floquet.stable:
+                orbit = flow(params, shot.state, n, tol=tol).strobe
+                d = minimal_period(orbit)
+                if d < n:
+                    shot = shoot(params, shot.state, d, options=shooting, tol=tol)
+                if shot.success:
+                    return periodic_attractor(params, shot, tol)
+        if done >= options.max_transient:
+            break
+        step = min(options.chunk, options.max_transient - done)
+        fl = flow(params, strobe[-1], step, tol=tol).raise_on_failure()
+        strobe = np.concatenate([strobe, fl.strobe[1:]])[-(2 * options.max_period + 1):]
+        done += step
+    return _non_periodic(params, strobe[-1], options, tol)
+
+
+def _non_periodic(params, x, options, tol) -> Attractor:
+    fl = flow(params, x, options.window, stats=True, tol=tol).raise_on_failure()
+    lam, se = lyapunov_exponent(params, x, options.window, options.lyapunov_blocks, tol)
+    metrics = metrics_from_stats(params, fl.stats)
+    if lam > options.chaos_threshold and lam > 3 * se:
+        kind, msg = CHAOTIC, f"largest Lyapunov exponent {lam:.3g} +- {se:.1g} > 0"
+    elif abs(lam) <= options.chaos_threshold:
+        kind, msg = QUASI_PERIODIC, f"largest Lyapunov exponent {lam:.3g} +- {se:.1g} ~ 0"
+    else:
+        kind = UNRESOLVED
+        msg = (f"no period <= {options.max_period} within {options.max_transient} periods, "
+               f"yet the Lyapunov exponent {lam:.3g} is negative: raise max_period or max_transient")
+    period = kind if kind != UNRESOLVED else None
+    return Attractor(kind, period, x, metrics, fl.strobe, lyapunov=lam, lyapunov_stderr=se,
+                     message=msg)
+
+
+def lyapunov_exponent(params: GearParams, x0, periods: int, blocks: int = 10,
+                      tol: Tolerances = DEFAULT_TOL) -> tuple[float, float]:
+    """Largest Lyapunov exponent of the flow (per unit tau) and its standard error.
+
+    The tangent vector is first aligned over periods // 10 periods, which are
+    discarded; the rest is cut into ``blocks`` blocks whose spread gives the
+    standard error.
+    """
+    v0 = np.array([0.3, -0.2, 0.25, 0.1, 0.8, -0.35])   # fixed, so results repeat
+    settle = max(periods // 10, 1)
+    status, strobe, growth = tangent_growth(params, x0, v0, settle + periods, tol)
+    if status != 0:
+        return math.nan, math.nan
+    g = growth[settle:]
+    per_block = len(g) // blocks
+    est = g[: per_block * blocks].reshape(blocks, per_block).sum(axis=1) / (per_block * params.period)
+    lam = float(g.sum() / (len(g) * params.period))
+    return lam, float(est.std(ddof=1) / math.sqrt(blocks))

@@ -1,0 +1,13 @@
+"""Exceptions for user mistakes; the CLI turns these into one-line messages."""
+
+
+class GeardynError(Exception):
+    """A mistake in what the user asked for (bad parameter, range, file or option)."""
+
+
+class ParameterError(GeardynError, ValueError):
+    """A model parameter outside its domain; the message names it and its value."""
+
+
+class ConvergenceError(GeardynError, RuntimeError):
+    """An interactive computation did not converge; the message says what to change."""

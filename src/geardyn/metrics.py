@@ -1,0 +1,73 @@
+"""Per-attractor metrics (MODEL.md section 4) from the located crossing times.
+
+The duty cycles are ratios of times between located crossings of x5 = +-b,
+the RMS is a Gauss-Legendre integral of the dense output, and the extrema of
+x5 and of the mesh force are located where their rates vanish: nothing is
+counted from samples.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from geardyn import _layout as L
+from geardyn.integrate import DEFAULT_TOL, Tolerances, flow
+from geardyn.params import GearParams
+
+
+@dataclass(frozen=True, slots=True)
+class OrbitMetrics:
+    """Metrics over a time window of a trajectory.
+
+    impact: 0 no separation, 1 separation without back-side contact, 2
+    back-side contact occurs. dc1: fraction of time with |x5| < b; dc2:
+    fraction with x5 < -b; dlc: max |k(tau) f(x5, b)| / fm; rms: sqrt of the
+    time mean of x5^2.
+    """
+
+    impact: int
+    dc1: float
+    dc2: float
+    dlc: float
+    rms: float
+    mean: float
+    x5_min: float
+    x5_max: float
+    duration: float
+
+    @property
+    def contact_ratio(self) -> float:
+        return 1.0 - self.dc1
+
+
+def metrics_from_stats(params: GearParams, stats: np.ndarray) -> OrbitMetrics:
+    """Interpret the kernel's statistics vector (layout ST_* in `geardyn._layout`)."""
+    total = stats[L.ST_TIME]
+    back, apart = stats[L.ST_BACK], stats[L.ST_APART]
+    impact = 2 if back > 0 else (1 if apart > 0 else 0)
+    dlc = stats[L.ST_FORCE_MAX] / params.fm if params.fm != 0 else math.nan
+    return OrbitMetrics(
+        impact=impact,
+        dc1=float(apart / total),
+        dc2=float(back / total),
+        dlc=float(dlc),
+        rms=float(math.sqrt(max(stats[L.ST_INT_X5SQ], 0.0) / total)),
+        mean=float(stats[L.ST_INT_X5] / total),
+        x5_min=float(stats[L.ST_X5_MIN]),
+        x5_max=float(stats[L.ST_X5_MAX]),
+        duration=float(total),
+    )
+
+
+def orbit_metrics(params: GearParams, x0, periods: int, tol: Tolerances = DEFAULT_TOL) -> OrbitMetrics:
+    """Metrics of the trajectory from section point x0 over ``periods`` periods."""
+    fl = flow(params, x0, periods, stats=True, tol=tol).raise_on_failure()
+    return metrics_from_stats(params, fl.stats)
+
+
+def label(impact: int, period) -> str:
+    """The I/P label of MODEL.md, e.g. "0/1", "1/2", "2/QP", "1/CH"."""
+    return f"{impact}/{period}"

@@ -1,0 +1,185 @@
+"""Model parameters of the spur-gear backlash model (MODEL.md section 2).
+
+`GearParams` is frozen and checks itself; change it with `dataclasses.replace`
+or `GearParams.replace`. `GearParams.to_array` packs it into the flat float64
+array that the compiled kernels read (layout in `geardyn._layout`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from geardyn import _layout as L
+from geardyn.errors import ParameterError
+
+#: Fields that hold one value per harmonic (comma lists on the command line).
+HARMONIC_FIELDS = ("alpha", "phi", "fah", "psi")
+
+#: Plain scalar fields that must be >= 0 (damping, stiffness, clearances).
+_NON_NEGATIVE = ("z11", "z22", "z13", "z23", "z33", "k11", "k22", "k13", "k23", "b1", "b2", "b")
+
+
+@dataclass(frozen=True, slots=True)
+class GearParams:
+    """Dimensionless parameters; the defaults are those of MODEL.md section 2.
+
+    ``b`` is the mesh backlash b3. ``alpha``/``phi`` are the amplitudes and
+    phases of the mesh-stiffness harmonics, k(tau) = 1 + sum_j alpha_j
+    cos(j Omega tau + phi_j); ``fah``/``psi`` those of the static transmission
+    error e(tau) = sum_j fah_j cos(j Omega tau + psi_j). Harmonic j is entry
+    j-1 of each tuple. The default point (b = 0.1, Omega = 1.5275) is the
+    validation point of MODEL.md section 5.
+    """
+
+    z11: float = 0.02
+    z22: float = 0.02
+    z13: float = 0.0125
+    z23: float = 0.0125
+    z33: float = 0.05
+    k11: float = 1.25
+    k22: float = 1.25
+    k13: float = 0.25
+    k23: float = 0.25
+    fm: float = 0.20
+    fb1: float = 0.10
+    fb2: float = 0.10
+    b1: float = 0.0
+    b2: float = 0.0
+    b: float = 0.1
+    omega: float = 1.5275
+    alpha: tuple[float, ...] = (0.20,)
+    phi: tuple[float, ...] = (0.0,)
+    fah: tuple[float, ...] = (0.05,)
+    psi: tuple[float, ...] = (math.pi,)
+    _array: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            if f.name == "_array":
+                continue
+            value = getattr(self, f.name)
+            if f.name in HARMONIC_FIELDS:
+                value = _as_tuple(f.name, value)
+                object.__setattr__(self, f.name, value)
+                for v in value:
+                    _check_finite(f.name, v)
+            else:
+                value = _as_float(f.name, value)
+                object.__setattr__(self, f.name, value)
+        for name in _NON_NEGATIVE:
+            if getattr(self, name) < 0:
+                raise ParameterError(f"{name} must be >= 0, got {getattr(self, name)!r}")
+        if self.omega <= 0:
+            raise ParameterError(f"omega must be > 0, got {self.omega!r}")
+        for amp, phase in (("alpha", "phi"), ("fah", "psi")):
+            if len(getattr(self, amp)) != len(getattr(self, phase)):
+                raise ParameterError(
+                    f"{amp} and {phase} need one entry per harmonic, got "
+                    f"{amp}={getattr(self, amp)!r}, {phase}={getattr(self, phase)!r}")
+        if sum(abs(a) for a in self.alpha) >= 1:
+            raise ParameterError(
+                f"alpha: sum of |alpha_j| must be < 1 so the mesh stiffness stays positive, "
+                f"got alpha={self.alpha!r}")
+        object.__setattr__(self, "_array", self._pack())
+
+    # -- derived quantities -------------------------------------------------
+    @property
+    def period(self) -> float:
+        """Forcing period T = 2 pi / Omega."""
+        return 2.0 * math.pi / self.omega
+
+    @property
+    def trace(self) -> float:
+        """Trace of the Jacobian, the same in every region (MODEL.md section 3)."""
+        return -2.0 * (self.z11 + self.z22 + self.z33 + self.z13 + self.z23)
+
+    def replace(self, **changes) -> "GearParams":
+        """A copy with ``changes`` applied (and checked)."""
+        return dataclasses.replace(self, **changes)
+
+    def as_dict(self) -> dict:
+        """Every parameter by name; harmonic fields as lists."""
+        out = {}
+        for f in dataclasses.fields(self):
+            if f.name != "_array":
+                v = getattr(self, f.name)
+                out[f.name] = list(v) if isinstance(v, tuple) else v
+        return out
+
+    def to_array(self) -> np.ndarray:
+        """The flat float64 array the kernels read (read-only)."""
+        return self._array
+
+    def _pack(self) -> np.ndarray:
+        nk, ne = len(self.alpha), len(self.fah)
+        p = np.zeros(L.HARMONICS + 2 + 2 * (nk + ne))
+        for name, idx in L.SCALARS.items():
+            p[idx] = getattr(self, name)
+        p[L.HARMONICS] = nk
+        p[L.HARMONICS + 1: L.HARMONICS + 1 + 2 * nk: 2] = self.alpha
+        p[L.HARMONICS + 2: L.HARMONICS + 2 + 2 * nk: 2] = self.phi
+        e0 = L.HARMONICS + 1 + 2 * nk
+        p[e0] = ne
+        p[e0 + 1: e0 + 1 + 2 * ne: 2] = self.fah
+        p[e0 + 2: e0 + 2 + 2 * ne: 2] = self.psi
+        p.setflags(write=False)
+        return p
+
+    # -- construction from files ---------------------------------------------
+    @classmethod
+    def from_mapping(cls, values: dict, base: "GearParams | None" = None) -> "GearParams":
+        """Parameters from a name -> value mapping; unknown names are refused."""
+        known = {f.name for f in dataclasses.fields(cls) if f.name != "_array"}
+        for key in values:
+            if key not in known:
+                raise ParameterError(f"unknown parameter {key!r} (known: {', '.join(sorted(known))})")
+        return dataclasses.replace(base or cls(), **values)
+
+    @classmethod
+    def from_toml(cls, path: str | Path, base: "GearParams | None" = None) -> "GearParams":
+        """Parameters from a TOML file of ``name = value`` lines (a [params] table also works)."""
+        path = Path(path)
+        try:
+            with path.open("rb") as fh:
+                data = tomllib.load(fh)
+        except FileNotFoundError:
+            raise ParameterError(f"--params: no such file {str(path)!r}") from None
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+            raise ParameterError(f"--params: {str(path)!r} is not valid TOML ({exc})") from None
+        if isinstance(data.get("params"), dict):
+            data = data["params"]
+        return cls.from_mapping(data, base)
+
+
+def _as_float(name: str, value) -> float:
+    if isinstance(value, bool):
+        raise ParameterError(f"{name} must be a number, got {value!r}")
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a number, got {value!r}") from None
+    _check_finite(name, v)
+    return v
+
+
+def _as_tuple(name: str, value) -> tuple[float, ...]:
+    if isinstance(value, (int, float, np.floating)) and not isinstance(value, bool):
+        value = (value,)
+    elif isinstance(value, str):
+        value = [v for v in value.split(",") if v.strip()]
+    try:
+        items = tuple(value)
+    except TypeError:
+        raise ParameterError(f"{name} must be a number or a list of numbers, got {value!r}") from None
+    return tuple(_as_float(name, v) for v in items)
+
+
+def _check_finite(name: str, v: float) -> None:
+    if not math.isfinite(v):
+        raise ParameterError(f"{name} must be finite, got {v!r}")

@@ -1,0 +1,31 @@
+import numpy as np
+import pytest
+
+from geardyn.params import GearParams
+
+# MODEL.md section 5: the period-1 orbit at b = 0.1, Omega = 1.5275.
+VALIDATION_STATE = np.array([-0.07315399, -0.06968287, 0.07315399, 0.06968287,
+                             0.49336368, -0.26802584])
+VALIDATION_MULTIPLIERS = np.array([-1.00150, -0.10498 + 0.91502j, -0.10498 - 0.91502j,
+                                   -0.82072, 0.52598 + 0.52933j, 0.52598 - 0.52933j])
+
+
+@pytest.fixture
+def params():
+    return GearParams()
+
+
+def model_matrices(p: GearParams):
+    """A, c and the error-excitation direction d of MODEL.md's equations with b = 0, alpha = 0.
+
+    Written out from the printed equations, independently of the kernel.
+    """
+    A = np.zeros((6, 6))
+    A[0, 1] = A[2, 3] = A[4, 5] = 1.0
+    r2 = np.array([-p.k11, -2 * p.z11, 0, 0, -p.k13, -2 * p.z13])
+    r4 = np.array([0, 0, -p.k22, -2 * p.z22, p.k23, 2 * p.z23])
+    A[1], A[3] = r2, r4
+    A[5] = r2 - r4 - np.array([0, 0, 0, 0, 1.0, 2 * p.z33])
+    c = np.array([0, -p.fb1, 0, p.fb2, 0, p.fm - p.fb1 - p.fb2])
+    d = np.array([0, 0, 0, 0, 0, 1.0])
+    return A, c, d

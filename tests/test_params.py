@@ -1,0 +1,69 @@
+import math
+
+import numpy as np
+import pytest
+
+from geardyn.errors import ParameterError
+from geardyn.params import GearParams
+
+
+def test_defaults_are_model_md_section_2():
+    p = GearParams()
+    assert (p.z11, p.z22, p.z13, p.z23, p.z33) == (0.02, 0.02, 0.0125, 0.0125, 0.05)
+    assert (p.k11, p.k22, p.k13, p.k23) == (1.25, 1.25, 0.25, 0.25)
+    assert (p.fm, p.fb1, p.fb2, p.b1, p.b2) == (0.2, 0.1, 0.1, 0.0, 0.0)
+    assert p.alpha == (0.2,) and p.phi == (0.0,)
+    assert p.fah == (0.05,) and p.psi == (math.pi,)
+    assert p.trace == pytest.approx(-0.23, abs=1e-15)
+    assert p.period == pytest.approx(2 * math.pi / 1.5275)
+
+
+@pytest.mark.parametrize("name,value,fragment", [
+    ("b", -0.1, "b must be >= 0, got -0.1"),
+    ("b1", -1e-3, "b1 must be >= 0"),
+    ("z33", -0.05, "z33 must be >= 0"),
+    ("omega", 0.0, "omega must be > 0, got 0.0"),
+    ("omega", -1.0, "omega must be > 0"),
+    ("fm", math.nan, "fm must be finite, got nan"),
+    ("k11", math.inf, "k11 must be finite, got inf"),
+    ("alpha", (1.2,), "alpha: sum of |alpha_j| must be < 1"),
+    ("fah", (0.05, 0.01), "fah and psi need one entry per harmonic"),
+    ("omega", "fast", "omega must be a number, got 'fast'"),
+    ("psi", (math.nan,), "psi must be finite"),
+])
+def test_bad_values_are_refused_with_name_and_value(name, value, fragment):
+    with pytest.raises(ParameterError) as exc:
+        GearParams().replace(**{name: value})
+    assert fragment in str(exc.value)
+    assert "\n" not in str(exc.value)
+
+
+def test_harmonics_and_flat_array():
+    p = GearParams(alpha=(0.2, 0.05), phi=(0.0, 0.3), fah="0.05,0.01", psi=[math.pi, 0.0])
+    assert p.fah == (0.05, 0.01)
+    a = p.to_array()
+    assert a[16] == 2 and list(a[17:21]) == [0.2, 0.0, 0.05, 0.3]
+    assert a[21] == 2 and list(a[22:26]) == [0.05, math.pi, 0.01, 0.0]
+    assert not a.flags.writeable
+
+
+def test_frozen_and_hashable():
+    p = GearParams()
+    with pytest.raises(AttributeError):
+        p.b = 0.2
+    assert p == GearParams() and hash(p) == hash(GearParams())
+
+
+def test_toml(tmp_path):
+    f = tmp_path / "p.toml"
+    f.write_text("b = 0.2\nomega = 1.4\nalpha = [0.1, 0.02]\nphi = [0.0, 0.0]\n")
+    p = GearParams.from_toml(f)
+    assert (p.b, p.omega, p.alpha) == (0.2, 1.4, (0.1, 0.02))
+    f.write_text("[params]\nbacklash = 0.2\n")
+    with pytest.raises(ParameterError, match="unknown parameter 'backlash'"):
+        GearParams.from_toml(f)
+    f.write_text("b = [oops\n")
+    with pytest.raises(ParameterError, match="not valid TOML"):
+        GearParams.from_toml(f)
+    with pytest.raises(ParameterError, match="no such file"):
+        GearParams.from_toml(tmp_path / "missing.toml")
