@@ -42,8 +42,10 @@ def test_harmonics_and_flat_array():
     p = GearParams(alpha=(0.2, 0.05), phi=(0.0, 0.3), fah="0.05,0.01", psi=[math.pi, 0.0])
     assert p.fah == (0.05, 0.01)
     a = p.to_array()
-    assert a[16] == 2 and list(a[17:21]) == [0.2, 0.0, 0.05, 0.3]
-    assert a[21] == 2 and list(a[22:26]) == [0.05, math.pi, 0.01, 0.0]
+    assert a[16] == 2
+    np.testing.assert_allclose(a[17:21], [0.2, 0.0, 0.05 * np.cos(0.3), 0.05 * np.sin(0.3)])
+    assert a[21] == 2
+    np.testing.assert_allclose(a[22:26], [-0.05, 0.05 * np.sin(math.pi), 0.01, 0.0])
     assert not a.flags.writeable
 
 

@@ -42,6 +42,10 @@ from geardyn._layout import (
     ST_INT_X5SQ, ST_TIME, ST_X5_MAX, ST_X5_MIN,
 )
 
+# fused multiply-add and reassociation only: NaN and infinity keep their
+# meaning, so the non-finite checks below still work.
+_jit = njit(cache=True, fastmath={"contract", "reassoc", "nsz"}, error_model="numpy")
+
 # DOP853 tableau (scipy's copy of Hairer's coefficients).
 _NS = _dop.N_STAGES                      # 12 stages of the method
 _A = np.ascontiguousarray(_dop.A, dtype=np.float64)   # (16, 16), last 3 rows: dense output
@@ -62,36 +66,52 @@ _ROOT_TOL = 1e-13   # absolute time tolerance of located crossings and extrema
 _SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
 
 
-@njit(cache=True)
-def excitation(t, p):
-    """Mesh stiffness k(t), its rate k'(t) and the error excitation F_e(t)."""
+@_jit
+def _harmonics(t, p):
+    """k(t), k'(t) and F_e(t) from one sine and cosine of Omega t.
+
+    Harmonic j comes from the angle-addition recurrence, and the phases are
+    folded into the packed amplitudes (alpha cos phi, alpha sin phi), so that
+    cos(j Omega t + phi) = cos(j Omega t) cos phi - sin(j Omega t) sin phi.
+    """
     om = p[15]
+    c1 = math.cos(om * t)
+    s1 = math.sin(om * t)
     i = HARMONICS
     nk = int(p[i])
+    ie = i + 1 + 2 * nk
+    ne = int(p[ie])
     k = 1.0
     dk = 0.0
-    for j in range(nk):
-        w = (j + 1) * om
-        arg = w * t + p[i + 2 + 2 * j]
-        k += p[i + 1 + 2 * j] * math.cos(arg)
-        dk -= p[i + 1 + 2 * j] * w * math.sin(arg)
-    i = HARMONICS + 1 + 2 * nk
-    ne = int(p[i])
     fe = 0.0
-    for j in range(ne):
+    cj, sj = c1, s1
+    for j in range(max(nk, ne)):
         w = (j + 1) * om
-        fe += p[i + 1 + 2 * j] * w * w * math.cos(w * t + p[i + 2 + 2 * j])
+        if j < nk:
+            ac, as_ = p[i + 1 + 2 * j], p[i + 2 + 2 * j]
+            k += ac * cj - as_ * sj
+            dk -= w * (ac * sj + as_ * cj)
+        if j < ne:
+            fe += w * w * (p[ie + 1 + 2 * j] * cj - p[ie + 2 + 2 * j] * sj)
+        cj, sj = cj * c1 - sj * s1, sj * c1 + cj * s1
     return k, dk, fe
 
 
-@njit(cache=True)
+@_jit
+def excitation(t, p):
+    """Mesh stiffness k(t) and the error excitation F_e(t)."""
+    k, _, fe = _harmonics(t, p)
+    return k, fe
+
+
+@_jit
 def rhs(t, y, ncol, p, reg, out):
     """Field of the augmented system; y holds ncol columns of 6 (column 0 is the state).
 
     reg[q] in {-1, 0, +1} is the region of clearance q (b1, b2, b): the
     dead-zone function there is f(x, b) = |r| (x - r b).
     """
-    k, _, fe = excitation(t, p)
+    k, fe = excitation(t, p)
     z11, z22, z13, z23, z33 = p[0], p[1], p[2], p[3], p[4]
     k11, k22, k13, k23 = p[5], p[6], p[7], p[8]
     r1, r2, r3 = reg[0], reg[1], reg[2]
@@ -118,7 +138,7 @@ def rhs(t, y, ncol, p, reg, out):
         out[o + 5] = d6
 
 
-@njit(cache=True)
+@_jit
 def linear_field(t, p, reg):
     """A(t, r) and c(t, r) of the region in force, with x' = A x + c (for Python callers)."""
     y = np.zeros(42)
@@ -133,7 +153,7 @@ def linear_field(t, p, reg):
     return A, out[:6].copy()
 
 
-@njit(cache=True)
+@_jit
 def region_of(x, v, b):
     """Region of a dead-zone coordinate x with rate v; ties go by the direction of motion."""
     if b == 0.0:
@@ -145,7 +165,7 @@ def region_of(x, v, b):
     return 0
 
 
-@njit(cache=True)
+@_jit
 def _step(t, y, f0, h, ncol, p, reg, K, ytmp, ynew):
     """One DOP853 step of size h; K[0..12] receive the stages (K[12] = f(t+h, ynew))."""
     n = y.size
@@ -170,7 +190,7 @@ def _step(t, y, f0, h, ncol, p, reg, K, ytmp, ynew):
     rhs(t + h, ynew, ncol, p, reg, K[_NS])
 
 
-@njit(cache=True)
+@_jit
 def _error_norm(K, h, y, ynew, nerr, rtol, atol):
     """scipy's DOP853 error norm over the first nerr components."""
     e5 = 0.0
@@ -189,7 +209,7 @@ def _error_norm(K, h, y, ynew, nerr, rtol, atol):
     return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * nerr)
 
 
-@njit(cache=True)
+@_jit
 def _dense_coefficients(t, y, ynew, h, p, reg, K, ytmp, F):
     """Interpolant of the state column (first 6 components) over the last step."""
     for s in range(_NS + 1, _NS + 4):
@@ -211,7 +231,7 @@ def _dense_coefficients(t, y, ynew, h, p, reg, K, ytmp, F):
             F[3 + m, i] = h * acc
 
 
-@njit(cache=True)
+@_jit
 def _dense(F, y, i, x):
     """Component i of the interpolant at fraction x of the step."""
     v = 0.0
@@ -224,12 +244,12 @@ def _dense(F, y, i, x):
     return v + y[i]
 
 
-@njit(cache=True)
+@_jit
 def _outside(F, y, c, level, sigma, x):
     return sigma * (_dense(F, y, c, x) - level)
 
 
-@njit(cache=True)
+@_jit
 def _illinois_outside(F, y, c, level, sigma, lo, hi, glo, ghi, tol):
     """Root of sigma*(x_c - level) in [lo, hi] with glo <= 0 < ghi; returns the outside end."""
     side = 0
@@ -253,7 +273,7 @@ def _illinois_outside(F, y, c, level, sigma, lo, hi, glo, ghi, tol):
     return hi
 
 
-@njit(cache=True)
+@_jit
 def _illinois_rate_zero(F, y, c, sigma, lo, hi, vlo, vhi, tol):
     """Where sigma*x_c turns from rising (vlo > 0) to falling (vhi <= 0)."""
     side = 0
@@ -277,7 +297,7 @@ def _illinois_rate_zero(F, y, c, sigma, lo, hi, vlo, vhi, tol):
     return 0.5 * (lo + hi)
 
 
-@njit(cache=True)
+@_jit
 def _first_crossing(F, y, c, level, sigma, h, best):
     """Earliest fraction x in [0, best) where sigma*(x_c - level) becomes > 0, else best."""
     tol = _ROOT_TOL / abs(h)
@@ -305,7 +325,34 @@ def _first_crossing(F, y, c, level, sigma, h, best):
     return best
 
 
-@njit(cache=True)
+@_jit
+def _may_cross(K, y, ynew, h, p, reg, active):
+    """False when no switching surface can be reached within the step.
+
+    |x_c(t) - x_c(t0)| <= h max|x_{c+1}| over the step; the stages sample the
+    rate and its derivative, and the bound takes twice the sampled rate plus
+    h^2 times the sampled acceleration, which covers what falls between.
+    """
+    for q in range(3):
+        if not active[q]:
+            continue
+        c = 2 * q
+        vmax = 0.0
+        amax = 0.0
+        for s in range(_NS + 1):
+            vmax = max(vmax, abs(K[s, c]))
+            amax = max(amax, abs(K[s, c + 1]))
+        reach = 2.0 * abs(h) * vmax + h * h * amax
+        b = p[12 + q]
+        d = min(abs(abs(y[c]) - b), abs(abs(ynew[c]) - b))
+        if b == 0.0:
+            d = min(abs(y[c]), abs(ynew[c]))
+        if reg[q] == 0 or d <= reach:
+            return True
+    return False
+
+
+@_jit
 def _find_event(F, y, h, p, reg, active):
     """First crossing in the step: (fraction, clearance index, new region); q = -1 if none."""
     best = 2.0
@@ -335,15 +382,15 @@ def _find_event(F, y, h, p, reg, active):
     return best, best_q, best_to
 
 
-@njit(cache=True)
+@_jit
 def _force(F, y, x, t0, h, p, r3):
     """Mesh force k f(x5, b) and its time rate at fraction x of the step."""
-    k, dk, _ = excitation(t0 + x * h, p)
+    k, dk, _ = _harmonics(t0 + x * h, p)
     u = _dense(F, y, 4, x) - r3 * p[14]
     return k * u, dk * u + k * _dense(F, y, 5, x)
 
 
-@njit(cache=True)
+@_jit
 def _accumulate(stats, F, y, xe, t0, h, p, r3):
     """Add the part [0, xe] of the step to the trajectory statistics."""
     dt = xe * h
@@ -390,7 +437,7 @@ def _accumulate(stats, F, y, xe, t0, h, p, r3):
         x_prev, v_prev = x, v
 
 
-@njit(cache=True)
+@_jit
 def _extreme_x5(stats, u):
     if u < stats[ST_X5_MIN]:
         stats[ST_X5_MIN] = u
@@ -398,7 +445,7 @@ def _extreme_x5(stats, u):
         stats[ST_X5_MAX] = u
 
 
-@njit(cache=True)
+@_jit
 def _extreme_force(stats, force):
     a = abs(force)
     if a > stats[ST_FORCE_MAX]:
@@ -407,7 +454,7 @@ def _extreme_force(stats, force):
         stats[ST_FORCE_MIN] = a
 
 
-@njit(cache=True)
+@_jit
 def _force_extremum(F, y, lo, hi, dlo, t0, h, p, r3, tol):
     """Bisection for the zero of the force rate between lo and hi."""
     up = dlo > 0.0
@@ -422,7 +469,7 @@ def _force_extremum(F, y, lo, hi, dlo, t0, h, p, r3, tol):
     return 0.5 * (lo + hi)
 
 
-@njit(cache=True)
+@_jit
 def integrate(y0, V0, p, nper, rtol, atol, h_max, err_all, want_stats, t_out, max_steps,
               strobe, V_end, growth, stats, y_out, ev_t, ev_info, ev_x):
     """Integrate nper forcing periods from the stroboscopic section tau = 0.
@@ -501,8 +548,11 @@ def integrate(y0, V0, p, nper, rtol, atol, h_max, err_all, want_stats, t_out, ma
             if rejected:
                 factor = min(1.0, factor)
             h_next = h * factor
-            _dense_coefficients(t, Y, ynew, h, p, reg, K, ytmp, Fd)
-            if zero_switches < 4:
+            search = zero_switches < 4 and _may_cross(K, Y, ynew, h, p, reg, active)
+            sample = io < t_out.size and t_out[io] <= tg0 + t + h
+            if search or want_stats or sample:
+                _dense_coefficients(t, Y, ynew, h, p, reg, K, ytmp, Fd)
+            if search:
                 xe, q, r_to = _find_event(Fd, Y, h, p, reg, active)
             else:
                 xe, q, r_to = 2.0, -1, 0

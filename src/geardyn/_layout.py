@@ -11,7 +11,8 @@ SCALARS = {
     "fm": 9, "fb1": 10, "fb2": 11,
     "b1": 12, "b2": 13, "b": 14, "omega": 15,
 }
-#: Start of the harmonic block: n_k, (alpha_j, phi_j) * n_k, n_e, (e_j, psi_j) * n_e.
+#: Start of the harmonic block: n_k, (alpha_j cos phi_j, alpha_j sin phi_j) * n_k,
+#: n_e, (e_j cos psi_j, e_j sin psi_j) * n_e.
 HARMONICS = 16
 
 # Entries of the statistics vector accumulated along a trajectory.

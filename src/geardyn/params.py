@@ -121,13 +121,15 @@ class GearParams:
         p = np.zeros(L.HARMONICS + 2 + 2 * (nk + ne))
         for name, idx in L.SCALARS.items():
             p[idx] = getattr(self, name)
+        # Harmonic j as (amplitude cos phase, amplitude sin phase): the kernel
+        # then needs one sine and one cosine per evaluation for all harmonics.
         p[L.HARMONICS] = nk
-        p[L.HARMONICS + 1: L.HARMONICS + 1 + 2 * nk: 2] = self.alpha
-        p[L.HARMONICS + 2: L.HARMONICS + 2 + 2 * nk: 2] = self.phi
+        p[L.HARMONICS + 1: L.HARMONICS + 1 + 2 * nk: 2] = np.multiply(self.alpha, np.cos(self.phi))
+        p[L.HARMONICS + 2: L.HARMONICS + 2 + 2 * nk: 2] = np.multiply(self.alpha, np.sin(self.phi))
         e0 = L.HARMONICS + 1 + 2 * nk
         p[e0] = ne
-        p[e0 + 1: e0 + 1 + 2 * ne: 2] = self.fah
-        p[e0 + 2: e0 + 2 + 2 * ne: 2] = self.psi
+        p[e0 + 1: e0 + 1 + 2 * ne: 2] = np.multiply(self.fah, np.cos(self.psi))
+        p[e0 + 2: e0 + 2 + 2 * ne: 2] = np.multiply(self.fah, np.sin(self.psi))
         p.setflags(write=False)
         return p
 

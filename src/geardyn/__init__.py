@@ -1,0 +1,31 @@
+"""geardyn: nonlinear dynamics of spur gear pairs with backlash.
+
+Which module owns what (each calls only the ones above it):
+
+==============  ==============================================================
+``params``      `GearParams`, the frozen, self-checking model parameters
+``_kernels``    compiled numba code: the field, DOP853, crossing location
+``integrate``   `flow`: periods of the model, monodromy, crossings, statistics
+``floquet``     multipliers, stability, critical kind
+``shooting``    Poincare-Newton shooting for period-n orbits (`shoot`)
+``metrics``     impact state, DC1, DC2, DLC, RMS from located crossings
+``attractor``   `find_attractor`: period detection, QP / chaos by Lyapunov
+``plotting``    figures (matplotlib; never imported by the numerics)
+``cli``         the ``geardyn`` command
+==============  ==============================================================
+"""
+
+__version__ = "0.1.0"
+
+from geardyn.attractor import Attractor, AttractorOptions, find_attractor  # noqa: E402
+from geardyn.errors import ConvergenceError, GeardynError, ParameterError  # noqa: E402
+from geardyn.floquet import Floquet, floquet  # noqa: E402
+from geardyn.integrate import Tolerances, flow  # noqa: E402
+from geardyn.metrics import OrbitMetrics, orbit_metrics  # noqa: E402
+from geardyn.params import GearParams  # noqa: E402
+from geardyn.shooting import Shot, ShootingOptions, shoot, shoot_or_raise  # noqa: E402
+
+__all__ = ["Attractor", "AttractorOptions", "ConvergenceError", "Floquet", "GearParams",
+           "GeardynError", "OrbitMetrics", "ParameterError", "Shot", "ShootingOptions",
+           "Tolerances", "find_attractor", "floquet", "flow", "orbit_metrics", "shoot",
+           "shoot_or_raise"]

@@ -1,0 +1,86 @@
+"""The command line called as a function."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from conftest import VALIDATION_MULTIPLIERS, VALIDATION_STATE
+
+from geardyn.cli import main
+
+
+def run_json(capsys, *argv):
+    assert main(["point", *argv, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_point_json_validation_orbit(capsys):
+    guess = ",".join(f"{v:.4f}" for v in VALIDATION_STATE)
+    out = run_json(capsys, "--b", "0.1", "--omega", "1.5275", "--period", "1", f"--guess={guess}")
+    assert out["period"] == 1 and out["impact"] == 1 and out["label"] == "1/1"
+    mu = np.array([complex(*z) for z in out["multipliers"]])
+    np.testing.assert_allclose(mu, VALIDATION_MULTIPLIERS, atol=1e-4)
+    np.testing.assert_allclose(out["state"], VALIDATION_STATE, atol=1e-6)
+    assert out["stable"] is False and out["critical"] == "PD" and out["status"] == "ok"
+    for key in ("dc1", "dc2", "dlc", "rms"):
+        assert isinstance(out[key], float)
+    assert out["lyapunov"] is None and out["residual"] <= 1e-10
+
+
+def test_point_attractor_and_params_file(capsys, tmp_path):
+    f = tmp_path / "p.toml"
+    f.write_text("b = 0.1\nomega = 1.45\n")
+    out = run_json(capsys, "--params", str(f))
+    assert out["period"] == 2 and out["impact"] == 2 and out["label"] == "2/2"
+    assert out["dc2"] > 0 and out["stable"] is True
+    # an option overrides the file
+    out = run_json(capsys, "--params", str(f), "--omega", "1.2")
+    assert out["period"] == 1 and out["impact"] == 0 and out["dc1"] == 0.0
+
+
+def test_point_chaos_reports_lyapunov(capsys):
+    out = run_json(capsys, "--b", "0.2", "--omega", "1.4")
+    assert out["period"] == "CH" and out["label"] == "2/CH"
+    assert out["lyapunov"] > 5e-3 and out["multipliers"] == []
+
+
+def test_point_table_and_plot(capsys, tmp_path):
+    fig = tmp_path / "fig" / "point.png"
+    assert main(["point", "--b", "0.1", "--omega", "1.45", "--plot", str(fig)]) == 0
+    text = capsys.readouterr().out
+    assert "Floquet multipliers" in text and "I/P 2/2" in text and "DC1" in text
+    assert fig.stat().st_size > 10_000
+
+
+def test_harmonics_options(capsys):
+    out = run_json(capsys, "--omega", "1.2", "--alpha", "0.2,0.05", "--phi", "0,0.5")
+    assert out["params"]["alpha"] == [0.2, 0.05] and math.isfinite(out["rms"])
+
+
+@pytest.mark.parametrize("argv,fragment", [
+    (["point", "--b", "-0.1"], "b must be >= 0, got -0.1"),
+    (["point", "--omega", "0"], "omega must be > 0, got 0.0"),
+    (["point", "--z33", "nan"], "z33 must be finite, got nan"),
+    (["point", "--omega", "fast"], "omega must be a number, got 'fast'"),
+    (["point", "--alpha", "0.2,0.1"], "alpha and phi need one entry per harmonic"),
+    (["point", "--params", "/nonexistent.toml"], "no such file '/nonexistent.toml'"),
+    (["point", "--guess", "1,2,3"], "--guess: expected 6"),
+    (["point", "--period", "0"], "--period must be >= 1, got 0"),
+    (["point", "--bogus", "1"], "unrecognized arguments: --bogus 1"),
+    (["nonsense"], "invalid choice: 'nonsense'"),
+])
+def test_bad_input_one_line_nonzero_no_traceback(capsys, argv, fragment):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert fragment in err and err.startswith("geardyn: error:")
+    assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_console_script_exits_nonzero_without_traceback():
+    import subprocess
+    import sys
+    r = subprocess.run([sys.executable, "-m", "geardyn.cli", "point", "--b", "-1"],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert r.stderr.strip() == "geardyn: error: b must be >= 0, got -1.0"
