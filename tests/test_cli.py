@@ -84,3 +84,39 @@ def test_console_script_exits_nonzero_without_traceback():
                        capture_output=True, text=True)
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert r.stderr.strip() == "geardyn: error: b must be >= 0, got -1.0"
+
+
+def test_diagram_json_out_and_figure(capsys, tmp_path):
+    fig, out = tmp_path / "d.png", tmp_path / "d.nc"
+    argv = ["diagram", "--b", "0.1", "--omega", "1.40:1.56", "--brute", "30", "--sweep", "up",
+            "--plot", str(fig), "--out", str(out), "--json"]
+    assert main(argv) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["parameter"] == "omega" and fig.stat().st_size > 10_000
+    types = {b["type"] for b in res["bifurcations"]}
+    assert "PD" in types and all(set(b) >= {"type", "parameter", "value", "period", "multipliers"}
+                                 for b in res["bifurcations"])
+    assert len(res["brute_force"]) == 1 and len(res["brute_force"][0]["values"]) == 30
+    import xarray as xr
+    ds = xr.open_dataset(out)
+    assert ds.attrs["parameter"] == "omega" and "omega" in ds and ds.sizes["point"] > 10
+    assert json.loads(ds.attrs["params"])["b"] == 0.1
+    csv = tmp_path / "d.csv"
+    assert main(argv[:-5] + ["--plot", str(fig), "--out", str(csv)]) == 0
+    assert csv.read_text().splitlines()[0].startswith("branch,period,omega")
+
+
+@pytest.mark.parametrize("argv,fragment", [
+    (["diagram", "--b", "0.1"], "exactly one parameter as a range"),
+    (["diagram", "--b", "0:0.5", "--omega", "1:2"], "exactly one parameter as a range"),
+    (["diagram", "--omega", "2:1"], "--omega: need START < STOP"),
+    (["diagram", "--omega", "1:x"], "--omega: expected START:STOP, got '1:x'"),
+    (["diagram", "--omega=-1:2"], "omega must be > 0, got -1.0"),
+    (["diagram", "--omega", "-1:2"], "argument --omega: expected one argument"),
+    (["diagram", "--omega", "1:2", "--out", "x.txt"], "--out: use a .nc (NetCDF) or .csv file"),
+    (["diagram", "--omega", "1:2", "--sweep", "sideways"], "invalid choice: 'sideways'"),
+])
+def test_diagram_bad_input(capsys, argv, fragment):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert fragment in err and err.count("\n") == 1

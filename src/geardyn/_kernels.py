@@ -39,7 +39,7 @@ from scipy.integrate._ivp import dop853_coefficients as _dop
 from geardyn._layout import (
     HARMONICS, MAX_STEPS, NOT_FINITE, OK, STEP_TOO_SMALL,
     ST_APART, ST_BACK, ST_DRIVE, ST_FORCE_MAX, ST_FORCE_MIN, ST_INT_X5,
-    ST_INT_X5SQ, ST_TIME, ST_X5_MAX, ST_X5_MIN,
+    ST_INT_X5SQ, ST_TIME, ST_X1_MIN, ST_X3_MIN, ST_X5_MIN,
 )
 
 # fused multiply-add and reassociation only: NaN and infinity keep their
@@ -61,6 +61,7 @@ _GLX, _GLW = np.polynomial.legendre.leggauss(8)
 _GLX = (_GLX + 1.0) / 2.0
 _GLW = _GLW / 2.0
 
+_EXTREMA_SLOT = np.array([ST_X1_MIN, ST_X3_MIN, ST_X5_MIN])
 _NSUB = 4           # sub-intervals per step searched for crossings and extrema
 _ROOT_TOL = 1e-13   # absolute time tolerance of located crossings and extrema
 _SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
@@ -68,7 +69,7 @@ _SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
 
 @_jit
 def _harmonics(t, p):
-    """k(t), k'(t) and F_e(t) from one sine and cosine of Omega t.
+    """k(t), k'(t), F_e(t) and F_e'(t) from one sine and cosine of Omega t.
 
     Harmonic j comes from the angle-addition recurrence, and the phases are
     folded into the packed amplitudes (alpha cos phi, alpha sin phi), so that
@@ -84,6 +85,7 @@ def _harmonics(t, p):
     k = 1.0
     dk = 0.0
     fe = 0.0
+    dfe = 0.0
     cj, sj = c1, s1
     for j in range(max(nk, ne)):
         w = (j + 1) * om
@@ -92,15 +94,17 @@ def _harmonics(t, p):
             k += ac * cj - as_ * sj
             dk -= w * (ac * sj + as_ * cj)
         if j < ne:
-            fe += w * w * (p[ie + 1 + 2 * j] * cj - p[ie + 2 + 2 * j] * sj)
+            ec, es = p[ie + 1 + 2 * j], p[ie + 2 + 2 * j]
+            fe += w * w * (ec * cj - es * sj)
+            dfe -= w * w * w * (ec * sj + es * cj)
         cj, sj = cj * c1 - sj * s1, sj * c1 + cj * s1
-    return k, dk, fe
+    return k, dk, fe, dfe
 
 
 @_jit
 def excitation(t, p):
     """Mesh stiffness k(t) and the error excitation F_e(t)."""
-    k, _, fe = _harmonics(t, p)
+    k, _, fe, _ = _harmonics(t, p)
     return k, fe
 
 
@@ -139,6 +143,40 @@ def rhs(t, y, ncol, p, reg, out):
 
 
 @_jit
+def _field(t, tg0, y, ncol, p, reg, dpar, out):
+    """rhs, plus the source term d f / d lambda in the last column when dpar >= 0.
+
+    That column then is the parameter sensitivity S' = A S + df/dlambda; dpar
+    is the index of lambda in p: b (14) or omega (15). For omega the forcing
+    depends on Omega tau, so the source carries the global time tg0 + t.
+    """
+    rhs(t, y, ncol, p, reg, out)
+    if dpar < 0:
+        return
+    o = 6 * (ncol - 1)
+    r3 = reg[2]
+    k13, k23 = p[7], p[8]
+    if dpar == 14:      # f(x5, b) = |r| (x5 - r b): d f / d b = -r
+        k, _ = excitation(t, p)
+        s = k * r3
+        out[o + 1] += k13 * s
+        out[o + 3] -= k23 * s
+        out[o + 5] += (k13 + k23 + 1.0) * s
+    else:               # omega
+        om = p[15]
+        tau = tg0 + t
+        _, dk, fe, dfe = _harmonics(t, p)
+        dk_dom = dk * tau / om
+        dfe_dom = 2.0 * fe / om + dfe * tau / om
+        f3 = (y[4] - r3 * p[14]) if r3 != 0 else 0.0
+        d2 = -k13 * dk_dom * f3
+        d4 = k23 * dk_dom * f3
+        out[o + 1] += d2
+        out[o + 3] += d4
+        out[o + 5] += dfe_dom + d2 - d4 - dk_dom * f3
+
+
+@_jit
 def linear_field(t, p, reg):
     """A(t, r) and c(t, r) of the region in force, with x' = A x + c (for Python callers)."""
     y = np.zeros(42)
@@ -166,7 +204,7 @@ def region_of(x, v, b):
 
 
 @_jit
-def _step(t, y, f0, h, ncol, p, reg, K, ytmp, ynew):
+def _step(t, tg0, y, f0, h, ncol, p, reg, dpar, K, ytmp, ynew):
     """One DOP853 step of size h; K[0..12] receive the stages (K[12] = f(t+h, ynew))."""
     n = y.size
     K[0, :n] = f0
@@ -179,7 +217,7 @@ def _step(t, y, f0, h, ncol, p, reg, K, ytmp, ynew):
                 ha = h * a
                 for i in range(n):
                     ytmp[i] += ha * K[q, i]
-        rhs(t + _C[s] * h, ytmp, ncol, p, reg, K[s])
+        _field(t + _C[s] * h, tg0, ytmp, ncol, p, reg, dpar, K[s])
     for i in range(n):
         ynew[i] = y[i]
     for q in range(_NS):
@@ -187,7 +225,7 @@ def _step(t, y, f0, h, ncol, p, reg, K, ytmp, ynew):
         if hb != 0.0:
             for i in range(n):
                 ynew[i] += hb * K[q, i]
-    rhs(t + h, ynew, ncol, p, reg, K[_NS])
+    _field(t + h, tg0, ynew, ncol, p, reg, dpar, K[_NS])
 
 
 @_jit
@@ -385,7 +423,7 @@ def _find_event(F, y, h, p, reg, active):
 @_jit
 def _force(F, y, x, t0, h, p, r3):
     """Mesh force k f(x5, b) and its time rate at fraction x of the step."""
-    k, dk, _ = _harmonics(t0 + x * h, p)
+    k, dk, _, _ = _harmonics(t0 + x * h, p)
     u = _dense(F, y, 4, x) - r3 * p[14]
     return k * u, dk * u + k * _dense(F, y, 5, x)
 
@@ -409,40 +447,44 @@ def _accumulate(stats, F, y, xe, t0, h, p, r3):
         s2 += _GLW[i] * u * u
     stats[ST_INT_X5] += dt * s1
     stats[ST_INT_X5SQ] += dt * s2
-    # Extrema of x5 (where x6 changes sign) and of the mesh force (where its
-    # rate changes sign), located on the interpolant between samples.
+    # Extrema of x1, x3, x5 (where their rates change sign) and of the mesh
+    # force (where its rate changes sign), located on the interpolant.
     tol = _ROOT_TOL / abs(h)
-    x_prev = 0.0
-    v_prev = _dense(F, y, 5, 0.0)
-    _extreme_x5(stats, _dense(F, y, 4, 0.0))
-    dfr_prev = 0.0
+    for c in range(0, 6, 2):
+        slot = _EXTREMA_SLOT[c // 2]
+        x_prev = 0.0
+        v_prev = _dense(F, y, c + 1, 0.0)
+        _extreme(stats, slot, _dense(F, y, c, 0.0))
+        for k in range(1, _NSUB + 1):
+            x = xe * k / _NSUB
+            v = _dense(F, y, c + 1, x)
+            _extreme(stats, slot, _dense(F, y, c, x))
+            if (v_prev > 0.0) != (v > 0.0):
+                sg = 1.0 if v_prev > 0.0 else -1.0
+                xm = _illinois_rate_zero(F, y, c + 1, sg, x_prev, x, sg * v_prev, sg * v, tol)
+                _extreme(stats, slot, _dense(F, y, c, xm))
+            x_prev, v_prev = x, v
     if r3 != 0:
+        x_prev = 0.0
         fr, dfr_prev = _force(F, y, 0.0, t0, h, p, r3)
         _extreme_force(stats, fr)
-    for k in range(1, _NSUB + 1):
-        x = xe * k / _NSUB
-        v = _dense(F, y, 5, x)
-        _extreme_x5(stats, _dense(F, y, 4, x))
-        if (v_prev > 0.0) != (v > 0.0):
-            sg = 1.0 if v_prev > 0.0 else -1.0
-            xm = _illinois_rate_zero(F, y, 5, sg, x_prev, x, sg * v_prev, sg * v, tol)
-            _extreme_x5(stats, _dense(F, y, 4, xm))
-        if r3 != 0:
+        for k in range(1, _NSUB + 1):
+            x = xe * k / _NSUB
             fr, dfr = _force(F, y, x, t0, h, p, r3)
             _extreme_force(stats, fr)
             if (dfr_prev > 0.0) != (dfr > 0.0):
                 xm = _force_extremum(F, y, x_prev, x, dfr_prev, t0, h, p, r3, tol)
                 _extreme_force(stats, _force(F, y, xm, t0, h, p, r3)[0])
-            dfr_prev = dfr
-        x_prev, v_prev = x, v
+            x_prev, dfr_prev = x, dfr
 
 
 @_jit
-def _extreme_x5(stats, u):
-    if u < stats[ST_X5_MIN]:
-        stats[ST_X5_MIN] = u
-    if u > stats[ST_X5_MAX]:
-        stats[ST_X5_MAX] = u
+def _extreme(stats, slot, u):
+    """stats[slot] is a running minimum, stats[slot + 1] a running maximum."""
+    if u < stats[slot]:
+        stats[slot] = u
+    if u > stats[slot + 1]:
+        stats[slot + 1] = u
 
 
 @_jit
@@ -470,7 +512,7 @@ def _force_extremum(F, y, lo, hi, dlo, t0, h, p, r3, tol):
 
 
 @_jit
-def integrate(y0, V0, p, nper, rtol, atol, h_max, err_all, want_stats, t_out, max_steps,
+def integrate(y0, V0, p, nper, rtol, atol, h_max, err_all, want_stats, t_out, max_steps, dpar,
               strobe, V_end, growth, stats, y_out, ev_t, ev_info, ev_x):
     """Integrate nper forcing periods from the stroboscopic section tau = 0.
 
@@ -479,7 +521,10 @@ def integrate(y0, V0, p, nper, rtol, atol, h_max, err_all, want_stats, t_out, ma
     y0 : (6,) initial state. h_max : largest step. V0 : (6*m,) initial variational columns, column
     j at V0[6j:6j+6]; m = 0 for the state alone, 6 for the monodromy (V0 = I),
     1 for one tangent vector renormalised every period (growth[k] receives
-    the log of its growth over period k). err_all: control the error of the
+    the log of its growth over period k). dpar >= 0: the last column is the
+    sensitivity to p[dpar] (b or omega, see `_field`), and V_end's last
+    column is d strobe[-1] / d p[dpar] (for omega including the change of
+    the end time nper T). err_all: control the error of the
     variational columns too. t_out : sorted times (from tau = 0) at which the
     state is written to y_out. ev_* receive the first ev_t.size crossings:
     time, (clearance index, region before, region after), state.
@@ -509,7 +554,8 @@ def integrate(y0, V0, p, nper, rtol, atol, h_max, err_all, want_stats, t_out, ma
     ynew = np.empty(n)
     f = np.empty(n)
     Fd = np.empty((_NDENSE, 6))
-    rhs(0.0, Y, ncol, p, reg, f)
+    renorm = ncol == 2 and dpar < 0
+    _field(0.0, 0.0, Y, ncol, p, reg, dpar, f)
     nerr = n if err_all else 6
     strobe[0, :] = Y[:6]
     h_prop = T / 64.0
@@ -532,7 +578,7 @@ def integrate(y0, V0, p, nper, rtol, atol, h_max, err_all, want_stats, t_out, ma
             while True:
                 if h < 1e-14 * T:
                     return STEP_TOO_SMALL, steps, nev
-                _step(t, Y, f, h, ncol, p, reg, K, ytmp, ynew)
+                _step(t, tg0, Y, f, h, ncol, p, reg, dpar, K, ytmp, ynew)
                 err = _error_norm(K, h, Y, ynew, nerr, rtol, atol)
                 if not math.isfinite(err):
                     return NOT_FINITE, steps, nev
@@ -574,7 +620,7 @@ def integrate(y0, V0, p, nper, rtol, atol, h_max, err_all, want_stats, t_out, ma
             else:
                 hs = xe * h
                 if hs > 1e-15 * T:
-                    _step(t, Y, f, hs, ncol, p, reg, K, ytmp, ynew)
+                    _step(t, tg0, Y, f, hs, ncol, p, reg, dpar, K, ytmp, ynew)
                     Y[:] = ynew
                     t += hs
                     zero_switches = 0
@@ -588,13 +634,13 @@ def integrate(y0, V0, p, nper, rtol, atol, h_max, err_all, want_stats, t_out, ma
                     ev_x[nev, :] = Y[:6]
                 nev += 1
                 reg[q] = r_to
-                rhs(t, Y, ncol, p, reg, f)
+                _field(t, tg0, Y, ncol, p, reg, dpar, f)
                 h_prop = h_next
             for i in range(6):
                 if not math.isfinite(Y[i]):
                     return NOT_FINITE, steps, nev
         strobe[iper + 1, :] = Y[:6]
-        if ncol == 2:
+        if renorm:
             nv = 0.0
             for i in range(6, 12):
                 nv += Y[i] * Y[i]
@@ -602,9 +648,14 @@ def integrate(y0, V0, p, nper, rtol, atol, h_max, err_all, want_stats, t_out, ma
             growth[iper] = math.log(nv)
             for i in range(6, 12):
                 Y[i] /= nv
-            rhs(0.0, Y, ncol, p, reg, f)
+            _field(0.0, 0.0, Y, ncol, p, reg, dpar, f)
     while io < t_out.size and t_out[io] <= nper * T * (1.0 + 1e-12):
         y_out[io, :] = Y[:6]       # an output time at the very end, lost to rounding
         io += 1
     V_end[:] = Y[6:]
+    if dpar == 15:  # P^n is taken at tau = n T(Omega): add x'(nT) dT_n/dOmega
+        o = 6 * (ncol - 2)
+        rhs(T, Y, 1, p, reg, f)
+        for i in range(6):
+            V_end[o + i] -= f[i] * nper * T / p[15]
     return OK, steps, nev

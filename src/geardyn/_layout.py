@@ -26,7 +26,14 @@ ST_X5_MIN = 6
 ST_X5_MAX = 7
 ST_FORCE_MAX = 8     # max |k(tau) f(x5, b)|
 ST_FORCE_MIN = 9     # min |k(tau) f(x5, b)| while in contact
-ST_N = 10
+ST_X1_MIN = 10
+ST_X1_MAX = 11
+ST_X3_MIN = 12
+ST_X3_MAX = 13
+ST_N = 14
+#: Running minima (the maxima are the next entry).
+ST_MINIMA = (ST_X5_MIN, ST_FORCE_MIN, ST_X1_MIN, ST_X3_MIN)
+ST_MAXIMA = (ST_X5_MAX, ST_X1_MAX, ST_X3_MAX)
 
 # Kernel status codes.
 OK = 0

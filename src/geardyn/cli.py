@@ -36,33 +36,91 @@ def _param_fields():
     return [f.name for f in dataclasses.fields(GearParams) if f.name != "_array"]
 
 
+def _add_param_options(cmd, ranges: bool = False):
+    group = cmd.add_argument_group("model parameters (MODEL.md section 2; defaults there)")
+    defaults = GearParams()
+    for name in _param_fields():
+        helptext = f"default {getattr(defaults, name)}"
+        if name in HARMONIC_FIELDS:
+            helptext += "; one value per harmonic, comma-separated"
+        elif ranges:
+            helptext += "; START:STOP makes it the diagram's parameter"
+        group.add_argument(f"--{name}", metavar="X", help=helptext)
+    cmd.add_argument("--params", metavar="FILE", help="TOML file of parameters (options override it)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="geardyn", description="Nonlinear dynamics of spur gear pairs with backlash.")
     parser.add_argument("--version", action="version", version=f"geardyn {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     point = sub.add_parser("point", help="find and describe the attractor (or a period-N orbit) at one point")
-    group = point.add_argument_group("model parameters (MODEL.md section 2; defaults there)")
-    defaults = GearParams()
-    for name in _param_fields():
-        helptext = f"default {getattr(defaults, name)}"
-        if name in HARMONIC_FIELDS:
-            helptext += "; one value per harmonic, comma-separated"
-        group.add_argument(f"--{name}", metavar="X", help=helptext)
-    point.add_argument("--params", metavar="FILE", help="TOML file of parameters (options override it)")
+    _add_param_options(point)
     point.add_argument("--period", type=int, metavar="N", help="shoot for the period-N orbit (stable or not)")
     point.add_argument("--guess", metavar="x1,...,x6", help="initial guess (with --period) or initial state")
     point.add_argument("--max-period", type=int, default=32, metavar="N", help="largest period detected (32)")
     point.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     point.add_argument("--plot", metavar="FILE", help="write the figure (.png, .pdf or .svg)")
     point.set_defaults(run=_cmd_point)
+
+    diag = sub.add_parser("diagram", help="bifurcation diagram along one parameter (continuation + brute force)")
+    _add_param_options(diag, ranges=True)
+    diag.add_argument("--period", type=int, metavar="N", help="start from the period-N orbit (default: the attractor)")
+    diag.add_argument("--guess", metavar="x1,...,x6", help="initial state or guess at the range start")
+    diag.add_argument("--max-period", type=int, default=8, metavar="N",
+                      help="follow period doublings up to this period (8)")
+    diag.add_argument("--brute", type=int, default=200, metavar="N",
+                      help="points of each brute-force sweep (200; 0: none)")
+    diag.add_argument("--sweep", choices=("up", "down", "both"), default="both",
+                      help="brute-force sweep direction (both)")
+    diag.add_argument("--locate-tol", type=float, default=1e-6, metavar="X",
+                      help="parameter tolerance of located bifurcations (1e-6)")
+    diag.add_argument("--ds-max", type=float, default=0.04, metavar="X", help="largest arclength step (0.04)")
+    diag.add_argument("--plot", metavar="FILE", default="figures/diagram.png",
+                      help="figure file (figures/diagram.png; .pdf/.svg for vector)")
+    diag.add_argument("--out", metavar="FILE", help="save branches and sweeps (.nc NetCDF or .csv)")
+    diag.add_argument("--json", action="store_true", help="print branches and bifurcations as JSON")
+    diag.set_defaults(run=_cmd_diagram)
     return parser
 
 
-def params_from_args(args) -> GearParams:
+def parse_range(name: str, text: str, count: bool = False):
+    """START:STOP (or START:STOP:COUNT with ``count``) as floats (and an int)."""
+    parts = text.split(":")
+    want = "START:STOP:COUNT" if count else "START:STOP"
+    try:
+        if len(parts) != (3 if count else 2):
+            raise ValueError
+        lo, hi = float(parts[0]), float(parts[1])
+        n = int(parts[2]) if count else None
+    except ValueError:
+        raise GeardynError(f"--{name}: expected {want}, got {text!r}") from None
+    if not (np.isfinite(lo) and np.isfinite(hi)) or not lo < hi:
+        raise GeardynError(f"--{name}: need START < STOP (finite), got {text!r}")
+    if count and n < 2:
+        raise GeardynError(f"--{name}: COUNT must be >= 2, got {n}")
+    return (lo, hi, n) if count else (lo, hi)
+
+
+def params_from_args(args, ranges: dict | None = None) -> GearParams:
+    """Parameters from --params and the options; options given as ranges go into ``ranges``."""
     base = GearParams.from_toml(args.params) if args.params else GearParams()
-    given = {name: getattr(args, name) for name in _param_fields() if getattr(args, name) is not None}
-    return base.replace(**given)
+    given = {}
+    for name in _param_fields():
+        value = getattr(args, name)
+        if value is None:
+            continue
+        if ranges is not None and isinstance(value, str) and ":" in value:
+            ranges[name] = value
+            continue
+        given[name] = value
+    params = base.replace(**given)
+    if ranges:   # the range must be valid for the parameter too: check both ends
+        for name, text in ranges.items():
+            lo, hi = parse_range(name, text)[:2]
+            base.replace(**{**given, name: lo})
+            base.replace(**{**given, name: hi})
+    return params
 
 
 def _parse_state(text: str) -> np.ndarray:
@@ -150,6 +208,86 @@ def point_table(params: GearParams, att) -> str:
         f"  RMS(x5)         {m.rms:.6f}   (x5 in [{m.x5_min:.6f}, {m.x5_max:.6f}])",
         "  section point   " + "  ".join(f"{v:+.8f}" for v in att.state),
     ]
+    return "\n".join(lines)
+
+
+def _cmd_diagram(args) -> int:
+    from tqdm import tqdm
+
+    from geardyn.continuation import ContinuationOptions
+    from geardyn.diagram import brute_force, continue_orbits
+    from geardyn.plotting import diagram_figure
+    from geardyn.results import save_diagram
+
+    ranges: dict = {}
+    params = params_from_args(args, ranges)
+    if len(ranges) != 1:
+        raise GeardynError("diagram: give exactly one parameter as a range START:STOP, e.g. --omega 1:2"
+                           f" (got {len(ranges)}: {', '.join(ranges) or 'none'})")
+    (name, text), = ranges.items()
+    lo, hi = parse_range(name, text)
+    if args.max_period < 1 or args.brute < 0:
+        raise GeardynError(f"--max-period must be >= 1 and --brute >= 0, got {args.max_period}, {args.brute}")
+    if args.out:   # refuse a bad output name before the work, not after
+        from pathlib import Path
+        if Path(args.out).suffix not in (".nc", ".csv"):
+            raise GeardynError(f"--out: use a .nc (NetCDF) or .csv file, got {args.out!r}")
+    options = ContinuationOptions(locate_tol=args.locate_tol, ds_max=args.ds_max,
+                                  ds=min(0.01, args.ds_max))
+    guess = _parse_state(args.guess) if args.guess else None
+    with tqdm(desc="continuation", unit=" orbits", disable=None, leave=False) as bar:
+        def progress(branch, pt):
+            bar.set_postfix_str(f"P{branch.period} {name}={pt.lam:.5f}", refresh=False)
+            bar.update()
+        d = continue_orbits(params, name, lo, hi, period=args.period, guess=guess,
+                            max_period=args.max_period, options=options, progress=progress)
+    if args.brute:
+        grid = np.linspace(lo, hi, args.brute)
+        for direction in (("up", "down") if args.sweep == "both" else (args.sweep,)):
+            values = grid if direction == "up" else grid[::-1]
+            with tqdm(total=len(values), desc=f"brute force {direction}", disable=None, leave=False) as bar:
+                d.sweeps.append(brute_force(params, name, values, progress=lambda i: bar.update()))
+    path = diagram_figure(d, args.plot)
+    if args.out:
+        save_diagram(d, args.out)
+    if args.json:
+        print(json.dumps(diagram_record(d)))
+    else:
+        print(diagram_table(d))
+        print(f"figure written to {path}" + (f"; branches saved to {args.out}" if args.out else ""))
+    return 0
+
+
+def diagram_record(d) -> dict:
+    branches = []
+    for b in d.branches:
+        branches.append({
+            "index": b.index, "period": b.period, "parent": b.parent, "end": b.end,
+            "values": b.column("values").tolist(), "stable": b.column("stable").tolist(),
+            "max_multiplier": b.column("max_multiplier").tolist(),
+            **{k: b.column(k).tolist() for k in ("impact", "dc1", "dc2", "dlc", "rms")},
+            "section_x5": b.column("section_x5").tolist()})
+    sweeps = [{"direction": s.direction, "values": s.values.tolist(), "period": s.period.tolist(),
+               "section_x5": np.where(np.isnan(s.section_x5), None, s.section_x5).tolist()}
+              for s in d.sweeps]
+    return {"parameter": d.parameter, "range": [d.lo, d.hi], "params": d.params.as_dict(),
+            "branches": branches, "bifurcations": [b.record() for b in d.bifurcations],
+            "brute_force": sweeps}
+
+
+def diagram_table(d) -> str:
+    lines = [f"geardyn diagram   {d.parameter} from {d.lo:g} to {d.hi:g}", "", "  branches"]
+    for b in d.branches:
+        lam = b.column("values")
+        frm = "" if b.parent is None else f" from branch {b.parent}"
+        lines.append(f"    {b.index:3d}  P{b.period:<3d} {len(lam):5d} orbits  {d.parameter} "
+                     f"{lam.min():.5f} .. {lam.max():.5f}{frm}; {b.end}")
+    lines += ["", "  bifurcations"]
+    for bif in sorted(d.bifurcations, key=lambda x: x.value):
+        lines.append(f"    {bif.type:8s} {d.parameter} = {bif.value:.7f}   P{bif.period:<3d} {bif.detail}")
+    for s in d.sweeps:
+        ch = ", ".join(f"{a}->{b} at {v:.4f}" for v, a, b in s.period_changes()) or "none"
+        lines.append(f"  brute force {s.direction}: period changes {ch}")
     return "\n".join(lines)
 
 

@@ -71,6 +71,7 @@ class Flow:
     message: str
     strobe: np.ndarray                 # (periods + 1, 6) section points
     monodromy: np.ndarray | None       # (6, 6) d strobe[-1] / d strobe[0]
+    sensitivity: np.ndarray | None     # (6,) d strobe[-1] / d lambda
     stats: np.ndarray | None           # raw statistics, layout in geardyn._layout (ST_*)
     crossings: Crossings | None
     t: np.ndarray | None               # sample times (from the start)
@@ -100,7 +101,11 @@ def _as_state(x0) -> np.ndarray:
     return x
 
 
-def _run(params, x0, periods, V0, stats, t_eval, max_events, tol):
+#: Parameters with an exact sensitivity column in the kernel.
+EXACT_SENSITIVITY = ("b", "omega")
+
+
+def _run(params, x0, periods, V0, stats, t_eval, max_events, tol, dpar=-1):
     if int(periods) != periods or periods < 0:
         raise GeardynError(f"periods must be a whole number >= 0, got {periods!r}")
     periods = int(periods)
@@ -112,15 +117,15 @@ def _run(params, x0, periods, V0, stats, t_eval, max_events, tol):
     V_end = np.empty(V0.size)
     growth = np.zeros(periods)
     st = np.zeros(L.ST_N)
-    st[[L.ST_X5_MIN, L.ST_FORCE_MIN]] = np.inf
-    st[L.ST_X5_MAX] = -np.inf
+    st[list(L.ST_MINIMA)] = np.inf
+    st[list(L.ST_MAXIMA)] = -np.inf
     y_out = np.full((t_out.size, 6), np.nan)
     ev_t = np.empty(max_events)
     ev_info = np.empty((max_events, 3), dtype=np.int64)
     ev_x = np.empty((max_events, 6))
     status, steps, nev = _kernels.integrate(
         x0, V0, params.to_array(), periods, tol.rtol, tol.atol, tol.max_step, tol.variational,
-        stats, t_out, tol.max_steps, strobe, V_end, growth, st, y_out, ev_t, ev_info, ev_x)
+        stats, t_out, tol.max_steps, dpar, strobe, V_end, growth, st, y_out, ev_t, ev_info, ev_x)
     kept = min(nev, max_events)
     crossings = Crossings(ev_t[:kept], ev_info[:kept, 0], ev_info[:kept, 1], ev_info[:kept, 2],
                           ev_x[:kept], nev) if max_events else None
@@ -128,8 +133,8 @@ def _run(params, x0, periods, V0, stats, t_eval, max_events, tol):
 
 
 def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
-         stats: bool = False, t_eval=None, max_events: int = 0,
-         tol: Tolerances = DEFAULT_TOL) -> Flow:
+         sensitivity: str | None = None, stats: bool = False, t_eval=None,
+         max_events: int = 0, tol: Tolerances = DEFAULT_TOL) -> Flow:
     """Integrate ``periods`` forcing periods from state ``x0`` at tau = 0.
 
     Parameters
@@ -139,6 +144,9 @@ def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
     periods : whole forcing periods T = 2 pi / Omega to integrate.
     monodromy : also integrate Phi' = A Phi from Phi(0) = I (the 42-state
         system); ``Flow.monodromy`` is then d x(nT) / d x0.
+    sensitivity : "b" or "omega": also integrate S' = A S + df/dlambda, so
+        that ``Flow.sensitivity`` is the exact d x(nT) / d lambda (for omega
+        including the change of the end time nT = 2 pi n / Omega).
     stats : accumulate the trajectory statistics (time in each mesh region
         from the located crossings, integrals of x5 and x5^2, extrema of x5
         and of the mesh force).
@@ -146,10 +154,17 @@ def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
     max_events : keep up to this many located crossings.
     """
     V0 = np.eye(6).ravel() if monodromy else np.empty(0)   # columns of I, contiguous
+    dpar = -1
+    if sensitivity is not None:
+        if sensitivity not in EXACT_SENSITIVITY:
+            raise GeardynError(f"sensitivity must be one of {EXACT_SENSITIVITY}, got {sensitivity!r}")
+        dpar = L.SCALARS[sensitivity]
+        V0 = np.concatenate([V0, np.zeros(6)])
     status, strobe, V_end, _, st, crossings, t_out, y_out, steps = _run(
-        params, x0, periods, V0, stats, t_eval, max_events, tol)
-    M = V_end.reshape(6, 6).T.copy() if monodromy else None
-    return Flow(status, L.STATUS_MESSAGES[status], strobe, M, st, crossings,
+        params, x0, periods, V0, stats, t_eval, max_events, tol, dpar)
+    M = V_end[:36].reshape(6, 6).T.copy() if monodromy else None
+    S = V_end[-6:].copy() if sensitivity is not None else None
+    return Flow(status, L.STATUS_MESSAGES[status], strobe, M, S, st, crossings,
                 t_out if t_eval is not None else None,
                 y_out if t_eval is not None else None, steps)
 

@@ -85,3 +85,89 @@ def point_figure(params: GearParams, att: Attractor, path: str | Path, periods_s
         fig.savefig(path)
         plt.close(fig)
     return path
+
+
+_PERIOD_COLOURS = {1: "tab:blue", 2: "tab:orange", 4: "tab:green", 8: "tab:red", 16: "tab:purple",
+                   32: "tab:brown"}
+_BIF_STYLE = {"PD": ("v", "tab:red"), "SN": ("s", "k"), "NS": ("D", "tab:purple"),
+              "grazing": ("o", "tab:olive")}
+
+
+def _colour(n):
+    return _PERIOD_COLOURS.get(n, "tab:gray")
+
+
+def _runs(mask):
+    """Index runs over which ``mask`` is constant: [(start, stop, value)], stop inclusive of overlap."""
+    out, start = [], 0
+    for i in range(1, len(mask) + 1):
+        if i == len(mask) or mask[i] != mask[start]:
+            out.append((start, min(i + 1, len(mask)), bool(mask[start])))
+            start = i
+    return out
+
+
+def diagram_figure(d, path):
+    """Branches (stable solid, unstable dashed, coloured by period) over the brute-force
+    points, bifurcation markers, and aligned panels of max |mu|, DC1, DC2 and DLC."""
+    name = d.parameter
+    label = {"omega": r"$\Omega$", "b": "$b$"}.get(name, name)
+    with plt.rc_context(_STYLE):
+        fig, axes = plt.subplots(5, 1, figsize=(8.5, 11), sharex=True, layout="constrained",
+                                 gridspec_kw={"height_ratios": [3, 1, 1, 1, 1]})
+        ax = axes[0]
+        for sw in d.sweeps:
+            v = np.repeat(sw.values, sw.section_x5.shape[1])
+            ax.plot(v, sw.section_x5.ravel(), ".", ms=1.6, mew=0,
+                    color="0.45" if sw.direction == "up" else "0.7", rasterized=True, zorder=0)
+        periods_seen = set()
+        for br in d.branches:
+            lam = br.column("values")
+            stable = br.column("stable")
+            sec = br.column("section_x5")
+            for a, b, st in _runs(stable):
+                for j in range(br.period):
+                    ax.plot(lam[a:b], sec[a:b, j], color=_colour(br.period), lw=1.3 if st else 0.9,
+                            ls="-" if st else "--")
+            for k, key in enumerate(("max_multiplier", "dc1", "dc2", "dlc")):
+                y = br.column(key)
+                for a, b, st in _runs(stable):
+                    axes[k + 1].plot(lam[a:b], y[a:b], color=_colour(br.period),
+                                     lw=1.2 if st else 0.8, ls="-" if st else "--")
+            periods_seen.add(br.period)
+        kinds_seen = set()
+        for bif in d.bifurcations:
+            marker, colour = _BIF_STYLE[bif.type]
+            pt_x5 = bif.state[4]
+            ax.plot(bif.value, pt_x5, marker, ms=6, mfc="none" if bif.type == "grazing" else colour,
+                    mec=colour, mew=1.3, zorder=5)
+            kinds_seen.add(bif.type)
+            for axk in axes[1:]:
+                axk.axvline(bif.value, color=colour, lw=0.5, alpha=0.35)
+        handles = [plt.Line2D([], [], color=_colour(n), lw=1.5, label=f"P{n}") for n in sorted(periods_seen)]
+        handles += [plt.Line2D([], [], color="k", ls="--", lw=0.9, label="unstable")]
+        handles += [plt.Line2D([], [], marker=_BIF_STYLE[k][0], ls="none", color=_BIF_STYLE[k][1],
+                               mfc="none" if k == "grazing" else _BIF_STYLE[k][1],
+                               label={"grazing": "G"}.get(k, k)) for k in ("PD", "SN", "NS", "grazing")
+                    if k in kinds_seen]
+        if d.sweeps:
+            handles.append(plt.Line2D([], [], marker=".", ls="none", color="0.6", label="brute force"))
+        ax.legend(handles=handles, loc="upper left", ncol=4, framealpha=0.9)
+        fixed = "b" if name != "b" else "omega"
+        ax.set(ylabel=r"$x_5$ at $\tau = 0$ mod $T$",
+               title=f"bifurcation diagram, {({'b': 'b', 'omega': 'Omega'})[fixed]} = "
+                     f"{getattr(d.params, fixed):g}")
+        axes[1].axhline(1.0, color="0.5", lw=0.7)
+        axes[1].set(ylabel=r"max $|\mu|$", yscale="log")
+        axes[2].set(ylabel="DC1")
+        axes[3].set(ylabel="DC2")
+        axes[4].set(ylabel="DLC", xlabel=label)
+        for sw in d.sweeps:
+            for k, key in enumerate(("dc1", "dc2", "dlc")):
+                axes[k + 2].plot(sw.values, getattr(sw, key), ".", ms=1.5, color="0.6", zorder=0)
+        axes[-1].set_xlim(d.lo, d.hi)
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(path)
+        plt.close(fig)
+    return path

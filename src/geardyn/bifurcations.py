@@ -1,0 +1,190 @@
+"""Bifurcation test functions along a branch, and their location.
+
+Between two accepted continuation points a bifurcation shows as a sign
+change of its test function:
+
+- PD: det(M + I), real; changes sign when a real multiplier crosses -1.
+- SN: det(M - I); changes sign when a real multiplier crosses +1 (a fold).
+- NS: the bialternate product prod_{i<j} (mu_i mu_j - 1); changes sign when a
+  complex pair crosses the unit circle (mu mu* = 1). Real pairs with
+  mu_i mu_j = 1 (neutral saddles) change it too, so NS is reported only when
+  the number of complex multipliers outside the unit circle changes as well.
+- grazing: the orbit's extrema of x5 (and x1, x3 when b1, b2 > 0) minus or
+  plus the clearance; a zero is a tangency with x = b or x = -b, where the
+  impact state changes and the multipliers move non-smoothly.
+
+Each is located by the Illinois method on arclength from the earlier point
+(predict along its tangent, correct back onto the branch), until the
+parameter bracket is below ``locate_tol``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from geardyn import _layout as L
+from geardyn.continuation import ContinuationOptions, Evaluation, OrbitProblem, correct
+from geardyn.floquet import Floquet, floquet
+from geardyn.integrate import flow
+from geardyn.metrics import OrbitMetrics, metrics_from_stats
+
+# (name, stats slot, sign of the clearance, clearance index, description)
+_GRAZING = (
+    ("x5min-b", L.ST_X5_MIN, -1, 2, "contact-loss grazing: min x5 = b"),
+    ("x5max-b", L.ST_X5_MAX, -1, 2, "re-contact grazing: max x5 = b"),
+    ("x5min+b", L.ST_X5_MIN, +1, 2, "back-side grazing: min x5 = -b"),
+    ("x5max+b", L.ST_X5_MAX, +1, 2, "back-side grazing: max x5 = -b"),
+    ("x1min-b1", L.ST_X1_MIN, -1, 0, "bearing 1 grazing: min x1 = b1"),
+    ("x1max-b1", L.ST_X1_MAX, -1, 0, "bearing 1 grazing: max x1 = b1"),
+    ("x1min+b1", L.ST_X1_MIN, +1, 0, "bearing 1 grazing: min x1 = -b1"),
+    ("x1max+b1", L.ST_X1_MAX, +1, 0, "bearing 1 grazing: max x1 = -b1"),
+    ("x3min-b2", L.ST_X3_MIN, -1, 1, "bearing 2 grazing: min x3 = b2"),
+    ("x3max-b2", L.ST_X3_MAX, -1, 1, "bearing 2 grazing: max x3 = b2"),
+    ("x3min+b2", L.ST_X3_MIN, +1, 1, "bearing 2 grazing: min x3 = -b2"),
+    ("x3max+b2", L.ST_X3_MAX, +1, 1, "bearing 2 grazing: max x3 = -b2"),
+)
+
+
+@dataclass(frozen=True, slots=True)
+class BranchPoint:
+    """Everything known about one orbit on a branch."""
+
+    lam: float
+    x: np.ndarray
+    floquet: Floquet
+    metrics: OrbitMetrics
+    section: np.ndarray      # (n, 6) the orbit's section points
+    tests: dict              # test-function values by name
+    unstable_complex: int    # complex multipliers outside the unit circle
+
+
+@dataclass(frozen=True, slots=True)
+class Bifurcation:
+    type: str                # "PD", "SN", "NS" or "grazing"
+    parameter: str
+    value: float
+    period: int
+    multipliers: np.ndarray
+    state: np.ndarray
+    detail: str
+    branch: int
+    eigenvector: np.ndarray | None = None
+
+    def record(self) -> dict:
+        return {"type": self.type, "parameter": self.parameter, "value": self.value,
+                "period": self.period, "detail": self.detail, "branch": self.branch,
+                "multipliers": [[float(z.real), float(z.imag)] for z in self.multipliers],
+                "state": [float(v) for v in self.state]}
+
+
+def point(problem: OrbitProblem, ev: Evaluation) -> BranchPoint:
+    """Floquet multipliers, metrics, section points and test functions of a corrected orbit."""
+    p = problem.at(ev.lam)
+    fl = flow(p, ev.x, problem.period, stats=True, tol=problem.tol).raise_on_failure()
+    fq = floquet(ev.M)
+    mu = fq.multipliers
+    tests = {"PD": float(np.prod(1.0 + mu).real), "SN": float(np.prod(mu - 1.0).real)}
+    iu = np.triu_indices(6, 1)
+    tests["NS"] = float(np.prod(mu[iu[0]] * mu[iu[1]] - 1.0).real)
+    clearances = (p.b1, p.b2, p.b)
+    for name, slot, sign, q, _ in _GRAZING:
+        if q < 2 and clearances[q] == 0:
+            continue
+        if q == 2 and clearances[q] == 0 and sign > 0:
+            continue   # b = 0: x = b and x = -b are the same surface
+        tests[name] = float(fl.stats[slot] + sign * clearances[q])
+    unstable_complex = int(np.sum((np.abs(mu.imag) > 1e-9) & (np.abs(mu) > 1.0)))
+    return BranchPoint(ev.lam, ev.x, fq, metrics_from_stats(p, fl.stats), fl.strobe[:-1],
+                       tests, unstable_complex)
+
+
+def changes(a: BranchPoint, b: BranchPoint) -> list[str]:
+    """Names of the test functions that change sign from a to b."""
+    out = []
+    for name, va in a.tests.items():
+        vb = b.tests.get(name)
+        if vb is None or (va > 0) == (vb > 0):
+            continue
+        if name == "NS" and a.unstable_complex == b.unstable_complex:
+            continue
+        if name in ("PD", "SN") and _kind_switch(a, b, name):
+            continue
+        out.append(name)
+    return out
+
+
+def _kind_switch(a, b, name) -> bool:
+    """det(M -+ I) also changes sign when no real multiplier is near -+1 (a pair turning complex
+    far from the circle cannot do that, so this only filters numerical noise at tiny values)."""
+    target = -1.0 if name == "PD" else 1.0
+    near = lambda pt: np.min(np.abs(pt.floquet.multipliers - target))  # noqa: E731
+    return min(near(a), near(b)) > 0.5
+
+
+def locate(problem: OrbitProblem, fn, a: BranchPoint, ta: np.ndarray, b: BranchPoint,
+           options: ContinuationOptions) -> tuple[BranchPoint, Evaluation] | None:
+    """The zero of ``fn(point)`` between a and b on the branch (fn changes sign from a to b).
+
+    Iterates until the parameter bracket is below locate_tol / 100: the
+    method converges superlinearly, so the margin costs a step or two and
+    puts located multipliers within ~1e-7 of the unit circle.
+    """
+    ua = np.append(a.x, a.lam)
+    ub = np.append(b.x, b.lam)
+    lo, hi = 0.0, float(ta @ (ub - ua))
+    reach = 2.0 * abs(hi) + 1e-9   # the predictor's error scales with the whole step
+    flo, fhi = fn(a), fn(b)
+    best = None
+    side = 0
+    for _ in range(60):
+        s = (lo * fhi - hi * flo) / (fhi - flo) if fhi != flo else 0.5 * (lo + hi)
+        if not (min(lo, hi) < s < max(lo, hi)):
+            s = 0.5 * (lo + hi)
+        ev, _ = correct(problem, ua + s * ta, ta, options, max_update=reach)
+        if ev is None:
+            return best
+        pt = point(problem, ev)
+        best = (pt, ev)
+        fs = fn(pt)
+        if (fs > 0) == (fhi > 0):
+            hi, fhi = s, fs
+            if side == 1:
+                flo *= 0.5
+            side = 1
+        else:
+            lo, flo = s, fs
+            if side == -1:
+                fhi *= 0.5
+            side = -1
+        if abs(hi - lo) * max(abs(ta[6]), 1e-3) <= 1e-2 * options.locate_tol or fs == 0.0:
+            break
+    return best
+
+
+def make_bifurcation(problem: OrbitProblem, name: str, pt: BranchPoint, ev: Evaluation,
+                     branch: int) -> Bifurcation:
+    """The record of a located bifurcation; PD and SN carry their critical eigenvector."""
+    mu = pt.floquet.multipliers
+    if name in ("PD", "SN"):
+        target = -1.0 if name == "PD" else 1.0
+        k = int(np.argmin(np.abs(mu - target)))
+        return Bifurcation(name, problem.name, pt.lam, problem.period, mu, pt.x,
+                           f"multiplier {mu[k].real:+.8f}", branch,
+                           critical_eigenvector(ev.M, target))
+    if name == "NS":
+        k = int(np.argmin(np.abs(np.abs(mu) - 1.0) + 10.0 * (np.abs(mu.imag) < 1e-9)))
+        return Bifurcation("NS", problem.name, pt.lam, problem.period, mu, pt.x,
+                           f"complex pair |mu| = {abs(mu[k]):.8f}, arg = {abs(np.angle(mu[k])):.4f}",
+                           branch)
+    detail = next(d for n, *_, d in _GRAZING if n == name)
+    return Bifurcation("grazing", problem.name, pt.lam, problem.period, mu, pt.x, detail, branch)
+
+
+def critical_eigenvector(M: np.ndarray, target: float) -> np.ndarray:
+    """Real unit eigenvector of M for the eigenvalue nearest ``target``."""
+    w, V = np.linalg.eig(M)
+    k = int(np.argmin(np.abs(w - target)))
+    v = V[:, k].real
+    return v / np.linalg.norm(v)

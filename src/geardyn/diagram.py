@@ -1,0 +1,256 @@
+"""One-parameter bifurcation diagrams: continuation with branch switching, and brute force.
+
+`continue_orbits` follows the period-n orbit from the start of the range,
+locates PD, SN, NS and grazing points, switches at every PD to the
+period-2n branch (up to ``max_period``) and follows cascades and their
+reverse (period bubbling) automatically: a period-2n branch that shrinks back
+onto its period-n parent ends there, and the PD where it lands is not
+switched at again. `brute_force` is the classic picture: section x5 against
+the parameter from plain simulation, the state carried over from point to
+point, up or down, an independent check on the continuation.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from geardyn.attractor import PERIODIC, detect_period, find_attractor, static_equilibrium
+from geardyn.bifurcations import Bifurcation, BranchPoint, changes, locate, make_bifurcation, point
+from geardyn.continuation import ContinuationOptions, OrbitProblem, pseudo_arclength
+from geardyn.errors import ConvergenceError, GeardynError
+from geardyn.integrate import DEFAULT_TOL, Tolerances, flow
+from geardyn.metrics import metrics_from_stats
+from geardyn.params import GearParams
+from geardyn.shooting import shoot
+
+#: A period-2n orbit whose points x and P^n(x) are closer than this has merged into period n.
+MERGE_TOL = 1e-4
+
+
+@dataclass
+class Branch:
+    """A continued branch of period-``period`` orbits, column by column."""
+
+    index: int
+    parameter: str
+    period: int
+    points: list[BranchPoint]
+    parent: int | None
+    end: str = ""
+
+    def column(self, name: str) -> np.ndarray:
+        """``values``, ``stable``, ``max_multiplier``, a metric (``dc1`` ...), or ``section_x5``."""
+        pts = self.points
+        if name == "values":
+            return np.array([p.lam for p in pts])
+        if name == "stable":
+            return np.array([p.floquet.stable for p in pts])
+        if name == "max_multiplier":
+            return np.array([p.floquet.max_modulus for p in pts])
+        if name == "multipliers":
+            return np.array([p.floquet.multipliers for p in pts])
+        if name == "section_x5":
+            return np.array([p.section[:, 4] for p in pts])
+        if name == "states":
+            return np.array([p.x for p in pts])
+        return np.array([getattr(p.metrics, name) for p in pts])
+
+
+@dataclass
+class Sweep:
+    """A brute-force sweep: section points and window metrics at each parameter value."""
+
+    parameter: str
+    direction: str
+    values: np.ndarray
+    section_x5: np.ndarray         # (m, record)
+    period: np.ndarray             # 0 where no period <= max_period was seen
+    impact: np.ndarray
+    dc1: np.ndarray
+    dc2: np.ndarray
+    dlc: np.ndarray
+    rms: np.ndarray
+
+    def period_changes(self) -> list[tuple[float, int, int]]:
+        """(midpoint, period before, period after) where the detected period doubles or halves."""
+        out = []
+        for i in range(1, len(self.values)):
+            a, b = self.period[i - 1], self.period[i]
+            if a > 0 and b > 0 and (b == 2 * a or a == 2 * b):
+                out.append((0.5 * (self.values[i - 1] + self.values[i]), int(a), int(b)))
+        return out
+
+
+@dataclass
+class Diagram:
+    params: GearParams
+    parameter: str
+    lo: float
+    hi: float
+    branches: list[Branch] = field(default_factory=list)
+    bifurcations: list[Bifurcation] = field(default_factory=list)
+    sweeps: list[Sweep] = field(default_factory=list)
+
+
+def _continue_branch(problem, start_ev, t0, index, parent, lo, hi, options, switched, progress):
+    """Follow one branch; a switched period-2n branch ends where it merges back into period n."""
+    branch = Branch(index, problem.name, problem.period, [point(problem, start_ev)], parent)
+    found: list[Bifurcation] = []
+    inside = lambda lam: lo <= lam <= hi  # noqa: E731
+    gen = pseudo_arclength(problem, start_ev, t0, options, inside, exact_first_tangent=switched)
+    prev, prev_t = branch.points[0], t0 / np.linalg.norm(t0)
+    half = problem.period // 2 if switched else 0
+    gap = lambda pt: pt.section[half] - pt.section[0]  # noqa: E731  x vs P^n(x) on a 2n-orbit
+    first = True
+    while True:
+        try:
+            step = next(gen)
+        except StopIteration as stop:
+            branch.end = stop.value
+            break
+        pt = point(problem, step.ev)
+        if half and (np.max(np.abs(gap(pt))) < MERGE_TOL or (not first and gap(pt) @ gap(prev) <= 0)):
+            # x and P^n(x) meet or swap sides: the branch reached a period-n
+            # orbit. A genuine merge is a PD of that orbit (a multiplier -1);
+            # otherwise the corrector jumped onto the doubled period-n orbit.
+            end = pt
+            if not first and gap(pt) @ gap(prev) <= 0:
+                g0 = gap(prev)
+                loc = locate(problem, lambda q: float(gap(q) @ g0), prev, prev_t, pt, options)
+                end = loc[0] if loc is not None else pt
+            if np.linalg.norm(gap(end)) < 0.05 * np.linalg.norm(gap(prev)) or first:
+                branch.end = _merge_reason(problem, end, half, first)
+                if branch.end.startswith("merges"):
+                    branch.points.append(end)
+                break
+        if not first:  # the switch point itself is a branch point: nothing to locate there
+            for name in changes(prev, pt):
+                loc = locate(problem, lambda q, n=name: q.tests[n], prev, prev_t, pt, options)
+                if loc is not None and not _seen(found, name, loc[0].lam):
+                    found.append(make_bifurcation(problem, name, *loc, index))
+        first = False
+        branch.points.append(pt)
+        prev, prev_t = pt, step.t
+        if progress is not None:
+            progress(branch, pt)
+    found.sort(key=lambda b: b.value)
+    return branch, found
+
+
+def _merge_reason(problem, pt, half, first) -> str:
+    p = problem.at(pt.lam)
+    M = flow(p, pt.x, half, monodromy=True, tol=problem.tol).monodromy
+    mu = np.linalg.eigvals(M)
+    if not first and np.min(np.abs(mu + 1.0)) < 0.05:
+        return f"merges into the period-{half} branch at {problem.name} = {pt.lam:.8g}"
+    return (f"lost: the corrector fell onto the doubled period-{half} orbit at "
+            f"{problem.name} = {pt.lam:.6g}")
+
+
+def _seen(found, name, lam) -> bool:
+    kind = "grazing" if name not in ("PD", "SN", "NS") else name
+    return any(b.type == kind and abs(b.value - lam) < 1e-7 for b in found)
+
+
+def continue_orbits(params: GearParams, name: str, lo: float, hi: float, *,
+                    period: int | None = None, guess=None, max_period: int = 8,
+                    options: ContinuationOptions = ContinuationOptions(),
+                    tol: Tolerances = DEFAULT_TOL, progress=None) -> Diagram:
+    """Continue from the orbit at ``name = lo`` to ``hi``, switching at every PD."""
+    _check_range(name, lo, hi)
+    p0 = params.replace(**{name: lo})
+    if period is None:
+        att = find_attractor(p0, guess, tol=tol)
+        if att.kind != PERIODIC:
+            raise ConvergenceError(f"the attractor at {name} = {lo} is {att.kind}, not periodic: "
+                                   "start the range where the motion is periodic, or give --period")
+        period, x = att.period, att.state
+    else:
+        x = guess if guess is not None else flow(p0, static_equilibrium(p0), 200).end
+        shot = shoot(p0, x, period, tol=tol)
+        if not shot.success:
+            raise ConvergenceError(f"no period-{period} orbit at {name} = {lo}: {shot.message}")
+        x = shot.state
+    diagram = Diagram(params, name, lo, hi)
+    problem = OrbitProblem(params, name, period, tol)
+    t0 = np.zeros(7)
+    t0[6] = 1.0
+    queue = deque([(problem, problem.evaluate(x, lo), t0, None, False)])
+    switches: list[dict] = []          # PD points queued for branch switching
+    while queue:
+        problem, ev, t0, parent, switched = queue.popleft()
+        branch, found = _continue_branch(problem, ev, t0, len(diagram.branches), parent, lo, hi,
+                                         options, switched, progress)
+        diagram.branches.append(branch)
+        diagram.bifurcations += found
+        if switched and branch.end.startswith("merges"):
+            lam_end = branch.points[-1].lam
+            for sw in switches:
+                if sw["period"] == problem.period // 2 and abs(sw["value"] - lam_end) < 1e-3:
+                    sw["done"] = True
+        for bif in found:
+            if bif.type == "PD" and 2 * problem.period <= max_period and not any(
+                    sw["period"] == problem.period and abs(sw["value"] - bif.value) < 1e-6
+                    for sw in switches):
+                switches.append({"period": problem.period, "value": bif.value, "bif": bif,
+                                 "done": False})
+        for sw in switches:
+            if sw["done"] or sw.get("queued"):
+                continue
+            sw["queued"] = True
+            bif = sw["bif"]
+            doubled = OrbitProblem(params, name, 2 * sw["period"], tol)
+            ev2 = doubled.evaluate(bif.state, bif.value)
+            if ev2 is not None:
+                queue.append((doubled, ev2, np.append(bif.eigenvector, 0.0), bif.branch, True))
+        # a queued switch whose PD was reached by a merging branch is dropped
+        queue = deque(q for q in queue if not _reached(q, switches))
+    return diagram
+
+
+def _reached(item, switches) -> bool:
+    problem, ev, _, _, switched = item
+    if not switched:
+        return False
+    return any(sw["done"] and 2 * sw["period"] == problem.period and abs(sw["value"] - ev.lam) < 1e-12
+               for sw in switches)
+
+
+def brute_force(params: GearParams, name: str, values, *, x0=None, transient: int = 300,
+                record: int = 64, max_period: int = 16, tol: Tolerances = DEFAULT_TOL,
+                progress=None) -> Sweep:
+    """Plain simulation along ``values`` (in the given order), the state carried over."""
+    values = np.asarray(values, dtype=float)
+    x = static_equilibrium(params.replace(**{name: values[0]})) if x0 is None else np.asarray(x0, float)
+    m = len(values)
+    sec = np.full((m, record), np.nan)
+    per, imp = np.zeros(m, int), np.zeros(m, int)
+    dc1, dc2, dlc, rms = (np.full(m, np.nan) for _ in range(4))
+    for i, v in enumerate(values):
+        p = params.replace(**{name: float(v)})
+        fl = flow(p, x, transient, tol=tol)
+        if not fl.success:   # restart from rest; the point stays NaN
+            x = static_equilibrium(p)
+            continue
+        fr = flow(p, fl.end, record, stats=True, tol=tol)
+        if not fr.success:
+            x = static_equilibrium(p)
+            continue
+        x = fr.end
+        sec[i] = fr.strobe[1:, 4]
+        scale = 1.0 + float(np.max(np.abs(fr.strobe[-1])))
+        per[i] = detect_period(fr.strobe, max_period, 1e-6 * scale) or 0
+        met = metrics_from_stats(p, fr.stats)
+        imp[i], dc1[i], dc2[i], dlc[i], rms[i] = met.impact, met.dc1, met.dc2, met.dlc, met.rms
+        if progress is not None:
+            progress(i)
+    direction = "up" if m < 2 or values[-1] >= values[0] else "down"
+    return Sweep(name, direction, values, sec, per, imp, dc1, dc2, dlc, rms)
+
+
+def _check_range(name, lo, hi):
+    if not (np.isfinite(lo) and np.isfinite(hi)) or not lo < hi:
+        raise GeardynError(f"--{name}: need a range with START < STOP, got {lo}:{hi}")
