@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geardyn.errors import GeardynError
+from geardyn.errors import ConvergenceError, GeardynError
 from geardyn.floquet import Floquet
 from geardyn.integrate import DEFAULT_TOL, Tolerances, flow, tangent_growth
 from geardyn.metrics import OrbitMetrics, label, metrics_from_stats
@@ -162,9 +162,10 @@ def find_attractor(params: GearParams, x0=None, *, options: AttractorOptions = A
 
 
 def _non_periodic(params, x, options, tol) -> Attractor:
-    fl = flow(params, x, options.window, stats=True, tol=tol).raise_on_failure()
-    lam, se = lyapunov_exponent(params, x, options.window, options.lyapunov_blocks, tol)
-    metrics = metrics_from_stats(params, fl.stats)
+    lam, se, strobe, stats = _lyapunov_window(params, x, options.window, options.lyapunov_blocks, tol)
+    if stats is None:
+        raise ConvergenceError("integration failed in the statistics window")
+    metrics = metrics_from_stats(params, stats)
     if lam > options.chaos_threshold and lam > 3 * se:
         kind, msg = CHAOTIC, f"largest Lyapunov exponent {lam:.3g} +- {se:.1g} > 0"
     elif abs(lam) <= options.chaos_threshold:
@@ -174,7 +175,7 @@ def _non_periodic(params, x, options, tol) -> Attractor:
         msg = (f"no period <= {options.max_period} within {options.max_transient} periods, "
                f"yet the Lyapunov exponent {lam:.3g} is negative: raise max_period or max_transient")
     period = kind if kind != UNRESOLVED else None
-    return Attractor(kind, period, x, metrics, fl.strobe, lyapunov=lam, lyapunov_stderr=se,
+    return Attractor(kind, period, x, metrics, strobe, lyapunov=lam, lyapunov_stderr=se,
                      message=msg)
 
 
@@ -186,13 +187,19 @@ def lyapunov_exponent(params: GearParams, x0, periods: int, blocks: int = 10,
     discarded; the rest is cut into ``blocks`` blocks whose spread gives the
     standard error.
     """
+    lam, se, _, _ = _lyapunov_window(params, x0, periods, blocks, tol, stats=False)
+    return lam, se
+
+
+def _lyapunov_window(params, x0, periods, blocks, tol, stats=True):
+    """(exponent, standard error, section points, statistics) from one pass."""
     v0 = np.array([0.3, -0.2, 0.25, 0.1, 0.8, -0.35])   # fixed, so results repeat
     settle = max(periods // 10, 1)
-    status, strobe, growth = tangent_growth(params, x0, v0, settle + periods, tol)
+    status, strobe, growth, st = tangent_growth(params, x0, v0, settle + periods, tol, stats=stats)
     if status != 0:
-        return math.nan, math.nan
+        return math.nan, math.nan, strobe, None
     g = growth[settle:]
     per_block = len(g) // blocks
     est = g[: per_block * blocks].reshape(blocks, per_block).sum(axis=1) / (per_block * params.period)
     lam = float(g.sum() / (len(g) * params.period))
-    return lam, float(est.std(ddof=1) / math.sqrt(blocks))
+    return lam, float(est.std(ddof=1) / math.sqrt(blocks)), strobe[settle:], st

@@ -81,7 +81,45 @@ def build_parser() -> argparse.ArgumentParser:
     diag.add_argument("--out", metavar="FILE", help="save branches and sweeps (.nc NetCDF or .csv)")
     diag.add_argument("--json", action="store_true", help="print branches and bifurcations as JSON")
     diag.set_defaults(run=_cmd_diagram)
+
+    mp_ = sub.add_parser("map", help="(Omega, b) map of motion, impact, DC1, DC2, DLC, RMS (the main job)")
+    _add_param_options(mp_)
+    mp_.set_defaults(omega="1:2:201", b="0:0.5:101")
+    for action in mp_._actions:   # the grid axes take START:STOP:COUNT here
+        if action.dest in ("omega", "b"):
+            action.help = f"grid START:STOP:COUNT (default {action.default})"
+    mp_.add_argument("--method", choices=("cpnf", "brute"), default="cpnf",
+                     help="cpnf: continuation + Newton + Floquet (default); brute: plain simulation")
+    mp_.add_argument("--sweep", choices=("up", "down", "both"), default="up",
+                     help="direction of Omega along each line (both: two results, for hysteresis)")
+    mp_.add_argument("--out", metavar="PATH", default="results/map.zarr", help="Zarr store (results/map.zarr)")
+    mp_.add_argument("--resume", action="store_true", help="finish the missing lines of an existing store")
+    mp_.add_argument("--overwrite", action="store_true", help="replace an existing store")
+    mp_.add_argument("--workers", type=int, metavar="N", help="local processes (default: all cores)")
+    mp_.add_argument("--scheduler", metavar="ADDRESS", help="run the lines on this Dask distributed scheduler")
+    mp_.add_argument("--max-period", type=int, default=32, metavar="N", help="largest period (32)")
+    mp_.add_argument("--window", type=int, default=300, metavar="N",
+                     help="periods of the statistics window of non-periodic motion (300)")
+    mp_.add_argument("--no-plot", action="store_true", help="do not write the figures")
+    _add_figure_options(mp_)
+    mp_.set_defaults(run=_cmd_map)
+
+    pl = sub.add_parser("plot", help="figures of a map store")
+    pl.add_argument("store", help="Zarr store written by geardyn map")
+    _add_figure_options(pl)
+    pl.set_defaults(run=_cmd_plot)
+
+    ex = sub.add_parser("export", help="write a map store to NetCDF")
+    ex.add_argument("store", help="Zarr store written by geardyn map")
+    ex.add_argument("out", help="NetCDF file (.nc)")
+    ex.set_defaults(run=_cmd_export)
     return parser
+
+
+def _add_figure_options(cmd):
+    cmd.add_argument("--figures", metavar="DIR", default="figures", help="directory of the figures (figures)")
+    cmd.add_argument("--format", choices=("png", "pdf", "svg"), default="png",
+                     help="png, or pdf/svg for vector figures (png)")
 
 
 def parse_range(name: str, text: str, count: bool = False):
@@ -258,6 +296,60 @@ def _cmd_diagram(args) -> int:
     return 0
 
 
+def _cmd_map(args) -> int:
+    from geardyn.maps import Axis, compute_map
+    from geardyn.sweep import MapOptions
+
+    ranges: dict = {}
+    params = params_from_args(args, ranges)
+    if set(ranges) != {"omega", "b"} or len(ranges) != 2:
+        raise GeardynError("map: --omega and --b are the grid (START:STOP:COUNT); other parameters "
+                           f"take one value (got ranges for {', '.join(sorted(ranges))})")
+    omega = Axis("omega", *parse_range("omega", ranges["omega"], count=True))
+    b = Axis("b", *parse_range("b", ranges["b"], count=True))
+    if args.resume and args.overwrite:
+        raise GeardynError("--resume and --overwrite exclude each other")
+    options = MapOptions(max_period=args.max_period, window=args.window)
+    from pathlib import Path
+    resume = args.resume
+    ds = compute_map(params, omega, b, method=args.method, sweep=args.sweep, options=options,
+                     store=args.out, resume=resume and Path(args.out).exists(),
+                     overwrite=args.overwrite, workers=args.workers, scheduler=args.scheduler)
+    print(map_summary(ds, args.out))
+    if not args.no_plot:
+        from geardyn.plotting import map_figures
+        paths = map_figures(ds, args.figures, args.format)
+        print(f"figures written to {args.figures}/: " + ", ".join(p.name for p in paths))
+    return 0
+
+
+def map_summary(ds, store) -> str:
+    labels, counts = np.unique(ds["label"].values, return_counts=True)
+    total = int(ds["label"].size)
+    parts = ", ".join(f"{lab} {100 * c / total:.1f}%" for lab, c in
+                      sorted(zip(labels, counts), key=lambda t: -t[1]))
+    unresolved = int((ds["motion"].values == "unresolved").sum())
+    return (f"geardyn map   {ds.sizes['omega']} x {ds.sizes['b']} points, method {ds.attrs['method']}, "
+            f"sweep {ds.attrs['sweep']}, stored in {store}\n  I/P: {parts}\n"
+            f"  unresolved points: {unresolved}")
+
+
+def _cmd_plot(args) -> int:
+    from geardyn.maps import load_map
+    from geardyn.plotting import map_figures
+
+    paths = map_figures(load_map(args.store), args.figures, args.format)
+    print(f"figures written to {args.figures}/: " + ", ".join(p.name for p in paths))
+    return 0
+
+
+def _cmd_export(args) -> int:
+    from geardyn.maps import export_map
+
+    print(f"written {export_map(args.store, args.out)}")
+    return 0
+
+
 def diagram_record(d) -> dict:
     branches = []
     for b in d.branches:
@@ -297,8 +389,9 @@ def main(argv=None) -> int:
         args = parser.parse_args(argv)
         return args.run(args)
     except GeardynError as exc:
-        print(f"geardyn: error: {exc}", file=sys.stderr)
-        return 2
+        from geardyn.maps import Interrupted
+        print(f"geardyn: {'' if isinstance(exc, Interrupted) else 'error: '}{exc}", file=sys.stderr)
+        return 130 if isinstance(exc, Interrupted) else 2
     except KeyboardInterrupt:
         print("geardyn: interrupted", file=sys.stderr)
         return 130

@@ -169,17 +169,19 @@ def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
                 y_out if t_eval is not None else None, steps)
 
 
-def tangent_growth(params: GearParams, x0, v0, periods: int,
-                   tol: Tolerances = DEFAULT_TOL) -> tuple[int, np.ndarray, np.ndarray]:
+def tangent_growth(params: GearParams, x0, v0, periods: int, tol: Tolerances = DEFAULT_TOL,
+                   stats: bool = False) -> tuple[int, np.ndarray, np.ndarray, np.ndarray | None]:
     """Follow tangent vector v0 along the orbit of x0, renormalising every period.
 
-    Returns (status, strobe points, log growth per period); the largest
-    Lyapunov exponent of the flow is sum(growth) / (periods T).
+    Returns (status, strobe points, log growth per period, statistics or
+    None); the largest Lyapunov exponent of the flow is sum(growth) /
+    (periods T). With ``stats`` the same pass accumulates the trajectory
+    statistics, so a non-periodic window costs one integration, not two.
     """
     v = np.asarray(v0, dtype=np.float64)
     v = v / np.linalg.norm(v)
-    status, strobe, _, growth, *_ = _run(params, x0, periods, v.copy(), False, None, 0, tol)
-    return status, strobe, growth
+    status, strobe, _, growth, st, *_ = _run(params, x0, periods, v.copy(), stats, None, 0, tol)
+    return status, strobe, growth, st
 
 
 def regions(params: GearParams, x) -> tuple[int, int, int]:

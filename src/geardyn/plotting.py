@@ -171,3 +171,86 @@ def diagram_figure(d, path):
         fig.savefig(path)
         plt.close(fig)
     return path
+
+
+_IMPACT_CMAPS = {"0": "Blues", "1": "Greens", "2": "Oranges"}
+_NONPERIODIC = {"QP": 0.55, "CH": 0.95}
+
+
+def _label_key(lab: str):
+    imp, per = lab.split("/")
+    rank = int(per) if per.isdigit() else {"QP": 1000, "CH": 1001}.get(per, 1002)
+    return (imp, rank)
+
+
+def _label_colours(labels):
+    """Hue by impact state, shade by period; QP and CH purple and grey; unresolved light."""
+    colours = {}
+    for imp in ("0", "1", "2"):
+        periodic = [lab for lab in labels if lab.startswith(imp + "/") and lab.split("/")[1].isdigit()]
+        cmap = plt.get_cmap(_IMPACT_CMAPS[imp])
+        for i, lab in enumerate(periodic):
+            colours[lab] = cmap(0.35 + 0.6 * (i + 1) / (len(periodic) + 1))
+    for lab in labels:
+        per = lab.split("/")[1]
+        if per in _NONPERIODIC:
+            shade = _NONPERIODIC[per] - (0.15 if lab.startswith("1") else 0.0)
+            colours[lab] = plt.get_cmap("Purples" if per == "QP" else "Greys")(shade)
+        elif lab not in colours:
+            colours[lab] = "#e8e8e8"
+    return colours
+
+
+def map_figures(ds, outdir, fmt: str = "png") -> list[Path]:
+    """I/P map (categorical, with a legend of the labels present) and pseudo-colour maps of
+    DC1, DC2, DLC and RMS, one file each (per sweep when both were computed)."""
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+    from matplotlib.patches import Patch
+
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    om, bb = ds["omega"].values, ds["b"].values
+    written = []
+    sweeps = list(ds["sweep"].values)
+    for sw in sweeps:
+        part = ds.sel(sweep=sw)
+        suffix = f"_{sw}" if len(sweeps) > 1 else ""
+        title_sweep = f" (Omega swept {sw})"
+        labels = part["label"].values
+        present = sorted({lab for lab in labels.ravel() if lab}, key=_label_key)
+        if "?/?" in present:
+            present.remove("?/?")
+            present.append("?/?")
+        colours = _label_colours(present)
+        index = {lab: i for i, lab in enumerate(present)}
+        codes = np.vectorize(lambda lab: index.get(lab, -1))(labels).astype(float)
+        codes[codes < 0] = np.nan
+        with plt.rc_context(_STYLE):
+            fig, ax = plt.subplots(figsize=(7.5, 5.2), layout="constrained")
+            cmap = ListedColormap([colours[lab] for lab in present])
+            norm = BoundaryNorm(np.arange(len(present) + 1) - 0.5, len(present))
+            ax.pcolormesh(om, bb, codes, cmap=cmap, norm=norm, shading="nearest", rasterized=True)
+            handles = [Patch(color=colours[lab], label=lab.replace("?/?", "unresolved")) for lab in present]
+            ax.legend(handles=handles, title="impact / period", loc="upper left",
+                      bbox_to_anchor=(1.01, 1.0), frameon=False)
+            ax.set(xlabel=r"mesh frequency ratio $\Omega$", ylabel="backlash $b$",
+                   title="impact state / period (I/P)" + title_sweep)
+            path = outdir / f"ip{suffix}.{fmt}"
+            fig.savefig(path)
+            plt.close(fig)
+            written.append(path)
+            for var, name, cmap_name in (("dc1", "DC1, disengagement duty cycle", "viridis"),
+                                         ("dc2", "DC2, back-side contact duty cycle", "magma"),
+                                         ("dlc", "DLC, dynamic load coefficient", "inferno"),
+                                         ("rms", "RMS of $x_5$", "cividis")):
+                fig, ax = plt.subplots(figsize=(6.8, 5.0), layout="constrained")
+                mesh = ax.pcolormesh(om, bb, part[var].values, cmap=cmap_name, shading="nearest",
+                                     rasterized=True)
+                fig.colorbar(mesh, ax=ax, label=var.upper() if var != "rms" else "RMS($x_5$)")
+                ax.set(xlabel=r"mesh frequency ratio $\Omega$", ylabel="backlash $b$",
+                       title=name + title_sweep)
+                path = outdir / f"{var}{suffix}.{fmt}"
+                fig.savefig(path)
+                plt.close(fig)
+                written.append(path)
+    return written

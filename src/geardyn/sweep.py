@@ -1,0 +1,216 @@
+"""One line of a dynamic-characteristic map: the CPNF strategy and plain simulation.
+
+A line is the mesh frequency swept at fixed backlash (or any ordered list of
+parameter sets), the attractor carried from point to point.
+
+CPNF (continuation, Poincare, Newton, Floquet) at each point, given the
+neighbour's attractor:
+
+1. periodic neighbour of period n: Newton-shoot P^n(x) = x from its section
+   point (extrapolated from the two previous points when they have the same
+   period), with the exact monodromy;
+2. stable: accept, with its minimal period (a period-2n orbit that shrank
+   onto a period-n one is a period-n orbit);
+3. unstable through a PD: switch to the period-2n orbit along the critical
+   eigenvector, accept when it is stable;
+4. otherwise (SN, NS, Newton failure), or after non-periodic motion:
+   integrate from the last state to the new attractor and identify it
+   (`geardyn.attractor.find_attractor`: period detection, Newton refinement,
+   and for non-periodic motion a window of statistics and the largest
+   Lyapunov exponent).
+
+`brute_line` computes the same line by plain simulation only: a transient,
+then a window in which the period is read off the section points (no
+Newton), with the Lyapunov exponent for the non-periodic points. Failures at
+a point are recorded as a status, never raised.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from geardyn.attractor import (AttractorOptions, CHAOTIC, PERIODIC, QUASI_PERIODIC, UNRESOLVED,
+                               detect_period,
+                               find_attractor, lyapunov_exponent, minimal_period, periodic_attractor,
+                               static_equilibrium)
+from geardyn.bifurcations import critical_eigenvector
+from geardyn.errors import GeardynError
+from geardyn.integrate import DEFAULT_TOL, flow
+from geardyn.metrics import label, metrics_from_stats
+from geardyn.params import GearParams
+from geardyn.shooting import ShootingOptions, shoot
+
+#: Fields of a line result, in order; all arrays of the line's length.
+FIELDS = ("period", "motion", "impact", "label", "dc1", "dc2", "dlc", "rms", "max_multiplier",
+          "lyapunov", "status")
+_NEWTON = ShootingOptions(max_iter=10)
+
+
+@dataclass(frozen=True, slots=True)
+class MapOptions:
+    """Settings of a map (counts in forcing periods)."""
+
+    max_period: int = 32
+    transient: int = 100
+    max_transient: int = 600
+    window: int = 300
+    brute_transient: int = 400
+    chaos_threshold: float = 5e-3
+
+    def __post_init__(self):
+        for name in ("max_period", "transient", "max_transient", "window", "brute_transient"):
+            if getattr(self, name) < 1:
+                raise GeardynError(f"{name} must be >= 1, got {getattr(self, name)!r}")
+        if self.window < 20:
+            raise GeardynError(f"window must be >= 20 periods, got {self.window}")
+
+    def attractor_options(self) -> AttractorOptions:
+        return AttractorOptions(max_period=self.max_period, transient=self.transient,
+                                chunk=self.transient, max_transient=self.max_transient,
+                                window=self.window, chaos_threshold=self.chaos_threshold)
+
+
+class _Line:
+    """Column storage for one line."""
+
+    def __init__(self, m: int):
+        self.period = np.zeros(m, dtype=np.int64)
+        self.impact = np.full(m, -1, dtype=np.int64)
+        self.motion = np.full(m, "", dtype="<U16")
+        self.label = np.full(m, "", dtype="<U16")
+        self.status = np.full(m, "", dtype="<U160")
+        for k in ("dc1", "dc2", "dlc", "rms", "max_multiplier", "lyapunov"):
+            setattr(self, k, np.full(m, np.nan))
+
+    def put(self, i, att):
+        m = att.metrics
+        self.impact[i] = m.impact
+        self.dc1[i], self.dc2[i], self.dlc[i], self.rms[i] = m.dc1, m.dc2, m.dlc, m.rms
+        if att.kind == PERIODIC:
+            self.period[i] = att.period
+            self.motion[i] = f"P{att.period}"
+            if att.floquet is not None:
+                self.max_multiplier[i] = att.floquet.max_modulus
+        else:
+            self.motion[i] = att.kind
+            self.lyapunov[i] = att.lyapunov if att.lyapunov is not None else np.nan
+        self.label[i] = label(m.impact, att.period if att.period is not None else "?")
+        self.status[i] = "ok" if att.kind in (PERIODIC, QUASI_PERIODIC, CHAOTIC) else att.message[:160]
+
+    def fail(self, i, message):
+        self.motion[i] = "unresolved"
+        self.label[i] = "?/?"
+        self.status[i] = message[:160]
+
+    def as_dict(self) -> dict:
+        return {k: getattr(self, k) for k in FIELDS}
+
+
+def _continue_periodic(p, x, n, options):
+    """Steps 1-3 of CPNF; None when the attractor must be searched for by integration."""
+    shot = shoot(p, x, n, options=_NEWTON)
+    if not shot.success:
+        return None
+    if not shot.floquet.stable:
+        if shot.floquet.kind != "PD" or 2 * n > options.max_period:
+            return None
+        v = critical_eigenvector(shot.monodromy, -1.0)
+        scale = 1e-2 * (1.0 + float(np.max(np.abs(shot.state))))
+        for sign in (1.0, -1.0):
+            doubled = shoot(p, shot.state + sign * scale * v, 2 * n, options=_NEWTON)
+            if doubled.success and doubled.floquet.stable:
+                shot = doubled
+                break
+        else:
+            return None
+    orbit = flow(p, shot.state, shot.period).strobe
+    d = minimal_period(orbit)
+    if d < shot.period:
+        shot = shoot(p, shot.state, d, options=_NEWTON)
+        if not (shot.success and shot.floquet.stable):
+            return None
+    return periodic_attractor(p, shot)
+
+
+def cpnf_line(line_params: list[GearParams], options: MapOptions = MapOptions(), x0=None) -> dict:
+    """The CPNF line over ``line_params`` (in order); returns the FIELDS as arrays."""
+    m = len(line_params)
+    out = _Line(m)
+    x = static_equilibrium(line_params[0]) if x0 is None else np.asarray(x0, float)
+    prev = None          # (period or None, section point) of the neighbour
+    history = []         # section points of consecutive same-period neighbours, for prediction
+    for i, p in enumerate(line_params):
+        try:
+            att = None
+            if prev is not None and prev[0] is not None:
+                n = prev[0]
+                guess = 2 * history[-1] - history[-2] if len(history) >= 2 else history[-1]
+                att = _continue_periodic(p, guess, n, options)
+                if att is None and len(history) >= 2:
+                    att = _continue_periodic(p, history[-1], n, options)
+            if att is None:
+                full = options.attractor_options()
+                if prev is not None and prev[0] is None:
+                    # after non-periodic motion try a short transient first: the
+                    # state is on (or near) the attractor already; a motion that
+                    # is still converging gets the full search from where it is
+                    short = dataclasses.replace(full, max_transient=full.transient * 2)
+                    att = find_attractor(p, x, options=short)
+                    if att.kind == UNRESOLVED:
+                        att = find_attractor(p, att.strobe[-1], options=full)
+                else:
+                    att = find_attractor(p, x, options=full)
+            out.put(i, att)
+            x = att.state if att.kind == PERIODIC else att.strobe[-1]
+            if att.kind == PERIODIC:
+                same = prev is not None and prev[0] == att.period
+                history = (history[-1:] if same else []) + [att.state]
+                prev = (att.period, att.state)
+            else:
+                prev, history = (None, x), []
+        except GeardynError as exc:          # a failed point is a value, the line goes on
+            out.fail(i, f"failed: {exc}")
+            x, prev, history = static_equilibrium(p), None, []
+    return out.as_dict()
+
+
+def brute_line(line_params: list[GearParams], options: MapOptions = MapOptions(), x0=None) -> dict:
+    """The same line by plain simulation: transient, window, period from the section points."""
+    m = len(line_params)
+    out = _Line(m)
+    x = static_equilibrium(line_params[0]) if x0 is None else np.asarray(x0, float)
+    for i, p in enumerate(line_params):
+        fl = flow(p, x, options.brute_transient)
+        win = flow(p, fl.end, options.window, stats=True) if fl.success else fl
+        if not win.success:
+            out.fail(i, f"failed: integration: {win.message}")
+            x = static_equilibrium(p)
+            continue
+        x = win.end
+        met = metrics_from_stats(p, win.stats)
+        scale = 1.0 + float(np.max(np.abs(x)))
+        n = detect_period(win.strobe, options.max_period, 1e-6 * scale)
+        out.impact[i] = met.impact
+        out.dc1[i], out.dc2[i], out.dlc[i], out.rms[i] = met.dc1, met.dc2, met.dlc, met.rms
+        if n is not None:
+            out.period[i], out.motion[i], out.status[i] = n, f"P{n}", "ok"
+            out.label[i] = label(met.impact, n)
+            continue
+        lam, se = lyapunov_exponent(p, x, options.window, tol=DEFAULT_TOL)
+        if lam > options.chaos_threshold and lam > 3 * se:
+            kind = CHAOTIC
+        elif abs(lam) <= options.chaos_threshold:
+            kind = QUASI_PERIODIC
+        else:
+            kind = None
+        out.lyapunov[i] = lam
+        if kind is None:
+            out.fail(i, f"no period <= {options.max_period} after {options.brute_transient} periods, "
+                        f"Lyapunov exponent {lam:.3g} < 0")
+            out.impact[i] = met.impact
+        else:
+            out.motion[i], out.label[i], out.status[i] = kind, label(met.impact, kind), "ok"
+    return out.as_dict()
