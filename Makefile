@@ -13,14 +13,18 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
+# The main job: the default (Omega, b) map into results/map.zarr and its figures
+# into figures/. Interrupted, it picks up where it stopped the next time.
 demo: $(STAMP)
-	$(BIN)/geardyn point --b 0.1 --omega 1.5275 --plot figures/validation_point.png
+	$(BIN)/geardyn map --resume --out results/map.zarr --figures figures
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_core.py
+	$(BIN)/python benchmarks/bench_diagram.py
+	$(BIN)/python benchmarks/bench_map.py --brute-every 10
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info

@@ -13,7 +13,7 @@ change of its test function:
   plus the clearance; a zero is a tangency with x = b or x = -b, where the
   impact state changes and the multipliers move non-smoothly.
 
-Each is located by the Illinois method on arclength from the earlier point
+Each is located by Brent's method on arclength from the earlier point
 (predict along its tangent, correct back onto the branch), until the
 parameter bracket is below ``locate_tol``.
 """
@@ -23,6 +23,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import brentq
 
 from geardyn import _layout as L
 from geardyn.continuation import ContinuationOptions, Evaluation, OrbitProblem, correct
@@ -127,40 +128,40 @@ def locate(problem: OrbitProblem, fn, a: BranchPoint, ta: np.ndarray, b: BranchP
            options: ContinuationOptions) -> tuple[BranchPoint, Evaluation] | None:
     """The zero of ``fn(point)`` between a and b on the branch (fn changes sign from a to b).
 
-    Iterates until the parameter bracket is below locate_tol / 100: the
-    method converges superlinearly, so the margin costs a step or two and
-    puts located multipliers within ~1e-7 of the unit circle.
+    Brent's method on the arclength s along a's tangent; each trial point is
+    corrected back onto the branch. The arclength tolerance corresponds to a
+    parameter bracket of locate_tol / 100: Brent converges superlinearly, so
+    the margin costs a step or two and puts located multipliers within ~1e-7
+    of the unit circle. If a correction fails on the way (near a pitchfork
+    the hyperplane can also meet the other branch), the evaluated point with
+    the smallest |fn| stands for the zero; None when there is none.
     """
     ua = np.append(a.x, a.lam)
-    ub = np.append(b.x, b.lam)
-    lo, hi = 0.0, float(ta @ (ub - ua))
+    hi = float(ta @ (np.append(b.x, b.lam) - ua))
     reach = 2.0 * abs(hi) + 1e-9   # the predictor's error scales with the whole step
-    flo, fhi = fn(a), fn(b)
-    best = None
-    side = 0
-    for _ in range(60):
-        s = (lo * fhi - hi * flo) / (fhi - flo) if fhi != flo else 0.5 * (lo + hi)
-        if not (min(lo, hi) < s < max(lo, hi)):
-            s = 0.5 * (lo + hi)
+    corrected = {}     # s -> (|fn|, point, evaluation)
+
+    def f(s):
         ev, _ = correct(problem, ua + s * ta, ta, options, max_update=reach)
         if ev is None:
-            return best
+            raise _CorrectionFailed
         pt = point(problem, ev)
-        best = (pt, ev)
-        fs = fn(pt)
-        if (fs > 0) == (fhi > 0):
-            hi, fhi = s, fs
-            if side == 1:
-                flo *= 0.5
-            side = 1
-        else:
-            lo, flo = s, fs
-            if side == -1:
-                fhi *= 0.5
-            side = -1
-        if abs(hi - lo) * max(abs(ta[6]), 1e-3) <= 1e-2 * options.locate_tol or fs == 0.0:
-            break
-    return best
+        value = fn(pt)
+        corrected[s] = (abs(value), pt, ev)
+        return value
+
+    xtol = 1e-2 * options.locate_tol / max(abs(ta[6]), 1e-3)
+    try:
+        s = brentq(f, 0.0, hi, xtol=xtol, maxiter=60)
+    except (_CorrectionFailed, ValueError, RuntimeError):
+        s = None
+    if s in corrected:
+        return corrected[s][1:]
+    return min(corrected.values(), key=lambda c: c[0])[1:] if corrected else None
+
+
+class _CorrectionFailed(Exception):
+    pass
 
 
 def make_bifurcation(problem: OrbitProblem, name: str, pt: BranchPoint, ev: Evaluation,

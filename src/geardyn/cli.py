@@ -11,6 +11,7 @@ import dataclasses
 import json
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -93,7 +94,7 @@ def build_parser() -> argparse.ArgumentParser:
     mp_.add_argument("--sweep", choices=("up", "down", "both"), default="up",
                      help="direction of Omega along each line (both: two results, for hysteresis)")
     mp_.add_argument("--out", metavar="PATH", default="results/map.zarr", help="Zarr store (results/map.zarr)")
-    mp_.add_argument("--resume", action="store_true", help="finish the missing lines of an existing store")
+    mp_.add_argument("--resume", action="store_true", help="finish the missing lines of the store (or start it)")
     mp_.add_argument("--overwrite", action="store_true", help="replace an existing store")
     mp_.add_argument("--workers", type=int, metavar="N", help="local processes (default: all cores)")
     mp_.add_argument("--scheduler", metavar="ADDRESS", help="run the lines on this Dask distributed scheduler")
@@ -155,7 +156,7 @@ def params_from_args(args, ranges: dict | None = None) -> GearParams:
     params = base.replace(**given)
     if ranges:   # the range must be valid for the parameter too: check both ends
         for name, text in ranges.items():
-            lo, hi = parse_range(name, text)[:2]
+            lo, hi = parse_range(name, text, count=text.count(":") == 2)[:2]
             base.replace(**{**given, name: lo})
             base.replace(**{**given, name: hi})
     return params
@@ -267,7 +268,6 @@ def _cmd_diagram(args) -> int:
     if args.max_period < 1 or args.brute < 0:
         raise GeardynError(f"--max-period must be >= 1 and --brute >= 0, got {args.max_period}, {args.brute}")
     if args.out:   # refuse a bad output name before the work, not after
-        from pathlib import Path
         if Path(args.out).suffix not in (".nc", ".csv"):
             raise GeardynError(f"--out: use a .nc (NetCDF) or .csv file, got {args.out!r}")
     options = ContinuationOptions(locate_tol=args.locate_tol, ds_max=args.ds_max,
@@ -310,10 +310,9 @@ def _cmd_map(args) -> int:
     if args.resume and args.overwrite:
         raise GeardynError("--resume and --overwrite exclude each other")
     options = MapOptions(max_period=args.max_period, window=args.window)
-    from pathlib import Path
-    resume = args.resume
+    # --resume on a store that does not exist yet simply starts it
     ds = compute_map(params, omega, b, method=args.method, sweep=args.sweep, options=options,
-                     store=args.out, resume=resume and Path(args.out).exists(),
+                     store=args.out, resume=args.resume and Path(args.out).exists(),
                      overwrite=args.overwrite, workers=args.workers, scheduler=args.scheduler)
     print(map_summary(ds, args.out))
     if not args.no_plot:

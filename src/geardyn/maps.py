@@ -121,7 +121,9 @@ def _open_or_create(store: Path, omega, b, sweeps, attrs, resume: bool, overwrit
     ds = _empty_dataset(omega, b, sweeps, attrs)
     encoding = {v: {"chunks": (1, 1, omega.count)} for v in FIELDS}
     encoding["done"] = {"chunks": (1, 1)}
-    ds.to_zarr(store, mode="w", encoding=encoding, consolidated=False)
+    # Zarr format 2: fixed-width strings (motion, label, status) have a
+    # specification there, so other Zarr readers can open the store
+    ds.to_zarr(store, mode="w", encoding=encoding, consolidated=False, zarr_format=2)
     return ds
 
 
@@ -180,17 +182,18 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
     # progress=None: a bar on a terminal only
     bar = tqdm(total=len(todo), unit="line", desc=f"map {method}",
                disable=None if progress is None else not progress)
-    finished = 0
     try:
         for (k, j), line in _run(todo, task, workers, scheduler):
             if store is not None:
                 _write_line(store, k, j, line, omega.count)
             else:
                 results[(k, j)] = line
-            finished += 1
             bar.update()
     except KeyboardInterrupt:
-        where = f"; {finished} more lines saved in {store}, finish with --resume" if store else ""
+        where = ""
+        if store is not None:
+            saved = int(xr.open_zarr(store, consolidated=False)["done"].values.sum())
+            where = f"; {saved} of {done.size} lines are saved in {store}, finish with --resume"
         raise Interrupted(f"interrupted{where}") from None
     finally:
         bar.close()
@@ -208,7 +211,7 @@ def _run(todo, task, workers, scheduler):
     if scheduler is not None:
         from distributed import Client, as_completed as dask_completed
         try:
-            client = Client(scheduler, timeout="10s")
+            client = Client(scheduler, timeout="3s")
         except (OSError, TimeoutError) as exc:
             raise GeardynError(f"--scheduler: cannot reach {scheduler!r} ({exc})") from None
         try:
