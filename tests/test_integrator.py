@@ -129,3 +129,19 @@ def test_bad_state_and_periods():
         flow(p, [0, 0, 0, 0, np.nan, 0], 1)
     with pytest.raises(GeardynError, match="periods"):
         flow(p, np.zeros(6), -1)
+
+
+def test_bearing_clearances_are_located_and_keep_liouville():
+    # With b1, b2 > 0 the bearings switch too; the trace of J is unchanged,
+    # so Liouville still holds, and each located crossing lies on its surface.
+    p = GearParams(b=0.1, omega=1.45, b1=0.12, b2=0.12)
+    x = flow(p, np.array([-0.2, 0.0, 0.2, 0.0, 0.3, 0.0]), 300).end
+    fl = flow(p, x, 2, monodromy=True, max_events=200, stats=True)
+    ev = fl.crossings
+    bearing = ev.clearance < 2
+    assert bearing.any(), "the bearings should cross their clearances here"
+    coord = np.where(ev.clearance == 0, ev.state[:, 0], np.where(ev.clearance == 1, ev.state[:, 2],
+                                                                 ev.state[:, 4]))
+    level = np.where(ev.clearance < 2, 0.12, 0.1)
+    np.testing.assert_allclose(np.abs(coord), level, atol=1e-10)
+    assert np.linalg.det(fl.monodromy) == pytest.approx(np.exp(p.trace * 2 * p.period), rel=1e-9)

@@ -194,3 +194,14 @@ def test_plot_and_export(tmp_path, capsys, coarse_map):
     assert nc.attrs["method"] == "cpnf" and json.loads(nc.attrs["params"])["fm"] == 0.2
     np.testing.assert_array_equal(nc["label"].values, coarse_map["label"].values)
     assert main(["export", str(store), str(tmp_path / "m.txt")]) == 2
+
+
+def test_sweep_both_keeps_both_results_and_their_figures(tmp_path):
+    ds = compute_map(omega=(1.3, 1.56, 14), b=(0.1, 0.2, 2), sweep="both", workers=1, progress=False)
+    assert list(ds["sweep"].values) == ["up", "down"] and ds["done"].values.all()
+    # the P2 fold near 1.33 makes the down-sweep keep P2 where the up-sweep has P1
+    up, down = ds["period"].sel(sweep="up").values, ds["period"].sel(sweep="down").values
+    assert (up != down).any()
+    from geardyn.plotting import map_figures
+    names = sorted(p.name for p in map_figures(ds, tmp_path))
+    assert "ip_up.png" in names and "ip_down.png" in names and len(names) == 10

@@ -69,3 +69,15 @@ def test_toml(tmp_path):
         GearParams.from_toml(f)
     with pytest.raises(ParameterError, match="no such file"):
         GearParams.from_toml(tmp_path / "missing.toml")
+
+
+def test_numerics_import_without_presentation_libraries():
+    # STYLE.md: the numerics (and the map engine) import without matplotlib,
+    # xarray or dask; those load only when a figure or a store is made.
+    import subprocess
+    import sys
+    code = ("import sys, geardyn, geardyn.diagram, geardyn.sweep, geardyn.maps, geardyn.continuation;"
+            "bad = [m for m in ('matplotlib', 'xarray', 'dask', 'distributed', 'zarr') if m in sys.modules];"
+            "print(bad); sys.exit(1 if bad else 0)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr

@@ -2,17 +2,23 @@
 
 Which module owns what (each calls only the ones above it):
 
-==============  ==============================================================
-``params``      `GearParams`, the frozen, self-checking model parameters
-``_kernels``    compiled numba code: the field, DOP853, crossing location
-``integrate``   `flow`: periods of the model, monodromy, crossings, statistics
-``floquet``     multipliers, stability, critical kind
-``shooting``    Poincare-Newton shooting for period-n orbits (`shoot`)
-``metrics``     impact state, DC1, DC2, DLC, RMS from located crossings
-``attractor``   `find_attractor`: period detection, QP / chaos by Lyapunov
-``plotting``    figures (matplotlib; never imported by the numerics)
-``cli``         the ``geardyn`` command
-==============  ==============================================================
+================ ============================================================
+``params``       `GearParams`, the frozen, self-checking model parameters
+``_kernels``     compiled numba code: the field, DOP853, crossing location
+``integrate``    `flow`: periods of the model, monodromy, crossings, statistics
+``floquet``      multipliers, stability, critical kind
+``shooting``     Poincare-Newton shooting for period-n orbits (`shoot`)
+``metrics``      impact state, DC1, DC2, DLC, RMS from located crossings
+``attractor``    `find_attractor`: period detection, QP / chaos by Lyapunov
+``continuation`` pseudo-arclength continuation of period-n orbits
+``bifurcations`` PD / SN / NS / grazing test functions and their location
+``diagram``      `continue_orbits` (with PD branch switching), `brute_force`
+``sweep``        one map line: the CPNF strategy, or plain simulation
+``maps``         `compute_map`: lines as tasks (processes, Dask), Zarr store
+``results``      diagrams as xarray Datasets, NetCDF / CSV
+``plotting``     figures (matplotlib; never imported by the numerics)
+``cli``          the ``geardyn`` command
+================ ============================================================
 """
 
 __version__ = "0.1.0"

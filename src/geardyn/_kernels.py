@@ -42,9 +42,10 @@ from geardyn._layout import (
     ST_INT_X5SQ, ST_TIME, ST_X1_MIN, ST_X3_MIN, ST_X5_MIN,
 )
 
-# fused multiply-add and reassociation only: NaN and infinity keep their
-# meaning, so the non-finite checks below still work.
-_jit = njit(cache=True, fastmath={"contract", "reassoc", "nsz"}, error_model="numpy")
+# No fastmath: with reassociation a function compiled fresh and the same
+# function loaded from the cache can round differently, and a map must be
+# bit-identical whichever process (or Dask worker) computes a line.
+_jit = njit(cache=True, error_model="numpy")
 
 # DOP853 tableau (scipy's copy of Hairer's coefficients).
 _NS = _dop.N_STAGES                      # 12 stages of the method
