@@ -145,15 +145,20 @@ def rhs(t, y, ncol, p, reg, out):
 
 @_jit
 def _field(t, tg0, y, ncol, p, reg, dpar, out):
-    """rhs, plus the source term d f / d lambda in the last column when dpar >= 0.
-
-    That column then is the parameter sensitivity S' = A S + df/dlambda; dpar
-    is the index of lambda in p: b (14) or omega (15). For omega the forcing
-    depends on Omega tau, so the source carries the global time tg0 + t.
-    """
+    """rhs, plus the source term d f / d lambda in the last column when dpar >= 0."""
     rhs(t, y, ncol, p, reg, out)
-    if dpar < 0:
-        return
+    if dpar >= 0:
+        _add_source(t, tg0, y, ncol, p, reg, dpar, out)
+
+
+@_jit
+def _add_source(t, tg0, y, ncol, p, reg, dpar, out):
+    """The source d f / d lambda of the sensitivity column (the last one).
+
+    That column then is S' = A S + df/dlambda; dpar is the index of lambda
+    in p: b (14) or omega (15). For omega the forcing depends on Omega tau,
+    so the source carries the global time tg0 + t.
+    """
     o = 6 * (ncol - 1)
     r3 = reg[2]
     k13, k23 = p[7], p[8]
@@ -218,7 +223,10 @@ def _step(t, tg0, y, f0, h, ncol, p, reg, dpar, K, ytmp, ynew):
                 ha = h * a
                 for i in range(n):
                     ytmp[i] += ha * K[q, i]
-        _field(t + _C[s] * h, tg0, ytmp, ncol, p, reg, dpar, K[s])
+        # the hot path calls rhs directly: a wrapper here costs ~2x (call overhead)
+        rhs(t + _C[s] * h, ytmp, ncol, p, reg, K[s])
+        if dpar >= 0:
+            _add_source(t + _C[s] * h, tg0, ytmp, ncol, p, reg, dpar, K[s])
     for i in range(n):
         ynew[i] = y[i]
     for q in range(_NS):
@@ -226,7 +234,9 @@ def _step(t, tg0, y, f0, h, ncol, p, reg, dpar, K, ytmp, ynew):
         if hb != 0.0:
             for i in range(n):
                 ynew[i] += hb * K[q, i]
-    _field(t + h, tg0, ynew, ncol, p, reg, dpar, K[_NS])
+    rhs(t + h, ynew, ncol, p, reg, K[_NS])
+    if dpar >= 0:
+        _add_source(t + h, tg0, ynew, ncol, p, reg, dpar, K[_NS])
 
 
 @_jit
