@@ -13,7 +13,6 @@ import xarray as xr
 
 from geardyn.attractor import static_equilibrium
 from geardyn.cli import main
-from geardyn.errors import GeardynError
 from geardyn.maps import Interrupted, compute_map
 from geardyn.params import GearParams
 from geardyn.sweep import FIELDS, MapOptions, brute_line

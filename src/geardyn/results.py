@@ -60,7 +60,7 @@ def diagram_dataset(d: Diagram):
     }
     for m in _METRICS:
         data[m] = (("point",), cat(cols[m], (0,)))
-    for k, sw in enumerate(d.sweeps):
+    for sw in d.sweeps:
         pre = f"brute_{sw.direction}"
         data[f"{pre}_{d.parameter}"] = ((f"{pre}_sample",), sw.values)
         data[f"{pre}_section_x5"] = ((f"{pre}_sample", "record"), sw.section_x5)
