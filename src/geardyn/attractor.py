@@ -123,6 +123,23 @@ def minimal_period(orbit_strobe: np.ndarray, tol: float = 1e-7) -> int:
     return n
 
 
+def at_minimal_period(params: GearParams, shot: Shot, shooting: ShootingOptions = ShootingOptions(),
+                      tol: Tolerances = DEFAULT_TOL) -> Shot:
+    """The same orbit shot at its minimal period (a period-2n orbit may have shrunk onto period n)."""
+    d = minimal_period(flow(params, shot.state, shot.period, tol=tol).strobe)
+    return shot if d == shot.period else shoot(params, shot.state, d, options=shooting, tol=tol)
+
+
+def classify_non_periodic(lam: float, se: float, threshold: float) -> str:
+    """CH when the exponent exceeds ``threshold`` and 3 standard errors, QP within ``threshold``
+    of zero, UNRESOLVED when clearly negative (see the module docstring)."""
+    if lam > threshold and lam > 3 * se:
+        return CHAOTIC
+    if abs(lam) <= threshold:
+        return QUASI_PERIODIC
+    return UNRESOLVED
+
+
 def periodic_attractor(params: GearParams, shot: Shot, tol: Tolerances = DEFAULT_TOL) -> Attractor:
     """Metrics and section points of a converged orbit."""
     fl = flow(params, shot.state, shot.period, stats=True, tol=tol).raise_on_failure()
@@ -146,10 +163,7 @@ def find_attractor(params: GearParams, x0=None, *, options: AttractorOptions = A
             tried.add((n, done))
             shot = shoot(params, strobe[-1], n, options=shooting, tol=tol)
             if shot.success and shot.floquet.stable:
-                orbit = flow(params, shot.state, n, tol=tol).strobe
-                d = minimal_period(orbit)
-                if d < n:
-                    shot = shoot(params, shot.state, d, options=shooting, tol=tol)
+                shot = at_minimal_period(params, shot, shooting, tol)
                 if shot.success:
                     return periodic_attractor(params, shot, tol)
         if done >= options.max_transient:
@@ -166,14 +180,12 @@ def _non_periodic(params, x, options, tol) -> Attractor:
     if stats is None:
         raise ConvergenceError("integration failed in the statistics window")
     metrics = metrics_from_stats(params, stats)
-    if lam > options.chaos_threshold and lam > 3 * se:
-        kind, msg = CHAOTIC, f"largest Lyapunov exponent {lam:.3g} +- {se:.1g} > 0"
-    elif abs(lam) <= options.chaos_threshold:
-        kind, msg = QUASI_PERIODIC, f"largest Lyapunov exponent {lam:.3g} +- {se:.1g} ~ 0"
-    else:
-        kind = UNRESOLVED
-        msg = (f"no period <= {options.max_period} within {options.max_transient} periods, "
-               f"yet the Lyapunov exponent {lam:.3g} is negative: raise max_period or max_transient")
+    kind = classify_non_periodic(lam, se, options.chaos_threshold)
+    msg = {CHAOTIC: f"largest Lyapunov exponent {lam:.3g} +- {se:.1g} > 0",
+           QUASI_PERIODIC: f"largest Lyapunov exponent {lam:.3g} +- {se:.1g} ~ 0",
+           UNRESOLVED: f"no period <= {options.max_period} within {options.max_transient} periods, "
+                       f"yet the Lyapunov exponent {lam:.3g} is negative: raise max_period or "
+                       "max_transient"}[kind]
     period = kind if kind != UNRESOLVED else None
     return Attractor(kind, period, x, metrics, strobe, lyapunov=lam, lyapunov_stderr=se,
                      message=msg)

@@ -33,9 +33,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from geardyn.attractor import (AttractorOptions, CHAOTIC, PERIODIC, QUASI_PERIODIC, UNRESOLVED,
-                               detect_period,
-                               find_attractor, lyapunov_exponent, minimal_period, periodic_attractor,
-                               static_equilibrium)
+                               at_minimal_period, classify_non_periodic, detect_period, find_attractor,
+                               lyapunov_exponent, periodic_attractor, static_equilibrium)
 from geardyn.bifurcations import critical_eigenvector
 from geardyn.errors import GeardynError
 from geardyn.integrate import DEFAULT_TOL, flow
@@ -126,12 +125,9 @@ def _continue_periodic(p, x, n, options):
                 break
         else:
             return None
-    orbit = flow(p, shot.state, shot.period).strobe
-    d = minimal_period(orbit)
-    if d < shot.period:
-        shot = shoot(p, shot.state, d, options=_NEWTON)
-        if not (shot.success and shot.floquet.stable):
-            return None
+    shot = at_minimal_period(p, shot, _NEWTON)
+    if not (shot.success and shot.floquet.stable):
+        return None
     return periodic_attractor(p, shot)
 
 
@@ -200,14 +196,9 @@ def brute_line(line_params: list[GearParams], options: MapOptions = MapOptions()
             out.label[i] = label(met.impact, n)
             continue
         lam, se = lyapunov_exponent(p, x, options.window, tol=DEFAULT_TOL)
-        if lam > options.chaos_threshold and lam > 3 * se:
-            kind = CHAOTIC
-        elif abs(lam) <= options.chaos_threshold:
-            kind = QUASI_PERIODIC
-        else:
-            kind = None
+        kind = classify_non_periodic(lam, se, options.chaos_threshold)
         out.lyapunov[i] = lam
-        if kind is None:
+        if kind == UNRESOLVED:
             out.fail(i, f"no period <= {options.max_period} after {options.brute_transient} periods, "
                         f"Lyapunov exponent {lam:.3g} < 0")
             out.impact[i] = met.impact
