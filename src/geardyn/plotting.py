@@ -121,7 +121,8 @@ def _draw_multipliers(ax, att: Attractor):
     fq = att.floquet
     if fq is None:   # no orbit, no multipliers: say so in an empty panel (no axes to overlap)
         ax.set_axis_off()
-        lyap = "" if att.lyapunov is None else f"\nlargest Lyapunov exponent {att.lyapunov:.3g} per unit $\\tau$"
+        lyap = ("" if att.lyapunov is None
+                else f"\nlargest Lyapunov exponent {att.lyapunov:.3g} per unit $\\tau$")
         ax.text(0.5, 0.5, f"{motion_words(att)}:\nno periodic orbit, so no Floquet multipliers{lyap}",
                 ha="center", va="center", transform=ax.transAxes, wrap=True)
         ax.set_title("Floquet multipliers")
@@ -238,7 +239,7 @@ def draw_diagram(d):
             axk.axvline(bif.value, color="0.55", ls=":", lw=0.6, zorder=0)
     # brute force on top of the branches, small enough that the branches show through
     for sw in d.sweeps:
-        style = {**_BRUTE[sw.direction], "ls": "none", "zorder": 4, "rasterized": True}
+        style = {**_BRUTE[sw.direction], "ls": "none", "zorder": 4, "rasterized": True, "gid": "brute-force"}
         v = np.repeat(sw.values, sw.section_x5.shape[1])
         ax.plot(v, sw.section_x5.ravel(), **style)
         for k, key in enumerate(("dc1", "dc2", "dlc")):
@@ -314,6 +315,9 @@ def ip_classes(labels) -> list[dict]:
                      "text": f"{imp}/{cls}"}
             if key in periodic and imp in _IMPACT_CMAPS:
                 entry["face"] = plt.get_cmap(_IMPACT_CMAPS[imp])(shades[periodic.index(key)])
+                if cls.startswith("≥"):   # say which long periods the shade holds
+                    ns = sorted(int(lab.split("/")[1]) for lab in groups[key])
+                    entry["text"] += f" (P{ns[0]})" if len(ns) == 1 else f" (P{ns[0]}–P{ns[-1]})"
             elif cls in _NON_PERIODIC:
                 faces, entry["hatch"] = _NON_PERIODIC[cls]
                 entry["face"] = faces.get(imp, faces["2"])

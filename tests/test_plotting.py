@@ -1,0 +1,272 @@
+"""Figures: what a reader needs at a glance, checked on the figure objects.
+
+Each test names the defect it guards against (issue 7, items 16 to 19).
+"""
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+import xarray as xr  # noqa: E402
+from matplotlib.collections import QuadMesh  # noqa: E402
+from matplotlib.colors import same_color, to_rgb  # noqa: E402
+
+from geardyn import plotting  # noqa: E402
+from geardyn.attractor import CHAOTIC, Attractor, periodic_attractor  # noqa: E402
+from geardyn.diagram import brute_force, continue_orbits  # noqa: E402
+from geardyn.integrate import flow  # noqa: E402
+from geardyn.metrics import orbit_metrics  # noqa: E402
+from geardyn.params import GearParams  # noqa: E402
+from geardyn.shooting import shoot  # noqa: E402
+
+from conftest import VALIDATION_STATE  # noqa: E402
+
+# every kind of label a map produces, long periods included
+LABELS = ["0/1", "1/1", "1/2", "1/4", "1/8", "1/CH", "1/QP", "2/1", "2/2", "2/4", "2/8", "2/10",
+          "2/16", "2/30", "2/QP", "2/CH", "2/?", "?/?"]
+
+
+def _map_part(var_values=None, labels=None):
+    """A small (b, omega) Dataset shaped like one sweep of a map store."""
+    om, bb = np.linspace(1.0, 2.0, 9), np.linspace(0.0, 0.5, 6)
+    shape = (len(bb), len(om))
+    lab = np.resize(np.array(labels or LABELS, dtype="<U16"), shape)
+    data = {"label": (("b", "omega"), lab)}
+    for k, v in (var_values or {}).items():
+        data[k] = (("b", "omega"), np.resize(np.asarray(v, dtype=float), shape))
+    return xr.Dataset(data, coords={"b": bb, "omega": om})
+
+
+def _overlaps(a, b) -> bool:
+    return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
+
+
+def _legends_clear_of_axes(fig):
+    """No legend inside an axes, and every figure legend clear of every data axes."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    data_axes = [ax for ax in fig.axes if ax.axison and ax.get_label() != "<colorbar>"]
+    assert all(ax.get_legend() is None for ax in fig.axes)
+    assert fig.legends
+    for leg in fig.legends:
+        box = leg.get_window_extent(renderer)
+        for ax in data_axes:
+            assert not _overlaps(box, ax.get_window_extent(renderer)), (leg, ax.get_title())
+
+
+def _all_text(fig):
+    return [t.get_text() for t in fig.findobj(matplotlib.text.Text)]
+
+
+# --------------------------------------------------------------------------- I/P map (item 16)
+
+def test_ip_long_periods_are_one_entry_per_impact_state():
+    classes = plotting.ip_classes(LABELS)
+    texts = [c["text"] for c in classes]
+    long2 = [c for c in classes if c["key"] == ("2", "≥8")]
+    assert len(long2) == 1 and sorted(long2[0]["labels"]) == ["2/10", "2/16", "2/30", "2/8"]
+    assert "≥8" in long2[0]["text"] and "P8" in long2[0]["text"] and "P30" in long2[0]["text"]
+    assert not any(t.startswith(("2/10", "2/16", "2/30")) for t in texts)
+    assert [c["key"] for c in classes if c["key"][0] == "1"] == [
+        ("1", "1"), ("1", "2"), ("1", "4"), ("1", "≥8"), ("1", "QP"), ("1", "CH")]
+    assert len(classes) == 15
+
+
+def test_ip_one_hue_family_per_impact_state_lightness_by_period():
+    classes = [c for c in plotting.ip_classes(LABELS) if c["hatch"] is None and c["key"][0] != "?"
+               and c["key"][1] != "?"]
+    for c in classes:
+        r, g, b = to_rgb(c["face"])
+        imp = c["key"][0]
+        assert {"0": b > max(r, g), "1": g > max(r, b), "2": r > g > b}[imp], c["text"]
+    for imp in "012":   # longer period, darker shade
+        lum = [sum(to_rgb(c["face"])) for c in classes if c["key"][0] == imp]
+        assert lum == sorted(lum, reverse=True) and len(set(lum)) == len(lum)
+
+
+def test_ip_non_periodic_hatched_unresolved_grey_all_distinct():
+    classes = plotting.ip_classes(LABELS)
+    by = {c["key"]: c for c in classes}
+    for key in (("1", "QP"), ("2", "QP"), ("1", "CH"), ("2", "CH")):
+        assert by[key]["hatch"]
+    # 1/CH and 2/CH differ in their hatch colour, the impact state's hue
+    assert not same_color(by[("1", "CH")]["hatch_colour"], by[("2", "CH")]["hatch_colour"])
+    grey = to_rgb(by[("2", "?")]["face"])
+    assert grey[0] == grey[1] == grey[2] and 0.4 < grey[0] < 0.8 and "unresolved" in by[("2", "?")]["text"]
+    looks = {(to_rgb(c["face"]), c["hatch"], c["hatch_colour"]) for c in classes}
+    assert len(looks) == len(classes)
+    faces = [to_rgb(c["face"]) for c in classes if c["hatch"] is None]
+    assert min(np.abs(np.subtract(a, b)).sum() for i, a in enumerate(faces) for b in faces[i + 1:]) > 0.08
+
+
+def test_ip_map_legend_title_says_what_impact_means_and_titles_are_clean():
+    fig = plotting.draw_ip_map(_map_part(), ", $\\Omega$ swept up")
+    try:
+        _legends_clear_of_axes(fig)
+        leg = fig.legends[0]
+        title = leg.get_title().get_text()
+        assert "0: the teeth never separate" in title and "no back-side contact" in title
+        assert "2: back-side contact" in title
+        texts = [t.get_text() for t in leg.get_texts()]
+        assert "2/QP" in texts and "2/CH" in texts and "2/? unresolved" in texts
+        assert len([t for t in texts if t.startswith("2/≥8")]) == 1
+        ax_title = fig.axes[0].get_title()
+        assert "((" not in ax_title and ") (" not in ax_title and "$\\Omega$" in ax_title
+        assert not any("Omega" in t.replace("\\Omega", "") for t in _all_text(fig))
+        # hatches drawn over the chaotic and quasi-periodic cells
+        hatched = [p for p in fig.axes[0].patches if p.get_hatch()]
+        assert {p.get_hatch() for p in hatched} == {"....", "////"} and len(hatched) == 4
+    finally:
+        plt.close(fig)
+
+
+def test_cells_path_covers_exactly_the_marked_cells():
+    mask = np.array([[0, 1, 1, 0, 1], [1, 1, 1, 1, 1]], dtype=bool)
+    xe, ye = np.arange(6.0), np.arange(3.0)
+    path = plotting._cells_path(mask, xe, ye)
+    centres = [(i + 0.5, j + 0.5) for j in range(2) for i in range(5)]
+    polygons = [matplotlib.path.Path(poly) for poly in path.to_polygons()]
+    inside = [any(poly.contains_point(c) for poly in polygons) for c in centres]
+    assert inside == mask.ravel().tolist()
+    assert len(path.to_polygons()) == 3   # runs merged: (1-2), (4), (0-4)
+
+
+# --------------------------------------------------------------------------- DC maps (item 17)
+
+def test_zero_dc2_masked_as_its_own_neutral_colour():
+    values = [0.0, 1e-4, 0.02, 0.3, 0.0, 0.1]
+    part = _map_part({"dc2": values})
+    fig = plotting.draw_field_map(part, "dc2")
+    try:
+        meshes = [c for c in fig.axes[0].collections if isinstance(c, QuadMesh)]
+        zero_layer, data = meshes
+        v = part["dc2"].values
+        arr = data.get_array()
+        assert np.array_equal(np.ma.getmaskarray(arr).reshape(v.shape), v == 0.0)  # zero not colour-mapped
+        assert not np.ma.getmaskarray(arr).reshape(v.shape)[v > 0].any()           # 1e-4 is
+        zero_rgba = zero_layer.to_rgba(zero_layer.get_array())
+        assert np.ma.count(zero_layer.get_array()) == (v == 0).sum()
+        assert same_color(zero_rgba[~np.ma.getmaskarray(zero_layer.get_array())][0], plotting.ZERO_COLOUR)
+        cmap = data.get_cmap()
+        assert cmap.name == "magma" and not same_color(cmap(0.0), plotting.ZERO_COLOUR)
+        assert data.norm.vmin == 0.0
+        colourbar_ax = [ax for ax in fig.axes if ax is not fig.axes[0]][0]
+        assert "DC2" in colourbar_ax.get_ylabel() and "x_5 < -b" in colourbar_ax.get_ylabel()
+        assert any("DC2 = 0: no back-side contact" in t for t in _all_text(fig))
+        _legends_clear_of_axes(fig)
+    finally:
+        plt.close(fig)
+
+
+@pytest.mark.parametrize("var", list(plotting.FIELDS))
+def test_field_maps_perceptually_uniform_and_labelled(var):
+    fig = plotting.draw_field_map(_map_part({var: [0.0, 0.2, 0.5, 1.0]}), var)
+    try:
+        mesh = [c for c in fig.axes[0].collections if isinstance(c, QuadMesh)][-1]
+        assert mesh.get_cmap().name in ("viridis", "magma", "inferno", "cividis", "plasma")
+        label = fig.axes[-1].get_ylabel()
+        assert label == plotting.FIELDS[var][0] and (var.upper() in label or "RMS" in label)
+    finally:
+        plt.close(fig)
+
+
+def test_map_figures_write_every_file(tmp_path):
+    part = _map_part({k: [0.0, 0.1, 0.4] for k in plotting.FIELDS})
+    ds = part.expand_dims(sweep=["up"])
+    names = sorted(p.name for p in plotting.map_figures(ds, tmp_path))
+    assert names == ["dc1.png", "dc2.png", "dlc.png", "ip.png", "rms.png"]
+    assert all((tmp_path / n).stat().st_size > 10_000 for n in names)
+
+
+# --------------------------------------------------------------------------- point figure (item 18)
+
+@pytest.fixture(scope="module")
+def validation_orbit():
+    p = GearParams(b=0.1, omega=1.5275)
+    return p, periodic_attractor(p, shoot(p, VALIDATION_STATE, 1))
+
+
+@pytest.fixture(scope="module")
+def chaotic_motion():
+    """A non-periodic Attractor as find_attractor returns it at b = 0.2, Omega = 1.4 (2/CH); built
+    from a short run, since only the figure's layout is under test here."""
+    p = GearParams(b=0.2, omega=1.4)
+    x = flow(p, VALIDATION_STATE, 200).raise_on_failure().end
+    strobe = flow(p, x, 300).raise_on_failure().strobe
+    return p, Attractor(CHAOTIC, CHAOTIC, x, orbit_metrics(p, x, 300), strobe, lyapunov=0.0207,
+                        lyapunov_stderr=0.001, message="test")
+
+
+def test_point_title_names_the_period_and_legend_is_outside(validation_orbit):
+    p, att = validation_orbit
+    fig = plotting.draw_point(p, att)
+    try:
+        title = fig._suptitle.get_text()
+        assert "period 1" in title and "periodic" not in title and "$\\Omega$ = 1.5275" in title
+        assert "-1.0015" in _all_text(fig)           # the PD multiplier, written next to it
+        _legends_clear_of_axes(fig)
+    finally:
+        plt.close(fig)
+
+
+def test_point_non_periodic_text_clear_of_axes(chaotic_motion):
+    p, att = chaotic_motion
+    fig = plotting.draw_point(p, att)
+    try:
+        _legends_clear_of_axes(fig)
+        assert "chaotic (CH)" in fig._suptitle.get_text()
+        panel = fig.axes[3]
+        assert not panel.axison and not panel.lines        # no circle or axis lines to run into
+        renderer = fig.canvas.get_renderer()
+        (text,) = panel.texts
+        assert "no Floquet multipliers" in text.get_text() and "0.0207" in text.get_text()
+        box, cell = text.get_window_extent(renderer), panel.get_window_extent(renderer)
+        assert cell.x0 <= box.x0 and box.x1 <= cell.x1 and cell.y0 <= box.y0 and box.y1 <= cell.y1
+    finally:
+        plt.close(fig)
+
+
+# --------------------------------------------------------------------------- diagram (item 19)
+
+@pytest.fixture(scope="module")
+def small_diagram():
+    p = GearParams(b=0.1)
+    d = continue_orbits(p, "omega", 1.49, 1.56, max_period=2)
+    for values in (np.linspace(1.49, 1.56, 8), np.linspace(1.56, 1.49, 8)):
+        d.sweeps.append(brute_force(p, "omega", values))
+    return d
+
+
+def test_diagram_legend_words_and_colours():
+    handles = plotting.diagram_legend_handles({1, 2, 4, 8}, {"PD", "SN", "NS", "grazing"}, {"up", "down"})
+    labels = [h.get_label() for h in handles]
+    assert "grazing" in labels and "G" not in labels
+    assert any("bifurcation values" in lab for lab in labels)          # the faint vertical lines
+    assert sum("brute-force" in lab for lab in labels) == 2
+    pd_colour = plotting.BIFURCATION_STYLE["PD"][1]
+    ns_colour = plotting.BIFURCATION_STYLE["NS"][1]
+    for n in (1, 2, 4, 8, 16, 32):
+        assert not same_color(plotting.period_colour(n), pd_colour)
+        assert not same_color(plotting.period_colour(n), ns_colour)
+
+
+def test_diagram_brute_force_on_top_plain_mu_ticks_legend_outside(small_diagram):
+    fig = plotting.draw_diagram(small_diagram)
+    try:
+        _legends_clear_of_axes(fig)
+        top = fig.axes[0]
+        branch_z = [ln.get_zorder() for ln in top.lines if ln.get_linestyle() in ("-", "--")]
+        brute_z = [ln.get_zorder() for ln in top.lines if ln.get_gid() == "brute-force"]
+        assert branch_z and len(brute_z) == 2 and min(brute_z) > max(branch_z)
+        mu_ax = fig.axes[1]
+        labels = [t.get_text() for t in mu_ax.get_yticklabels() if t.get_text()]
+        values = [float(t) for t in labels]                     # plain numbers, no 10^x
+        assert any(v > 1 for v in values) and 1.0 in values
+        lo, hi = mu_ax.get_ylim()
+        assert all(lo <= v <= hi for v in values)
+        assert top.get_title() == "bifurcation diagram along $\\Omega$, $b$ = 0.1"
+        assert any(ln.get_linestyle() == ":" for ln in fig.axes[2].lines)   # bifurcation values
+    finally:
+        plt.close(fig)
