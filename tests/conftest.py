@@ -3,7 +3,7 @@ import pytest
 
 from geardyn.params import GearParams
 
-# MODEL.md section 5: the period-1 orbit at b = 0.1, Omega = 1.5275.
+# docs/model.md section 5: the period-1 orbit at b = 0.1, Omega = 1.5275.
 VALIDATION_STATE = np.array([-0.07315399, -0.06968287, 0.07315399, 0.06968287,
                              0.49336368, -0.26802584])
 VALIDATION_MULTIPLIERS = np.array([-1.00150, -0.10498 + 0.91502j, -0.10498 - 0.91502j,
@@ -16,7 +16,7 @@ def params():
 
 
 def model_matrices(p: GearParams):
-    """A, c and the error-excitation direction d of MODEL.md's equations with b = 0, alpha = 0.
+    """A, c and the error-excitation direction d of docs/model.md's equations with b = 0, alpha = 0.
 
     Written out from the printed equations, independently of the kernel.
     """

@@ -53,7 +53,7 @@ def test_located_bifurcations_satisfy_their_test_functions(diagram_b01):
 def test_pd_of_model_md_and_period_bubbling(diagram_b01):
     d = diagram_b01
     pds = sorted(b.value for b in d.bifurcations if b.type == "PD" and b.period == 1)
-    # MODEL.md section 5: the multiplier at Omega = 1.5275 is -1.00150, so the
+    # docs/model.md section 5: the multiplier at Omega = 1.5275 is -1.00150, so the
     # PD itself lies a little above; the located point must be within 5e-4
     # and the multiplier there exactly -1.
     upper = pds[-1]

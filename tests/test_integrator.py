@@ -106,7 +106,7 @@ def test_measured_convergence_order(case):
 
 
 def test_b_independence_while_in_contact():
-    # MODEL.md section 3: while the teeth stay in contact x5 - b does not depend on b.
+    # docs/model.md section 3: while the teeth stay in contact x5 - b does not depend on b.
     x = np.array([-0.07, -0.06, 0.07, 0.06, 0.45, -0.1])
     p = GearParams(b=0.0, omega=1.2, fah=0.01)
     t = np.linspace(0, p.period, 9)

@@ -38,7 +38,7 @@ def _param_fields():
 
 
 def _add_param_options(cmd, ranges: bool = False):
-    group = cmd.add_argument_group("model parameters (MODEL.md section 2; defaults there)")
+    group = cmd.add_argument_group("model parameters (docs/model.md section 2; defaults there)")
     defaults = GearParams()
     for name in _param_fields():
         helptext = f"default {getattr(defaults, name)}"

@@ -1,4 +1,4 @@
-"""Floquet analysis of a periodic orbit from its monodromy matrix (MODEL.md section 4)."""
+"""Floquet analysis of a periodic orbit from its monodromy matrix (docs/model.md section 4)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Per-attractor metrics (MODEL.md section 4) from the located crossing times.
+"""Per-attractor metrics (docs/model.md section 4) from the located crossing times.
 
 The duty cycles are ratios of times between located crossings of x5 = +-b,
 the RMS is a Gauss-Legendre integral of the dense output, and the extrema of
@@ -69,5 +69,5 @@ def orbit_metrics(params: GearParams, x0, periods: int, tol: Tolerances = DEFAUL
 
 
 def label(impact: int, period) -> str:
-    """The I/P label of MODEL.md, e.g. "0/1", "1/2", "2/QP", "1/CH"."""
+    """The I/P label of docs/model.md, e.g. "0/1", "1/2", "2/QP", "1/CH"."""
     return f"{impact}/{period}"

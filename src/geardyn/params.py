@@ -1,4 +1,4 @@
-"""Model parameters of the spur-gear backlash model (MODEL.md section 2).
+"""Model parameters of the spur-gear backlash model (docs/model.md section 2).
 
 `GearParams` is frozen and checks itself; change it with `dataclasses.replace`
 or `GearParams.replace`. `GearParams.to_array` packs it into the flat float64
@@ -27,14 +27,14 @@ _NON_NEGATIVE = ("z11", "z22", "z13", "z23", "z33", "k11", "k22", "k13", "k23", 
 
 @dataclass(frozen=True, slots=True)
 class GearParams:
-    """Dimensionless parameters; the defaults are those of MODEL.md section 2.
+    """Dimensionless parameters; the defaults are those of docs/model.md section 2.
 
     ``b`` is the mesh backlash b3. ``alpha``/``phi`` are the amplitudes and
     phases of the mesh-stiffness harmonics, k(tau) = 1 + sum_j alpha_j
     cos(j Omega tau + phi_j); ``fah``/``psi`` those of the static transmission
     error e(tau) = sum_j fah_j cos(j Omega tau + psi_j). Harmonic j is entry
     j-1 of each tuple. The default point (b = 0.1, Omega = 1.5275) is the
-    validation point of MODEL.md section 5.
+    validation point of docs/model.md section 5.
     """
 
     z11: float = 0.02
@@ -96,7 +96,7 @@ class GearParams:
 
     @property
     def trace(self) -> float:
-        """Trace of the Jacobian, the same in every region (MODEL.md section 3)."""
+        """Trace of the Jacobian, the same in every region (docs/model.md section 3)."""
         return -2.0 * (self.z11 + self.z22 + self.z33 + self.z13 + self.z23)
 
     def replace(self, **changes) -> "GearParams":
