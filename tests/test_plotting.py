@@ -115,9 +115,23 @@ def test_ip_map_legend_title_says_what_impact_means_and_titles_are_clean():
         ax_title = fig.axes[0].get_title()
         assert "((" not in ax_title and ") (" not in ax_title and "$\\Omega$" in ax_title
         assert not any("Omega" in t.replace("\\Omega", "") for t in _all_text(fig))
-        # hatches drawn over the chaotic and quasi-periodic cells
+        # hatches drawn over the chaotic, quasi-periodic and failed cells
         hatched = [p for p in fig.axes[0].patches if p.get_hatch()]
-        assert {p.get_hatch() for p in hatched} == {"....", "////"} and len(hatched) == 4
+        assert {p.get_hatch() for p in hatched} == {"....", "////", "xxxx"} and len(hatched) == 5
+    finally:
+        plt.close(fig)
+
+
+def test_ip_failed_and_pending_points_are_marked_apart_from_the_rest():
+    classes = plotting.ip_classes(["1/2", "", "?/?", "0/1"])
+    assert [c["text"] for c in classes] == ["0/1", "1/2", "?/? failed", "not computed"]
+    failed, pending = classes[2], classes[3]
+    assert failed["hatch"] and not pending["hatch"] and failed["labels"] == ["?/?"]
+    handles, texts, ncol, height = plotting._legend_columns(classes)
+    assert ncol == 3 and texts[2 * height:2 * height + 3] == ["other", "?/? failed", "not computed"]
+    fig = plotting.draw_ip_map(_map_part(labels=[""]))   # a map with nothing computed yet
+    try:
+        assert [t.get_text() for t in fig.legends[0].get_texts()] == ["other", "not computed"]
     finally:
         plt.close(fig)
 

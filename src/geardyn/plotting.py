@@ -278,7 +278,9 @@ LONG_PERIOD = 8
 _NON_PERIODIC = {"QP": ({"1": "#cbb7e6", "2": "#7b4fb8"}, "...."),
                  "CH": ({"1": "#262626", "2": "#262626"}, "////")}
 _HATCH_COLOUR = {"1": "#74c476", "2": "#fd8d3c"}
-UNRESOLVED_COLOUR, FAILED_COLOUR = "#9a9a9a", "#ffffff"
+UNRESOLVED_COLOUR = "#9a9a9a"
+#: Failed points (label "?/?") are white with red crosses; points not computed yet plain white.
+FAILED_LOOK, PENDING_COLOUR = ("#ffffff", "xxxx", "tab:red"), "#ffffff"
 _CLASS_ORDER = ("QP", "CH", "?")
 
 
@@ -300,14 +302,15 @@ def ip_classes(labels) -> list[dict]:
     """The legend classes of the I/P labels present, in legend order: one dict each with
     ``key`` (impact, class), ``text``, ``labels`` (the I/P labels it holds), ``face``, ``hatch``
     and ``hatch_colour``. Hue by impact state, lightness by period (long periods one shade),
-    QP and CH hatched, unresolved grey, failed points white."""
+    QP and CH hatched, unresolved grey, failed points crossed, points not computed (label "")
+    white."""
     groups: dict = {}
-    for lab in sorted({lab for lab in np.asarray(labels).ravel() if lab}):
-        groups.setdefault(ip_class(lab), []).append(lab)
+    for lab in sorted(set(np.asarray(labels).ravel())):
+        groups.setdefault(ip_class(lab) if lab else ("", ""), []).append(lab)
     out = []
-    for imp in sorted({k[0] for k in groups}):
+    for imp in sorted({k[0] for k in groups}, key=lambda i: (i not in ("0", "1", "2"), i == "", i)):
         keys = sorted((k for k in groups if k[0] == imp), key=lambda k: _class_rank(k[1]))
-        periodic = [k for k in keys if k[1][-1].isdigit()]
+        periodic = [k for k in keys if k[1][-1:].isdigit()]
         shades = np.linspace(0.3, 0.9, len(periodic)) if len(periodic) > 1 else [0.55]
         for key in keys:
             cls = key[1]
@@ -322,8 +325,11 @@ def ip_classes(labels) -> list[dict]:
                 faces, entry["hatch"] = _NON_PERIODIC[cls]
                 entry["face"] = faces.get(imp, faces["2"])
                 entry["hatch_colour"] = _HATCH_COLOUR.get(imp, "w")
+            elif imp == "":
+                entry["face"], entry["text"] = PENDING_COLOUR, "not computed"
             elif imp == "?":
-                entry["face"], entry["text"] = FAILED_COLOUR, "?/? failed"
+                entry["face"], entry["hatch"], entry["hatch_colour"] = FAILED_LOOK
+                entry["text"] = "?/? failed"
             else:
                 entry["face"], entry["text"] = UNRESOLVED_COLOUR, f"{imp}/? unresolved"
             out.append(entry)
@@ -354,12 +360,11 @@ def _legend_columns(classes):
     """Legend handles arranged one column per impact state, a bold header on top of each."""
     columns = {}
     for c in classes:
-        imp = c["key"][0]
-        col = columns.setdefault(imp, [(Patch(facecolor="none", edgecolor="none"),
-                                        _IMPACT_HEADERS.get(imp, "other"))])
+        header = _IMPACT_HEADERS.get(c["key"][0], "other")
+        col = columns.setdefault(header, [(Patch(facecolor="none", edgecolor="none"), header)])
         col.append((Patch(facecolor=c["face"], hatch=c["hatch"],
                           edgecolor=c["hatch_colour"] or "0.6", lw=0.5), c["text"]))
-    height = max(len(col) for col in columns.values())
+    height = max((len(col) for col in columns.values()), default=0)
     handles, texts = [], []
     for col in columns.values():   # matplotlib fills legend columns top to bottom
         col = col + [(Patch(facecolor="none", edgecolor="none"), "")] * (height - len(col))
@@ -380,8 +385,8 @@ def draw_ip_map(part, title_sweep: str = ""):
     fig, ax = plt.subplots(figsize=(7.8, 6.6), layout="constrained")
     from matplotlib.colors import BoundaryNorm, ListedColormap
     cmap = ListedColormap([c["face"] for c in classes] or ["w"])
-    ax.pcolormesh(om, bb, code, cmap=cmap, norm=BoundaryNorm(np.arange(len(classes) + 1) - 0.5,
-                                                             max(len(classes), 1)),
+    n = max(len(classes), 1)
+    ax.pcolormesh(om, bb, code, cmap=cmap, norm=BoundaryNorm(np.arange(n + 1) - 0.5, n),
                   shading="nearest", rasterized=True)
     xe, ye = _cell_edges(om), _cell_edges(bb)
     for i, c in enumerate(classes):
@@ -389,11 +394,12 @@ def draw_ip_map(part, title_sweep: str = ""):
             ax.add_patch(PathPatch(_cells_path(code == i, xe, ye), facecolor="none", lw=0,
                                    edgecolor=c["hatch_colour"], hatch=c["hatch"]))
     handles, texts, ncol, height = _legend_columns(classes)
-    leg = fig.legend(handles, texts, loc="outside lower center", ncol=ncol, frameon=False,
-                     title=IP_LEGEND_TITLE, columnspacing=2.5)
-    for k, text in enumerate(leg.get_texts()):
-        if k % height == 0:
-            text.set_fontweight("bold")
+    if handles:
+        leg = fig.legend(handles, texts, loc="outside lower center", ncol=ncol, frameon=False,
+                         title=IP_LEGEND_TITLE, columnspacing=2.5)
+        for k, text in enumerate(leg.get_texts()):
+            if k % height == 0:
+                text.set_fontweight("bold")
     ax.set(xlabel=f"mesh frequency ratio {OMEGA}", ylabel="backlash $b$",
            title="impact state / period (I/P)" + title_sweep)
     return fig
