@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Patch, PathPatch  # noqa: E402
 from matplotlib.path import Path as MplPath  # noqa: E402
-from matplotlib.ticker import FixedLocator, NullFormatter, NullLocator  # noqa: E402
+from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter, NullLocator  # noqa: E402
 
 from geardyn.attractor import Attractor  # noqa: E402
 from geardyn.integrate import flow  # noqa: E402
@@ -28,6 +28,7 @@ _STYLE = {"font.size": 10, "axes.titlesize": 10, "axes.labelsize": 10, "legend.f
           "legend.title_fontsize": 8, "hatch.linewidth": 0.8}
 _DPI = 160
 _APART, _BACK = "#f4d7a1", "#f2a7a7"   # the shaded bands |x5| < b and x5 < -b
+_SAMPLES = 400   # samples per forcing period in the point figure
 OMEGA = r"$\Omega$"
 IMPACT_WORDS = {0: "no impact", 1: "single-sided impact", 2: "double-sided impact"}
 
@@ -73,11 +74,11 @@ def draw_point(params: GearParams, att: Attractor, periods_shown: int | None = N
     (12) periods from its section point.
     """
     n = att.period if isinstance(att.period, int) else (periods_shown or 12)
-    t = np.linspace(0.0, n * params.period, 400 * n + 1)
+    t = np.linspace(0.0, n * params.period, _SAMPLES * n + 1)
     fl = flow(params, att.state, n, t_eval=t, max_events=10_000).raise_on_failure()
     x5, x6 = fl.x[:, 4], fl.x[:, 5]
     pad = 0.08 * (x5.max() - x5.min() + 1e-9)
-    xlim = (min(x5.min(), -params.b) - pad, max(x5.max(), params.b) + pad)
+    x5_range = (min(x5.min(), -params.b) - pad, max(x5.max(), params.b) + pad)
 
     fig, axes = plt.subplots(2, 2, figsize=(9.5, 7.6), layout="constrained")
     ax = axes[0, 0]
@@ -85,15 +86,15 @@ def draw_point(params: GearParams, att: Attractor, periods_shown: int | None = N
     ax.plot(t, x5, color="k", lw=1.0)
     mesh = fl.crossings.clearance == 2
     ax.plot(fl.crossings.time[mesh], fl.crossings.state[mesh, 4], "o", ms=3, color="tab:blue")
-    ax.set(xlim=(t[0], t[-1]), ylim=xlim, xlabel=r"$\tau$", ylabel=r"$x_5$ (dynamic transmission error)",
+    ax.set(xlim=(t[0], t[-1]), ylim=x5_range, xlabel=r"$\tau$", ylabel=r"$x_5$ (dynamic transmission error)",
            title=f"time history over {n} forcing period{'s' if n > 1 else ''}")
 
     ax = axes[0, 1]
     _shade_backlash(ax, params.b, horizontal=False)
     ax.plot(x5, x6, color="k", lw=0.9)
-    shown = fl.x[::400]   # the section points of the stretch drawn (samples at tau = k T)
+    shown = fl.x[::_SAMPLES]   # the section points of the stretch drawn (samples at tau = k T)
     ax.plot(shown[:, 4], shown[:, 5], "o", ms=4, color="tab:red", zorder=3)
-    ax.set(xlim=xlim, xlabel=r"$x_5$", ylabel=r"$x_6 = x_5'$", title="phase portrait")
+    ax.set(xlim=x5_range, xlabel=r"$x_5$", ylabel=r"$x_6 = x_5'$", title="phase portrait")
 
     ax = axes[1, 0]
     ax.plot(att.strobe[:, 4], att.strobe[:, 5], ".", ms=3 if len(att.strobe) > 50 else 8, color="tab:red")
@@ -161,7 +162,10 @@ BIFURCATION_STYLE = {"PD": ("v", "tab:red", "period doubling (PD)"),
 #: Brute-force sweeps: marker style and legend text per direction (drawn over the branches).
 _BRUTE = {"up": dict(marker="o", ms=1.0, mew=0, color="k", alpha=0.9),
           "down": dict(marker="o", ms=2.8, mew=0.35, mfc="none", color="0.45", alpha=0.8)}
-MU_TICKS = (0.1, 0.2, 0.3, 0.5, 0.7, 1, 1.5, 2, 3, 5, 10, 20, 50, 100, 200, 500, 1000)
+#: Plain-number ticks of the max |mu| axis: a coarse set, and a fine one for narrow ranges.
+MU_TICKS = (0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 1, 1.5, 2, 3, 5, 10, 20, 50, 100, 200, 500,
+            1e3, 1e4, 1e5, 1e6)
+MU_TICKS_FINE = (0.5, 0.6, 0.7, 0.8, 0.9, 1, 1.2, 1.5, 2, 2.5, 3)
 
 
 def period_colour(n: int):
@@ -180,12 +184,12 @@ def _runs(mask):
 
 
 def _plain_log_axis(ax, lo, hi):
-    """Log scale with plain-number ticks from MU_TICKS (1, 1.5, 2, ... rather than 10^0)."""
+    """Log scale with plain-number ticks (0.7, 1, 1.5, ... rather than 10^0)."""
     ax.set_yscale("log")
     ax.set_ylim(lo, hi)
-    ticks = [t for t in MU_TICKS if lo <= t <= hi]
+    ticks = [t for t in (MU_TICKS_FINE if hi / lo < 3 else MU_TICKS) if lo <= t <= hi]
     ax.yaxis.set_major_locator(FixedLocator(ticks))
-    ax.yaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     ax.yaxis.set_minor_locator(NullLocator())
     ax.yaxis.set_minor_formatter(NullFormatter())
 
@@ -251,7 +255,7 @@ def draw_diagram(d):
            title=f"bifurcation diagram along {words.get(name, name)}, "
                  f"{words[fixed]} = {getattr(d.params, fixed):g}")
     axes[1].axhline(1.0, color="0.4", lw=0.8)
-    mu = np.concatenate(mu_all) if mu_all else np.array([1.0])
+    mu = np.concatenate([*mu_all, [1.0]])
     mu = mu[np.isfinite(mu) & (mu > 0)]
     _plain_log_axis(axes[1], min(0.9 * mu.min(), 0.9), max(1.15 * mu.max(), 1.2))
     axes[1].set(ylabel=r"max $|\mu|$")
