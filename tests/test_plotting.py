@@ -174,6 +174,17 @@ def test_zero_dc2_masked_as_its_own_neutral_colour():
         plt.close(fig)
 
 
+def test_all_zero_dc2_map_is_neutral_with_a_scale_from_zero():
+    # a zoom into a single-sided region: no back-side contact anywhere
+    fig = plotting.draw_field_map(_map_part({"dc2": [0.0]}), "dc2")
+    try:
+        zero_layer, data = [c for c in fig.axes[0].collections if isinstance(c, QuadMesh)]
+        assert np.ma.getmaskarray(data.get_array()).all() and np.ma.count(zero_layer.get_array()) == 54
+        assert (data.norm.vmin, data.norm.vmax) == (0.0, 1.0)
+    finally:
+        plt.close(fig)
+
+
 @pytest.mark.parametrize("var", list(plotting.FIELDS))
 def test_field_maps_perceptually_uniform_and_labelled(var):
     fig = plotting.draw_field_map(_map_part({var: [0.0, 0.2, 0.5, 1.0]}), var)

@@ -16,6 +16,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.colors import BoundaryNorm, ListedColormap  # noqa: E402
 from matplotlib.patches import Patch, PathPatch  # noqa: E402
 from matplotlib.path import Path as MplPath  # noqa: E402
 from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter, NullLocator  # noqa: E402
@@ -280,7 +281,7 @@ IP_LEGEND_TITLE = ("I/P = impact state / period.  Impact 0: the teeth never sepa
 LONG_PERIOD = 8
 #: Non-periodic classes: face colour per impact state, and a hatch (hatch colour = impact hue).
 _NON_PERIODIC = {"QP": ({"1": "#cbb7e6", "2": "#7b4fb8"}, "...."),
-                 "CH": ({"1": "#262626", "2": "#262626"}, "////")}
+                 "CH": (dict.fromkeys("12", "#262626"), "////")}
 _HATCH_COLOUR = {"1": "#74c476", "2": "#fd8d3c"}
 UNRESOLVED_COLOUR = "#9a9a9a"
 #: Failed points (label "?/?") are white with red crosses; points not computed yet plain white.
@@ -387,7 +388,6 @@ def draw_ip_map(part, title_sweep: str = ""):
     for i, c in enumerate(classes):
         code[np.isin(labels, c["labels"])] = i
     fig, ax = plt.subplots(figsize=(7.8, 6.6), layout="constrained")
-    from matplotlib.colors import BoundaryNorm, ListedColormap
     cmap = ListedColormap([c["face"] for c in classes] or ["w"])
     n = max(len(classes), 1)
     ax.pcolormesh(om, bb, code, cmap=cmap, norm=BoundaryNorm(np.arange(n + 1) - 0.5, n),
@@ -434,13 +434,15 @@ def draw_field_map(part, var: str, title_sweep: str = ""):
         zero = values == 0.0
         data = np.ma.masked_where(zero, data)
         if zero.any():
-            from matplotlib.colors import ListedColormap
             ax.pcolormesh(om, bb, np.where(zero, 1.0, np.nan), cmap=ListedColormap([ZERO_COLOUR]),
                           shading="nearest", rasterized=True)
             fig.legend(handles=[Patch(color=ZERO_COLOUR, label=zero_words)], loc="outside lower center",
                        frameon=False)
-    vmin = 0.0 if zero_words is not None else None   # duty cycles: the scale starts at 0
-    mesh = ax.pcolormesh(om, bb, data, cmap=cmap_name, vmin=vmin, shading="nearest", rasterized=True)
+    vmin = vmax = None
+    if zero_words is not None:   # duty cycles: the scale starts at 0 (and exists when all are 0)
+        vmin, vmax = 0.0, float(data.max()) if data.count() else 1.0
+    mesh = ax.pcolormesh(om, bb, data, cmap=cmap_name, vmin=vmin, vmax=vmax, shading="nearest",
+                         rasterized=True)
     fig.colorbar(mesh, ax=ax, label=cbar_label)
     ax.set(xlabel=f"mesh frequency ratio {OMEGA}", ylabel="backlash $b$", title=title + title_sweep)
     return fig
