@@ -4,24 +4,21 @@ Each test names the defect it guards against (issue 7, items 16 to 19).
 """
 
 import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+import xarray as xr
+from conftest import VALIDATION_STATE
+from matplotlib.collections import QuadMesh
+from matplotlib.colors import same_color, to_rgb
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-import xarray as xr  # noqa: E402
-from matplotlib.collections import QuadMesh  # noqa: E402
-from matplotlib.colors import same_color, to_rgb  # noqa: E402
-
-from geardyn import plotting  # noqa: E402
-from geardyn.attractor import CHAOTIC, Attractor, periodic_attractor  # noqa: E402
-from geardyn.diagram import brute_force, continue_orbits  # noqa: E402
-from geardyn.integrate import flow  # noqa: E402
-from geardyn.metrics import orbit_metrics  # noqa: E402
-from geardyn.params import GearParams  # noqa: E402
-from geardyn.shooting import shoot  # noqa: E402
-
-from conftest import VALIDATION_STATE  # noqa: E402
+from geardyn import plotting
+from geardyn.attractor import CHAOTIC, Attractor, periodic_attractor
+from geardyn.diagram import brute_force, continue_orbits
+from geardyn.integrate import flow
+from geardyn.metrics import orbit_metrics
+from geardyn.params import GearParams
+from geardyn.shooting import shoot
 
 # every kind of label a map produces, long periods included
 LABELS = ["0/1", "1/1", "1/2", "1/4", "1/8", "1/CH", "1/QP", "2/1", "2/2", "2/4", "2/8", "2/10",
@@ -127,7 +124,7 @@ def test_ip_failed_and_pending_points_are_marked_apart_from_the_rest():
     assert [c["text"] for c in classes] == ["0/1", "1/2", "?/? failed", "not computed"]
     failed, pending = classes[2], classes[3]
     assert failed["hatch"] and not pending["hatch"] and failed["labels"] == ["?/?"]
-    handles, texts, ncol, height = plotting._legend_columns(classes)
+    _, texts, ncol, height = plotting._legend_columns(classes)
     assert ncol == 3 and texts[2 * height:2 * height + 3] == ["other", "?/? failed", "not computed"]
     fig = plotting.draw_ip_map(_map_part(labels=[""]))   # a map with nothing computed yet
     try:
@@ -166,7 +163,7 @@ def test_zero_dc2_masked_as_its_own_neutral_colour():
         cmap = data.get_cmap()
         assert cmap.name == "magma" and not same_color(cmap(0.0), plotting.ZERO_COLOUR)
         assert data.norm.vmin == 0.0
-        colourbar_ax = [ax for ax in fig.axes if ax is not fig.axes[0]][0]
+        colourbar_ax = next(ax for ax in fig.axes if ax is not fig.axes[0])
         assert "DC2" in colourbar_ax.get_ylabel() and "x_5 < -b" in colourbar_ax.get_ylabel()
         assert any("DC2 = 0: no back-side contact" in t for t in _all_text(fig))
         _legends_clear_of_axes(fig)

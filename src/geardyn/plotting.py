@@ -12,18 +12,18 @@ import functools
 from pathlib import Path
 
 import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.colors import BoundaryNorm, ListedColormap
+from matplotlib.patches import Patch, PathPatch
+from matplotlib.path import Path as MplPath
+from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter, NullLocator
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.colors import BoundaryNorm, ListedColormap  # noqa: E402
-from matplotlib.patches import Patch, PathPatch  # noqa: E402
-from matplotlib.path import Path as MplPath  # noqa: E402
-from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter, NullLocator  # noqa: E402
+from geardyn.attractor import Attractor
+from geardyn.integrate import flow
+from geardyn.params import GearParams
 
-from geardyn.attractor import Attractor  # noqa: E402
-from geardyn.integrate import flow  # noqa: E402
-from geardyn.params import GearParams  # noqa: E402
+matplotlib.use("Agg")   # files only, never a window (after the imports: pyplot picks it up lazily)
 
 _STYLE = {"font.size": 10, "axes.titlesize": 10, "axes.labelsize": 10, "legend.fontsize": 8,
           "legend.title_fontsize": 8, "hatch.linewidth": 0.8}
@@ -161,8 +161,8 @@ BIFURCATION_STYLE = {"PD": ("v", "tab:red", "period doubling (PD)"),
                      "NS": ("D", "tab:cyan", "Neimark-Sacker (NS)"),
                      "grazing": ("o", "tab:olive", "grazing")}
 #: Brute-force sweeps: marker style and legend text per direction (drawn over the branches).
-_BRUTE = {"up": dict(marker="o", ms=1.0, mew=0, color="k", alpha=0.9),
-          "down": dict(marker="o", ms=2.8, mew=0.35, mfc="none", color="0.45", alpha=0.8)}
+_BRUTE = {"up": {"marker": "o", "ms": 1.0, "mew": 0, "color": "k", "alpha": 0.9},
+          "down": {"marker": "o", "ms": 2.8, "mew": 0.35, "mfc": "none", "color": "0.45", "alpha": 0.8}}
 #: Plain-number ticks of the max |mu| axis: a coarse set, and a fine one for narrow ranges.
 MU_TICKS = (0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 1, 1.5, 2, 3, 5, 10, 20, 50, 100, 200, 500,
             1e3, 1e4, 1e5, 1e6)
@@ -228,7 +228,7 @@ def draw_diagram(d):
         lam, stable, sec = br.column("values"), br.column("stable"), br.column("section_x5")
         runs = _runs(stable)
         for a, b, st in runs:
-            style = dict(color=period_colour(br.period), lw=1.3 if st else 0.9, ls="-" if st else "--")
+            style = {"color": period_colour(br.period), "lw": 1.3 if st else 0.9, "ls": "-" if st else "--"}
             ax.plot(lam[a:b], sec[a:b], **style)
             for k, key in enumerate(("max_multiplier", "dc1", "dc2", "dlc")):
                 axes[k + 1].plot(lam[a:b], br.column(key)[a:b], **style)
