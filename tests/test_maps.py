@@ -15,6 +15,7 @@ from geardyn.attractor import static_equilibrium
 from geardyn.cli import main
 from geardyn.maps import Interrupted, compute_map
 from geardyn.params import GearParams
+from geardyn.status import Status
 from geardyn.sweep import FIELDS, MapOptions, brute_line
 
 COARSE = dict(omega=(1.0, 2.0, 21), b=(0.0, 0.5, 11))
@@ -36,7 +37,7 @@ def test_coarse_map_has_the_structure_of_model_md(coarse_map):
     assert np.isin(window, ["QP", "CH"]).any()                        # non-periodic there
     small = ds["period"].values[(b > 0) & (b < 0.2)][:, (om > 1.35) & (om < 1.55)]
     assert (small >= 2).any()                                         # period doubling below 0.2
-    assert ds["status"].values.tolist().count("pending") == 0
+    assert not (ds["status"].values == Status.PENDING.code).any()
 
 
 def test_cpnf_agrees_with_brute_force_where_the_attractor_is_unique(coarse_map):

@@ -9,7 +9,8 @@ from geardyn.errors import ConvergenceError
 from geardyn.floquet import floquet
 from geardyn.integrate import Tolerances, flow
 from geardyn.params import GearParams
-from geardyn.shooting import NOT_CONVERGED, ShootingOptions, shoot, shoot_or_raise
+from geardyn.shooting import ShootingOptions, shoot, shoot_or_raise
+from geardyn.status import Status
 
 # (b, Omega): four drawn once from U([0, 0.5] x [1, 2]) and fixed, and four
 # impacting points (single-sided, double-sided, chaotic); True where it impacts.
@@ -78,7 +79,7 @@ def test_shooting_failure_is_a_value_in_batch_and_raises_interactively():
     p = GearParams(b=0.2, omega=1.4)
     bad = np.array([0.5, 0.0, -0.5, 0.0, -2.0, 3.0])
     shot = shoot(p, bad, 7, options=ShootingOptions(max_iter=2))
-    assert shot.status == NOT_CONVERGED and not shot.success
+    assert shot.status == Status.NOT_CONVERGED and not shot.success
     assert "try a better guess" in shot.message
     with pytest.raises(ConvergenceError, match="period-7 shooting failed"):
         shoot_or_raise(p, bad, 7, options=ShootingOptions(max_iter=2))

@@ -15,9 +15,11 @@ ratio)/(N T), a few 1e-4 for N = 2000 here; the chaotic attractors of this
 model have exponents of order 1e-2 per unit tau. A motion is therefore
 called chaotic (CH) when the exponent exceeds ``chaos_threshold`` (5e-3) and
 three standard errors of its block estimates, quasi-periodic (QP) when it is
-within ``chaos_threshold`` of zero, and unresolved when it is clearly negative
-(a stable orbit of period above ``max_period``, or a transient longer than
-``max_transient``).
+within ``chaos_threshold`` of zero, and unresolved otherwise: when it is
+clearly negative (a stable orbit of period above ``max_period``, or a
+transient longer than ``max_transient``), or above the threshold but within
+three standard errors of zero (a longer ``window`` decides). An exponent that
+cannot be computed (the tangent integration failed) is a failure, not a class.
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from geardyn.integrate import DEFAULT_TOL, Tolerances, flow, tangent_growth
 from geardyn.metrics import OrbitMetrics, label, metrics_from_stats
 from geardyn.params import GearParams
 from geardyn.shooting import Shot, ShootingOptions, shoot
+from geardyn.status import MESSAGES, Status
 
 PERIODIC, QUASI_PERIODIC, CHAOTIC, UNRESOLVED = "periodic", "QP", "CH", "unresolved"
 
@@ -67,7 +70,8 @@ class Attractor:
     ``period`` is n for a period-n orbit, "QP" or "CH" for non-periodic
     motion, None when unresolved. ``state`` is a section point (the fixed
     point of P^n for orbits); ``strobe`` the section points (the n points of
-    the orbit, or those of the window).
+    the orbit, or those of the window). ``status`` is OK for an identified
+    motion, UNRESOLVED otherwise, and ``message`` says why.
     """
 
     kind: str
@@ -79,6 +83,7 @@ class Attractor:
     lyapunov: float | None = None
     lyapunov_stderr: float | None = None
     message: str = ""
+    status: Status = Status.OK
 
     @property
     def floquet(self) -> Floquet | None:
@@ -126,18 +131,32 @@ def minimal_period(orbit_strobe: np.ndarray, tol: float = 1e-7) -> int:
 def at_minimal_period(params: GearParams, shot: Shot, shooting: ShootingOptions = ShootingOptions(),
                       tol: Tolerances = DEFAULT_TOL) -> Shot:
     """The same orbit shot at its minimal period (a period-2n orbit may have shrunk onto period n)."""
-    d = minimal_period(flow(params, shot.state, shot.period, tol=tol).strobe)
+    d = minimal_period(flow(params, shot.state, shot.period, tol=tol).raise_on_failure().strobe)
     return shot if d == shot.period else shoot(params, shot.state, d, options=shooting, tol=tol)
 
 
-def classify_non_periodic(lam: float, se: float, threshold: float) -> str:
-    """CH when the exponent exceeds ``threshold`` and 3 standard errors, QP within ``threshold``
-    of zero, UNRESOLVED when clearly negative (see the module docstring)."""
+def classify_non_periodic(lam: float, se: float, threshold: float, searched: str,
+                          remedy: str = "raise --max-period or --max-transient") -> tuple[str, str]:
+    """The class of a non-periodic motion (CH, QP or UNRESOLVED) and why, in words.
+
+    ``lam`` +- ``se`` is the largest Lyapunov exponent (finite: `lyapunov_exponent`
+    raises when it cannot be computed); ``searched`` says where no period was
+    found, e.g. "no period <= 32 within 600 periods"; ``remedy`` what to raise
+    when the exponent is negative. See the module docstring.
+    """
+    if not math.isfinite(lam):
+        raise GeardynError(f"a Lyapunov exponent must be finite to classify a motion, got {lam}")
+    exponent = f"the largest Lyapunov exponent {lam:.3g} +- {se:.1g}"
     if lam > threshold and lam > 3 * se:
-        return CHAOTIC
+        return CHAOTIC, f"{exponent} is above the chaos threshold {threshold:g} and 3 standard errors"
     if abs(lam) <= threshold:
-        return QUASI_PERIODIC
-    return UNRESOLVED
+        return QUASI_PERIODIC, f"{exponent} is within the chaos threshold {threshold:g} of zero"
+    if lam > threshold:
+        return UNRESOLVED, (f"{searched}, and {exponent} is positive, above the chaos threshold "
+                            f"{threshold:g}, but within 3 standard errors of zero: raise --window, "
+                            "a longer window decides")
+    return UNRESOLVED, (f"{searched}, and {exponent} is negative, below -{threshold:g}: a stable "
+                        f"orbit of longer period or a longer transient; {remedy}")
 
 
 def periodic_attractor(params: GearParams, shot: Shot, tol: Tolerances = DEFAULT_TOL) -> Attractor:
@@ -177,18 +196,14 @@ def find_attractor(params: GearParams, x0=None, *, options: AttractorOptions = A
 
 def _non_periodic(params, x, options, tol) -> Attractor:
     lam, se, strobe, stats = _lyapunov_window(params, x, options.window, options.lyapunov_blocks, tol)
-    if stats is None:
-        raise ConvergenceError("integration failed in the statistics window")
     metrics = metrics_from_stats(params, stats)
-    kind = classify_non_periodic(lam, se, options.chaos_threshold)
-    msg = {CHAOTIC: f"largest Lyapunov exponent {lam:.3g} +- {se:.1g} > 0",
-           QUASI_PERIODIC: f"largest Lyapunov exponent {lam:.3g} +- {se:.1g} ~ 0",
-           UNRESOLVED: f"no period <= {options.max_period} within {options.max_transient} periods, "
-                       f"yet the Lyapunov exponent {lam:.3g} is negative: raise max_period or "
-                       "max_transient"}[kind]
-    period = kind if kind != UNRESOLVED else None
-    return Attractor(kind, period, x, metrics, strobe, lyapunov=lam, lyapunov_stderr=se,
-                     message=msg)
+    kind, msg = classify_non_periodic(
+        lam, se, options.chaos_threshold,
+        f"no period <= {options.max_period} within {options.max_transient} periods")
+    if kind == UNRESOLVED:
+        return Attractor(kind, None, x, metrics, strobe, lyapunov=lam, lyapunov_stderr=se,
+                         message=msg, status=Status.UNRESOLVED)
+    return Attractor(kind, kind, x, metrics, strobe, lyapunov=lam, lyapunov_stderr=se, message=msg)
 
 
 def lyapunov_exponent(params: GearParams, x0, periods: int, blocks: int = 10,
@@ -197,7 +212,8 @@ def lyapunov_exponent(params: GearParams, x0, periods: int, blocks: int = 10,
 
     The tangent vector is first aligned over periods // 10 periods, which are
     discarded; the rest is cut into ``blocks`` blocks whose spread gives the
-    standard error.
+    standard error. Raises ConvergenceError when the exponent cannot be
+    computed (the integration failed, or the growth is not finite).
     """
     lam, se, _, _ = _lyapunov_window(params, x0, periods, blocks, tol, stats=False)
     return lam, se
@@ -208,9 +224,13 @@ def _lyapunov_window(params, x0, periods, blocks, tol, stats=True):
     v0 = np.array([0.3, -0.2, 0.25, 0.1, 0.8, -0.35])   # fixed, so results repeat
     settle = max(periods // 10, 1)
     status, strobe, growth, st = tangent_growth(params, x0, v0, settle + periods, tol, stats=stats)
-    if status != 0:
-        return math.nan, math.nan, strobe, None
+    if not status.success:
+        raise ConvergenceError(f"the Lyapunov exponent could not be computed: integration failed: "
+                               f"{MESSAGES[status]}")
     g = growth[settle:]
+    if not np.all(np.isfinite(g)):
+        raise ConvergenceError("the Lyapunov exponent could not be computed: the tangent growth "
+                               "is not finite")
     per_block = len(g) // blocks
     est = g[: per_block * blocks].reshape(blocks, per_block).sum(axis=1) / (per_block * params.period)
     lam = float(g.sum() / (len(g) * params.period))

@@ -17,6 +17,7 @@ import numpy as np
 from geardyn import _kernels, _layout as L
 from geardyn.errors import ConvergenceError, GeardynError
 from geardyn.params import GearParams
+from geardyn.status import MESSAGES, Status, from_kernel
 
 
 @dataclass(frozen=True, slots=True)
@@ -65,13 +66,17 @@ class Crossings:
 
 @dataclass(frozen=True, slots=True)
 class Flow:
-    """The result of `flow`; ``status`` 0 means success, else ``message`` says why not."""
+    """The result of `flow`; ``status`` OK means success, else ``message`` says why not.
 
-    status: int
+    A failed flow has no monodromy and no sensitivity (None): the kernel
+    stopped before the end, so there is nothing to differentiate.
+    """
+
+    status: Status
     message: str
     strobe: np.ndarray                 # (periods + 1, 6) section points
-    monodromy: np.ndarray | None       # (6, 6) d strobe[-1] / d strobe[0]
-    sensitivity: np.ndarray | None     # (6,) d strobe[-1] / d lambda
+    monodromy: np.ndarray | None       # (6, 6) d strobe[-1] / d strobe[0]; None unless success
+    sensitivity: np.ndarray | None     # (6,) d strobe[-1] / d lambda; None unless success
     stats: np.ndarray | None           # raw statistics, layout in geardyn._layout (ST_*)
     crossings: Crossings | None
     t: np.ndarray | None               # sample times (from the start)
@@ -80,7 +85,7 @@ class Flow:
 
     @property
     def success(self) -> bool:
-        return self.status == L.OK
+        return self.status.success
 
     @property
     def end(self) -> np.ndarray:
@@ -162,15 +167,16 @@ def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
         V0 = np.concatenate([V0, np.zeros(6)])
     status, strobe, V_end, _, st, crossings, t_out, y_out, steps = _run(
         params, x0, periods, V0, stats, t_eval, max_events, tol, dpar)
-    M = V_end[:36].reshape(6, 6).T.copy() if monodromy else None
-    S = V_end[-6:].copy() if sensitivity is not None else None
-    return Flow(status, L.STATUS_MESSAGES[status], strobe, M, S, st, crossings,
+    status = from_kernel(status)
+    M = V_end[:36].reshape(6, 6).T.copy() if monodromy and status.success else None
+    S = V_end[-6:].copy() if sensitivity is not None and status.success else None
+    return Flow(status, MESSAGES[status], strobe, M, S, st, crossings,
                 t_out if t_eval is not None else None,
                 y_out if t_eval is not None else None, steps)
 
 
 def tangent_growth(params: GearParams, x0, v0, periods: int, tol: Tolerances = DEFAULT_TOL,
-                   stats: bool = False) -> tuple[int, np.ndarray, np.ndarray, np.ndarray | None]:
+                   stats: bool = False) -> tuple[Status, np.ndarray, np.ndarray, np.ndarray | None]:
     """Follow tangent vector v0 along the orbit of x0, renormalising every period.
 
     Returns (status, strobe points, log growth per period, statistics or
@@ -181,7 +187,7 @@ def tangent_growth(params: GearParams, x0, v0, periods: int, tol: Tolerances = D
     v = np.asarray(v0, dtype=np.float64)
     v = v / np.linalg.norm(v)
     status, strobe, _, growth, st, *_ = _run(params, x0, periods, v.copy(), stats, None, 0, tol)
-    return status, strobe, growth, st
+    return from_kernel(status), strobe, growth, st
 
 
 def regions(params: GearParams, x) -> tuple[int, int, int]:

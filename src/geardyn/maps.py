@@ -25,11 +25,34 @@ import numpy as np
 from geardyn import __version__
 from geardyn.errors import GeardynError
 from geardyn.params import GearParams
+from geardyn.status import flag_attrs
 from geardyn.sweep import FIELDS, MapOptions, brute_line, cpnf_line
 
 METHODS = {"cpnf": cpnf_line, "brute": brute_line}
 SWEEPS = {"up": ("up",), "down": ("down",), "both": ("up", "down")}
-_FILL = {"period": 0, "impact": -1, "motion": "", "label": "", "status": "pending"}
+#: CF long_name of every variable and coordinate of the store; all are
+#: dimensionless (the model is written in nondimensional time tau and
+#: displacements scaled by the characteristic length), so units are "1".
+_LONG_NAMES = {
+    "sweep": "direction of the Omega sweep along each line",
+    "b": "mesh backlash b",
+    "omega": "mesh frequency ratio Omega",
+    "period": "period of the orbit in forcing periods (0: not periodic)",
+    "motion": "motion: Pn, QP (quasi-periodic), CH (chaotic) or unresolved",
+    "impact": "impact state",
+    "label": "I/P label: impact state / period",
+    "dc1": "DC1: fraction of time with the teeth apart, |x5| < b",
+    "dc2": "DC2: fraction of time in back-side contact, x5 < -b",
+    "dlc": "DLC: max |k(tau) f(x5, b)| / fm, dynamic load coefficient",
+    "rms": "RMS of the mesh displacement x5",
+    "max_multiplier": "largest Floquet multiplier modulus (periodic points)",
+    "lyapunov": "largest Lyapunov exponent per unit tau (non-periodic points)",
+    "status": "status of the point",
+    "message": "why the point is not ok (empty where it is)",
+    "done": "line computed and written",
+}
+_IMPACT_FLAGS = {"flag_values": np.array([-1, 0, 1, 2], dtype=np.int8),
+                 "flag_meanings": "not_computed no_impact single_sided_impact double_sided_impact"}
 
 
 @dataclass(frozen=True, slots=True)
@@ -83,21 +106,23 @@ def _empty_dataset(omega, b, sweeps, attrs):
 
     shape = (len(sweeps), b.count, omega.count)
     dims = ("sweep", "b", "omega")
-    data = {}
-    for f in FIELDS:
-        if f in ("motion", "label"):
-            data[f] = (dims, np.full(shape, _FILL[f], dtype="<U16"))
-        elif f == "status":
-            data[f] = (dims, np.full(shape, _FILL[f], dtype="<U160"))
-        elif f in ("period", "impact"):
-            data[f] = (dims, np.full(shape, _FILL[f], dtype=np.int64))
-        else:
-            data[f] = (dims, np.full(shape, np.nan))
+    data = {f: (dims, np.full(shape, fill, dtype=dtype)) for f, (dtype, fill) in FIELDS.items()}
     data["done"] = (("sweep", "b"), np.zeros(shape[:2], dtype=bool))
     ds = xr.Dataset(data, coords={"sweep": list(sweeps), "b": b.values, "omega": omega.values},
                     attrs={**attrs, "geardyn_version": __version__})
-    ds["omega"].attrs["long_name"] = "mesh frequency ratio Omega"
-    ds["b"].attrs["long_name"] = "mesh backlash b"
+    for name in ds.variables:
+        ds[name].attrs.update(long_name=_LONG_NAMES[name], units="1")
+    ds["status"].attrs.update(flag_attrs(_LONG_NAMES["status"]))
+    ds["impact"].attrs.update(_IMPACT_FLAGS)
+    return ds
+
+
+def _typed_flags(ds):
+    """Give flag_values the type of their variable again (CF requires it; Zarr's JSON attributes
+    keep only plain numbers)."""
+    for var in ds.data_vars.values():
+        if "flag_values" in var.attrs:
+            var.attrs["flag_values"] = np.asarray(var.attrs["flag_values"], dtype=var.dtype)
     return ds
 
 
@@ -132,7 +157,8 @@ def _write_line(store: Path, k: int, j: int, line: dict, omega_count: int):
 
     dims = ("sweep", "b", "omega")
     region = {"sweep": slice(k, k + 1), "b": slice(j, j + 1), "omega": slice(0, omega_count)}
-    part = xr.Dataset({f: (dims, np.asarray(line[f])[None, None, :]) for f in FIELDS})
+    part = xr.Dataset({f: (dims, np.asarray(line[f], dtype=dtype)[None, None, :])
+                       for f, (dtype, _) in FIELDS.items()})
     part.to_zarr(store, region=region, consolidated=False)
     # the flag last: a line killed half-written is computed again on resume
     flag = xr.Dataset({"done": (("sweep", "b"), np.ones((1, 1), dtype=bool))})
@@ -198,7 +224,7 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
     finally:
         bar.close()
     if store is not None:
-        return xr.open_zarr(store, consolidated=False).load()
+        return _typed_flags(xr.open_zarr(store, consolidated=False).load())
     for (k, j), line in results.items():
         for f in FIELDS:
             ds[f].values[k, j] = line[f]
@@ -245,9 +271,10 @@ def load_map(store: str | Path):
     if not store.exists():
         raise GeardynError(f"no such map store {str(store)!r}")
     try:
-        return xr.open_zarr(store, consolidated=False).load()
+        ds = xr.open_zarr(store, consolidated=False).load()
     except Exception as exc:  # noqa: BLE001
         raise GeardynError(f"{str(store)!r} is not a geardyn map store ({exc})") from None
+    return _typed_flags(ds)
 
 
 def export_map(store: str | Path, out: str | Path) -> Path:

@@ -17,10 +17,7 @@ from geardyn.errors import ConvergenceError, GeardynError
 from geardyn.floquet import Floquet, floquet
 from geardyn.integrate import DEFAULT_TOL, Tolerances, flow
 from geardyn.params import GearParams
-
-CONVERGED = "converged"
-NOT_CONVERGED = "not converged"
-INTEGRATION_FAILED = "integration failed"
+from geardyn.status import Status
 
 
 @dataclass(frozen=True, slots=True)
@@ -40,9 +37,13 @@ class ShootingOptions:
 
 @dataclass(frozen=True, slots=True)
 class Shot:
-    """Result of shooting: the fixed point of P^n, its monodromy and multipliers."""
+    """Result of shooting: the fixed point of P^n, its monodromy and multipliers.
 
-    status: str
+    ``status`` is OK, NOT_CONVERGED, LINE_SEARCH_FAILED, or the integration's
+    status when the first flow failed (then there is no monodromy).
+    """
+
+    status: Status
     message: str
     state: np.ndarray
     period: int
@@ -53,14 +54,14 @@ class Shot:
 
     @property
     def success(self) -> bool:
-        return self.status == CONVERGED
+        return self.status.success
 
 
 def _residual(params, x, n, tol):
     fl = flow(params, x, n, monodromy=True, tol=tol)
     if not fl.success:
-        return None, None, fl.message
-    return fl.end - x, fl.monodromy, ""
+        return None, None, fl
+    return fl.end - x, fl.monodromy, fl
 
 
 def shoot(params: GearParams, guess, period: int = 1, *,
@@ -70,13 +71,13 @@ def shoot(params: GearParams, guess, period: int = 1, *,
         raise GeardynError(f"period must be a whole number >= 1, got {period!r}")
     n = int(period)
     x = np.array(guess, dtype=float)
-    G, M, msg = _residual(params, x, n, tol)
+    G, M, fl = _residual(params, x, n, tol)
     if G is None:
-        return Shot(INTEGRATION_FAILED, msg, x, n, np.inf, 0, None, None)
+        return Shot(fl.status, f"integration failed: {fl.message}", x, n, np.inf, 0, None, None)
     res = float(np.max(np.abs(G)))
     for it in range(options.max_iter + 1):
         if res <= options.residual:
-            return Shot(CONVERGED, f"residual {res:.1e} after {it} Newton steps", x, n, res, it,
+            return Shot(Status.OK, f"residual {res:.1e} after {it} Newton steps", x, n, res, it,
                         M, floquet(M))
         if it == options.max_iter:
             break
@@ -84,16 +85,16 @@ def shoot(params: GearParams, guess, period: int = 1, *,
         lam = 1.0
         for _ in range(options.max_backtracks + 1):
             x_try = x + lam * dx
-            G_try, M_try, msg = _residual(params, x_try, n, tol)
+            G_try, M_try, _ = _residual(params, x_try, n, tol)
             if G_try is not None and np.max(np.abs(G_try)) < max(res, 10 * options.residual):
                 break
             lam *= 0.5
         else:
-            return Shot(NOT_CONVERGED, f"line search failed at residual {res:.1e}; "
+            return Shot(Status.LINE_SEARCH_FAILED, f"line search failed at residual {res:.1e}; "
                         "try a better guess or another period", x, n, res, it, M, floquet(M))
         x, G, M = x_try, G_try, M_try
         res = float(np.max(np.abs(G)))
-    return Shot(NOT_CONVERGED, f"no convergence in {options.max_iter} Newton steps "
+    return Shot(Status.NOT_CONVERGED, f"no convergence in {options.max_iter} Newton steps "
                 f"(residual {res:.1e}); try a better guess or another period", x, n, res,
                 options.max_iter, M, floquet(M))
 

@@ -22,7 +22,8 @@ neighbour's attractor:
 `brute_line` computes the same line by plain simulation only: a transient,
 then a window in which the period is read off the section points (no
 Newton), with the Lyapunov exponent for the non-periodic points. Failures at
-a point are recorded as a status, never raised.
+a point are recorded as a `geardyn.status.Status` code and a message, never
+raised.
 """
 
 from __future__ import annotations
@@ -32,8 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geardyn.attractor import (AttractorOptions, CHAOTIC, PERIODIC, QUASI_PERIODIC, UNRESOLVED,
-                               at_minimal_period, classify_non_periodic, detect_period, find_attractor,
+from geardyn.attractor import (AttractorOptions, PERIODIC, UNRESOLVED, at_minimal_period, classify_non_periodic, detect_period, find_attractor,
                                lyapunov_exponent, periodic_attractor, static_equilibrium)
 from geardyn.bifurcations import critical_eigenvector
 from geardyn.errors import GeardynError
@@ -41,10 +41,18 @@ from geardyn.integrate import DEFAULT_TOL, flow
 from geardyn.metrics import label, metrics_from_stats
 from geardyn.params import GearParams
 from geardyn.shooting import ShootingOptions, shoot
+from geardyn.status import Status
 
-#: Fields of a line result, in order; all arrays of the line's length.
-FIELDS = ("period", "motion", "impact", "label", "dc1", "dc2", "dlc", "rms", "max_multiplier",
-          "lyapunov", "status")
+#: Fields of a line result, in order: name -> (dtype, value before computing).
+#: Each is an array of the line's length; ``status`` is a `Status` code and
+#: ``message`` says why where the status is not OK ("" where it is).
+FIELDS = {
+    "period": (np.int32, 0), "motion": ("<U16", ""), "impact": (np.int8, -1),
+    "label": ("<U16", ""), "dc1": (np.float64, np.nan), "dc2": (np.float64, np.nan),
+    "dlc": (np.float64, np.nan), "rms": (np.float64, np.nan),
+    "max_multiplier": (np.float64, np.nan), "lyapunov": (np.float64, np.nan),
+    "status": (np.int8, Status.PENDING.code), "message": (object, ""),
+}
 _NEWTON = ShootingOptions(max_iter=10)
 
 
@@ -76,13 +84,8 @@ class _Line:
     """Column storage for one line."""
 
     def __init__(self, m: int):
-        self.period = np.zeros(m, dtype=np.int64)
-        self.impact = np.full(m, -1, dtype=np.int64)
-        self.motion = np.full(m, "", dtype="<U16")
-        self.label = np.full(m, "", dtype="<U16")
-        self.status = np.full(m, "", dtype="<U160")
-        for k in ("dc1", "dc2", "dlc", "rms", "max_multiplier", "lyapunov"):
-            setattr(self, k, np.full(m, np.nan))
+        for name, (dtype, fill) in FIELDS.items():
+            setattr(self, name, np.full(m, fill, dtype=dtype))
 
     def put(self, i, att):
         m = att.metrics
@@ -97,12 +100,16 @@ class _Line:
             self.motion[i] = att.kind
             self.lyapunov[i] = att.lyapunov if att.lyapunov is not None else np.nan
         self.label[i] = label(m.impact, att.period if att.period is not None else "?")
-        self.status[i] = "ok" if att.kind in (PERIODIC, QUASI_PERIODIC, CHAOTIC) else att.message[:160]
+        self.set_status(i, att.status, att.message)
 
-    def fail(self, i, message):
+    def set_status(self, i, status: Status, message: str):
+        self.status[i] = status.code
+        self.message[i] = "" if status.success else message
+
+    def fail(self, i, status: Status, message: str):
         self.motion[i] = "unresolved"
         self.label[i] = "?/?"
-        self.status[i] = message[:160]
+        self.set_status(i, status, message)
 
     def as_dict(self) -> dict:
         return {k: getattr(self, k) for k in FIELDS}
@@ -168,7 +175,7 @@ def cpnf_line(line_params: list[GearParams], options: MapOptions = MapOptions(),
             else:
                 prev, history = (None, x), []
         except GeardynError as exc:          # a failed point is a value, the line goes on
-            out.fail(i, f"failed: {exc}")
+            out.fail(i, Status.FAILED, f"failed: {exc}")
             x, prev, history = static_equilibrium(p), None, []
     return out.as_dict()
 
@@ -182,7 +189,7 @@ def brute_line(line_params: list[GearParams], options: MapOptions = MapOptions()
         fl = flow(p, x, options.brute_transient)
         win = flow(p, fl.end, options.window, stats=True) if fl.success else fl
         if not win.success:
-            out.fail(i, f"failed: integration: {win.message}")
+            out.fail(i, win.status, f"failed: integration: {win.message}")
             x = static_equilibrium(p)
             continue
         x = win.end
@@ -192,16 +199,23 @@ def brute_line(line_params: list[GearParams], options: MapOptions = MapOptions()
         out.impact[i] = met.impact
         out.dc1[i], out.dc2[i], out.dlc[i], out.rms[i] = met.dc1, met.dc2, met.dlc, met.rms
         if n is not None:
-            out.period[i], out.motion[i], out.status[i] = n, f"P{n}", "ok"
+            out.period[i], out.motion[i] = n, f"P{n}"
             out.label[i] = label(met.impact, n)
+            out.set_status(i, Status.OK, "")
             continue
-        lam, se = lyapunov_exponent(p, x, options.window, tol=DEFAULT_TOL)
-        kind = classify_non_periodic(lam, se, options.chaos_threshold)
+        try:
+            lam, se = lyapunov_exponent(p, x, options.window, tol=DEFAULT_TOL)
+        except GeardynError as exc:
+            out.fail(i, Status.FAILED, f"failed: {exc}")
+            continue
+        searched = (f"no period <= {options.max_period} in the {options.window} periods after "
+                    f"a transient of {options.brute_transient}")
+        kind, why = classify_non_periodic(lam, se, options.chaos_threshold, searched,
+                                          remedy="raise --max-period or MapOptions.brute_transient")
         out.lyapunov[i] = lam
         if kind == UNRESOLVED:
-            out.fail(i, f"no period <= {options.max_period} after {options.brute_transient} periods, "
-                        f"Lyapunov exponent {lam:.3g} < 0")
-            out.impact[i] = met.impact
+            out.fail(i, Status.UNRESOLVED, why)
         else:
-            out.motion[i], out.label[i], out.status[i] = kind, label(met.impact, kind), "ok"
+            out.motion[i], out.label[i] = kind, label(met.impact, kind)
+            out.set_status(i, Status.OK, why)
     return out.as_dict()
