@@ -1,11 +1,15 @@
 """Continuation, bifurcation location and branch switching (issue: CPNF 'C')."""
 
+import re
+
 import numpy as np
 import pytest
+from conftest import VALIDATION_STATE
 
 from geardyn.continuation import ContinuationOptions, OrbitProblem
 from geardyn.diagram import brute_force, continue_orbits
 from geardyn.errors import GeardynError
+from geardyn.floquet import floquet
 from geardyn.integrate import Tolerances, flow
 from geardyn.params import GearParams
 from geardyn.shooting import shoot
@@ -31,23 +35,68 @@ def test_parameter_derivative_against_finite_differences(name):
     np.testing.assert_allclose(ev.G_lam, fd, atol=2e-7 * max(1, np.max(np.abs(fd))))
 
 
-def test_located_bifurcations_satisfy_their_test_functions(diagram_b01):
-    d = diagram_b01
-    kinds = {b.type for b in d.bifurcations}
-    assert {"PD", "SN", "grazing"} <= kinds
+def _assert_located_to_the_promise(d):
+    """The README's promise, checked from the reported value and state alone: they are an
+    orbit at that parameter, whose multiplier is within 1e-6 of -1 (PD), +1 (SN) or the unit
+    circle (NS), or whose extremum of x5 touches the surface to 1e-7 (grazing)."""
     p = d.params
     for bif in d.bifurcations:
-        mu = bif.multipliers
+        fl = flow(p.replace(omega=bif.value), bif.state, bif.period, monodromy=True, stats=True)
+        assert np.max(np.abs(fl.end - bif.state)) < 1e-9, bif
+        mu = floquet(fl.monodromy).multipliers
         if bif.type == "PD":
-            assert np.min(np.abs(mu + 1)) < 1e-6, bif
+            dist = np.min(np.abs(mu + 1))
         elif bif.type == "SN":
-            assert np.min(np.abs(mu - 1)) < 1e-5, bif
-        elif bif.type == "grazing":
-            # tangency: the orbit's extremum of x5 lies on the surface
-            fl = flow(p.replace(omega=bif.value), bif.state, bif.period, stats=True)
+            dist = np.min(np.abs(mu - 1))
+        elif bif.type == "NS":
+            dist = np.min(np.abs(np.abs(mu[np.abs(mu.imag) > 1e-9]) - 1))
+        else:
             level = p.b if "= b" in bif.detail else -p.b
             ext = fl.stats[6] if "min x5" in bif.detail else fl.stats[7]
-            assert abs(ext - level) < 1e-7, bif
+            dist = abs(ext - level)
+        promise = 1e-7 if bif.type == "grazing" else 1e-6
+        assert bif.located and dist < promise and bif.residual < promise, (bif.type, bif.value, dist)
+        assert bif.record()["located"] is True and bif.record()["residual"] == bif.residual
+
+
+def test_located_bifurcations_satisfy_their_test_functions(diagram_b01):
+    assert {"PD", "SN", "grazing"} <= {b.type for b in diagram_b01.bifurcations}
+    _assert_located_to_the_promise(diagram_b01)
+
+
+def test_long_period_bifurcations_are_located_to_the_promise():
+    # At b = 0.2 the multipliers of the P8 orbits of the cascade move by ~1e4 per
+    # unit Omega: a bracket of 1e-8 in Omega left SN points 1e-4 from +1.
+    d = continue_orbits(GearParams(b=0.2), "omega", 1.25, 1.38, max_period=8)
+    p8 = [b for b in d.bifurcations if b.period == 8]
+    assert {"PD", "SN"} <= {b.type for b in p8} and len(p8) >= 4
+    _assert_located_to_the_promise(d)
+
+
+def test_an_unlocated_bifurcation_is_flagged(diagram_b01, monkeypatch):
+    # a brentq that stops at the first bracket, never closer than 1e-3 in
+    # arclength, leaves the multipliers far from the circle: flagged, not claimed
+    import geardyn.bifurcations as bifurcations
+    from scipy.optimize import brentq as real
+    monkeypatch.setattr(bifurcations, "brentq",
+                        lambda f, a, b, **kw: real(f, a, b, **{**kw, "xtol": 1e-3 * abs(b - a)}))
+    monkeypatch.setattr(bifurcations, "_narrowest_sign_change", lambda corrected: None)
+    d = continue_orbits(GearParams(b=0.1), "omega", 1.52, 1.54, period=1, guess=VALIDATION_STATE,
+                        max_period=1)
+    pd = next(b for b in d.bifurcations if b.type == "PD")
+    mu = pd.multipliers
+    assert not pd.located and pd.residual == pytest.approx(np.min(np.abs(mu + 1))) and pd.residual > 1e-6
+    assert pd.record()["located"] is False
+
+
+def test_branches_merge_at_the_located_pd(diagram_b01):
+    # a switched branch ends at the PD of its parent period, not at the last
+    # continuation point near it (9e-5 away at b = 0.2 before)
+    d = diagram_b01
+    for b in d.branches[1:]:
+        value = float(re.search(r"omega = (\S+)$", b.end).group(1))
+        pds = [f.value for f in d.bifurcations if f.type == "PD" and f.period == b.period // 2]
+        assert min(abs(value - v) for v in pds) < 1e-7, b.end
 
 
 def test_pd_of_model_md_and_period_bubbling(diagram_b01):
@@ -134,3 +183,24 @@ def test_bad_continuation_input():
         continue_orbits(GearParams(), "omega", 2.0, 1.0)
     with pytest.raises(GeardynError, match="ds_min <= ds <= ds_max"):
         ContinuationOptions(ds=1.0, ds_max=0.1)
+
+
+def test_diagram_dataset_is_cf_labelled_and_carries_the_located_flags(diagram_b01, tmp_path):
+    import xarray as xr
+
+    from geardyn.results import save_diagram
+    d = diagram_b01
+    d.sweeps.append(brute_force(d.params, "omega", np.linspace(1.4, 1.5, 3), transient=20, record=4))
+    try:
+        path = save_diagram(d, tmp_path / "d.nc")
+    finally:
+        d.sweeps.pop()
+    ds = xr.open_dataset(path, engine="h5netcdf")
+    for name, var in ds.variables.items():
+        assert var.attrs.get("long_name") and var.attrs.get("units") == "1", name
+    assert "brute-force sweep up" in ds["brute_up_dc1"].attrs["long_name"]
+    assert ds.sizes["bifurcation"] == len(d.bifurcations)
+    np.testing.assert_array_equal(ds["bifurcation_omega"].values, [b.value for b in d.bifurcations])
+    np.testing.assert_array_equal(ds["bifurcation_located"].values, [b.located for b in d.bifurcations])
+    np.testing.assert_array_equal(ds["bifurcation_residual"].values, [b.residual for b in d.bifurcations])
+    assert list(ds["bifurcation_type"].values) == [b.type for b in d.bifurcations]

@@ -15,7 +15,12 @@ change of its test function:
 
 Each is located by Brent's method on arclength from the earlier point
 (predict along its tangent, correct back onto the branch), until the
-parameter bracket is below ``locate_tol``.
+parameter bracket is below ``locate_tol``. Near a cascade the multipliers of
+a long-period orbit move by 1e4 per unit parameter, so that bracket can leave
+the multiplier 1e-4 from the circle: the search then goes on inside the last
+sign change until the defining condition holds to `RESIDUAL` / 100. A point
+where it still does not hold (a test function that jumps, at a grazing, or a
+correction that failed) is kept with ``located=False`` and its residual.
 """
 
 from __future__ import annotations
@@ -30,6 +35,15 @@ from geardyn.continuation import ContinuationOptions, Evaluation, OrbitProblem, 
 from geardyn.floquet import Floquet, floquet
 from geardyn.integrate import flow
 from geardyn.metrics import OrbitMetrics, metrics_from_stats
+
+#: A bifurcation counts as located when its defining condition holds to this:
+#: a real multiplier within RESIDUAL of -1 (PD) or +1 (SN), a complex pair
+#: within RESIDUAL of the unit circle (NS); a grazing extremum within
+#: GRAZING_RESIDUAL of its surface.
+RESIDUAL = 1e-6
+GRAZING_RESIDUAL = 1e-7
+#: Multipliers with a larger imaginary part form a complex pair.
+REAL_PAIR = 1e-9
 
 # (name, stats slot, sign of the clearance, clearance index, description)
 _GRAZING = (
@@ -63,6 +77,14 @@ class BranchPoint:
 
 @dataclass(frozen=True, slots=True)
 class Bifurcation:
+    """A bifurcation point found on a branch.
+
+    ``residual`` is how far its defining condition is from holding (see
+    `residual`); ``located`` says whether it holds to the promised `RESIDUAL`
+    (`GRAZING_RESIDUAL` for grazing). An unlocated point is the best one found
+    in the bracket where the test function changed sign.
+    """
+
     type: str                # "PD", "SN", "NS" or "grazing"
     parameter: str
     value: float
@@ -72,12 +94,37 @@ class Bifurcation:
     detail: str
     branch: int
     eigenvector: np.ndarray | None = None
+    located: bool = True
+    residual: float = 0.0
 
     def record(self) -> dict:
         return {"type": self.type, "parameter": self.parameter, "value": self.value,
                 "period": self.period, "detail": self.detail, "branch": self.branch,
+                "located": self.located, "residual": self.residual,
                 "multipliers": [[float(z.real), float(z.imag)] for z in self.multipliers],
                 "state": [float(v) for v in self.state]}
+
+
+def residual(name: str, pt: "BranchPoint") -> float:
+    """How far test ``name`` is from its defining condition at ``pt``.
+
+    PD: min |mu + 1|; SN: min |mu - 1|; NS: min ||mu| - 1| over the complex
+    multipliers (inf when there are none); grazing: |extremum -+ clearance|.
+    """
+    mu = pt.floquet.multipliers
+    if name == "PD":
+        return float(np.min(np.abs(mu + 1.0)))
+    if name == "SN":
+        return float(np.min(np.abs(mu - 1.0)))
+    if name == "NS":
+        pair = mu[np.abs(mu.imag) > REAL_PAIR]
+        return float(np.min(np.abs(np.abs(pair) - 1.0))) if pair.size else np.inf
+    return abs(pt.tests[name])
+
+
+def promised(name: str) -> float:
+    """The residual below which a point of test ``name`` counts as located."""
+    return RESIDUAL if name in ("PD", "SN", "NS") else GRAZING_RESIDUAL
 
 
 def point(problem: OrbitProblem, ev: Evaluation) -> BranchPoint:
@@ -96,7 +143,7 @@ def point(problem: OrbitProblem, ev: Evaluation) -> BranchPoint:
         if q == 2 and clearances[q] == 0 and sign > 0:
             continue   # b = 0: x = b and x = -b are the same surface
         tests[name] = float(fl.stats[slot] + sign * clearances[q])
-    unstable_complex = int(np.sum((np.abs(mu.imag) > 1e-9) & (np.abs(mu) > 1.0)))
+    unstable_complex = int(np.sum((np.abs(mu.imag) > REAL_PAIR) & (np.abs(mu) > 1.0)))
     return BranchPoint(ev.lam, ev.x, fq, metrics_from_stats(p, fl.stats), fl.strobe[:-1],
                        tests, unstable_complex)
 
@@ -125,62 +172,109 @@ def _kind_switch(a, b, name) -> bool:
 
 
 def locate(problem: OrbitProblem, fn, a: BranchPoint, ta: np.ndarray, b: BranchPoint,
-           options: ContinuationOptions) -> tuple[BranchPoint, Evaluation] | None:
+           options: ContinuationOptions, distance=None,
+           promise: float = RESIDUAL) -> tuple[BranchPoint, Evaluation, bool] | None:
     """The zero of ``fn(point)`` between a and b on the branch (fn changes sign from a to b).
+
+    Returns (point, evaluation, located); None when no point could be corrected.
 
     Brent's method on the arclength s along a's tangent; each trial point is
     corrected back onto the branch. The arclength tolerance corresponds to a
-    parameter bracket of locate_tol / 100: Brent converges superlinearly, so
-    the margin costs a step or two and puts located multipliers within ~1e-7
-    of the unit circle. If a correction fails on the way (near a pitchfork
-    the hyperplane can also meet the other branch), the evaluated point with
-    the smallest |fn| stands for the zero; None when there is none.
+    parameter bracket of locate_tol / 100. ``distance(point)``, when given,
+    says how far the defining condition is from holding, and located means
+    distance <= ``promise``. Where the first pass leaves it above a tenth of
+    the promise, Brent goes on inside the narrowest sign change found, down to
+    rounding, and stops once it is below a hundredth. Without ``distance``,
+    located means that Brent converged. If a correction fails on the way
+    (near a pitchfork the hyperplane can also meet the other branch), the
+    evaluated point with the smallest |fn| stands for the zero.
     """
     ua = np.append(a.x, a.lam)
     hi = float(ta @ (np.append(b.x, b.lam) - ua))
     reach = 2.0 * abs(hi) + 1e-9   # the predictor's error scales with the whole step
-    corrected = {}     # s -> (|fn|, point, evaluation)
+    corrected = {}     # s -> (fn, point, evaluation)
+    refining = False
 
     def f(s):
-        ev, _ = correct(problem, ua + s * ta, ta, options, max_update=reach)
-        if ev is None:
-            raise _CorrectionFailed
-        pt = point(problem, ev)
-        value = fn(pt)
-        corrected[s] = (abs(value), pt, ev)
-        return value
+        if s not in corrected:
+            ev, _ = correct(problem, ua + s * ta, ta, options, max_update=reach)
+            if ev is None:
+                raise _CorrectionFailed
+            pt = point(problem, ev)
+            corrected[s] = (fn(pt), pt, ev)
+        if refining and distance(corrected[s][1]) <= promise / 100:
+            raise _Close(s)
+        return corrected[s][0]
 
-    xtol = 1e-2 * options.locate_tol / max(abs(ta[6]), 1e-3)
+    s = _brent(f, 0.0, hi, 1e-2 * options.locate_tol / max(abs(ta[6]), 1e-3))
+    converged = s is not None
+    if distance is not None and (s is None or distance(corrected[s][1]) > promise / 10):
+        bracket = _narrowest_sign_change(corrected)
+        if bracket is not None:
+            refining = True
+            refined = _brent(f, *bracket, 1e-15 * max(abs(hi), 1e-300))
+            s = refined if refined is not None else s
+    if not corrected:
+        return None
+    if s is None:
+        s = min(corrected, key=lambda k: abs(corrected[k][0]))
+    pt, ev = corrected[s][1:]
+    return pt, ev, (distance(pt) <= promise if distance is not None else converged)
+
+
+def _brent(f, lo, hi, xtol):
+    """brentq's root, the point that stopped it early, or None when it failed."""
     try:
-        s = brentq(f, 0.0, hi, xtol=xtol, maxiter=60)
+        return brentq(f, lo, hi, xtol=xtol, maxiter=100)
+    except _Close as stop:
+        return stop.s
     except (_CorrectionFailed, ValueError, RuntimeError):
-        s = None
-    if s in corrected:
-        return corrected[s][1:]
-    return min(corrected.values(), key=lambda c: c[0])[1:] if corrected else None
+        return None
+
+
+def _narrowest_sign_change(corrected):
+    """The adjacent pair of evaluated arclengths with the narrowest sign change of fn."""
+    ss = sorted(corrected)
+    pairs = [(a, b) for a, b in zip(ss, ss[1:]) if (corrected[a][0] > 0) != (corrected[b][0] > 0)]
+    return min(pairs, key=lambda p: p[1] - p[0]) if pairs else None
 
 
 class _CorrectionFailed(Exception):
     pass
 
 
+class _Close(Exception):
+    def __init__(self, s):
+        self.s = s
+
+
+def locate_bifurcation(problem: OrbitProblem, name: str, a: BranchPoint, ta: np.ndarray,
+                       b: BranchPoint, options: ContinuationOptions, branch: int) -> Bifurcation | None:
+    """The bifurcation of test ``name`` between a and b (its test function changes sign)."""
+    loc = locate(problem, lambda q: q.tests[name], a, ta, b, options,
+                 distance=lambda q: residual(name, q), promise=promised(name))
+    return None if loc is None else make_bifurcation(problem, name, *loc, branch)
+
+
 def make_bifurcation(problem: OrbitProblem, name: str, pt: BranchPoint, ev: Evaluation,
-                     branch: int) -> Bifurcation:
-    """The record of a located bifurcation; PD and SN carry their critical eigenvector."""
+                     located: bool, branch: int) -> Bifurcation:
+    """The record of a bifurcation point; PD and SN carry their critical eigenvector."""
     mu = pt.floquet.multipliers
+    common = dict(located=bool(located), residual=residual(name, pt))
     if name in ("PD", "SN"):
         target = -1.0 if name == "PD" else 1.0
         k = int(np.argmin(np.abs(mu - target)))
         return Bifurcation(name, problem.name, pt.lam, problem.period, mu, pt.x,
                            f"multiplier {mu[k].real:+.8f}", branch,
-                           critical_eigenvector(ev.M, target))
+                           critical_eigenvector(ev.M, target), **common)
     if name == "NS":
-        k = int(np.argmin(np.abs(np.abs(mu) - 1.0) + 10.0 * (np.abs(mu.imag) < 1e-9)))
+        k = int(np.argmin(np.abs(np.abs(mu) - 1.0) + 10.0 * (np.abs(mu.imag) < REAL_PAIR)))
         return Bifurcation("NS", problem.name, pt.lam, problem.period, mu, pt.x,
                            f"complex pair |mu| = {abs(mu[k]):.8f}, arg = {abs(np.angle(mu[k])):.4f}",
-                           branch)
+                           branch, **common)
     detail = next(d for n, *_, d in _GRAZING if n == name)
-    return Bifurcation("grazing", problem.name, pt.lam, problem.period, mu, pt.x, detail, branch)
+    return Bifurcation("grazing", problem.name, pt.lam, problem.period, mu, pt.x, detail, branch,
+                       **common)
 
 
 def critical_eigenvector(M: np.ndarray, target: float) -> np.ndarray:

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from geardyn.attractor import PERIODIC, detect_period, find_attractor, static_equilibrium
-from geardyn.bifurcations import Bifurcation, BranchPoint, changes, locate, make_bifurcation, point
+from geardyn.bifurcations import Bifurcation, BranchPoint, changes, locate, locate_bifurcation, point
 from geardyn.continuation import ContinuationOptions, OrbitProblem, pseudo_arclength
 from geardyn.errors import ConvergenceError, GeardynError
 from geardyn.integrate import DEFAULT_TOL, Tolerances, flow
@@ -128,9 +128,9 @@ def _continue_branch(problem, start_ev, t0, index, parent, lo, hi, options, swit
                 break
         if not first:  # the switch point itself is a branch point: nothing to locate there
             for name in changes(prev, pt):
-                loc = locate(problem, lambda q, n=name: q.tests[n], prev, prev_t, pt, options)
-                if loc is not None and not _seen(found, name, loc[0].lam):
-                    found.append(make_bifurcation(problem, name, *loc, index))
+                bif = locate_bifurcation(problem, name, prev, prev_t, pt, options, index)
+                if bif is not None and not _seen(found, bif.type, bif.value):
+                    found.append(bif)
         first = False
         branch.points.append(pt)
         prev, prev_t = pt, step.t
@@ -142,16 +142,17 @@ def _continue_branch(problem, start_ev, t0, index, parent, lo, hi, options, swit
 
 def _merge_reason(problem, pt, half, first) -> str:
     p = problem.at(pt.lam)
-    M = flow(p, pt.x, half, monodromy=True, tol=problem.tol).monodromy
-    mu = np.linalg.eigvals(M)
+    fl = flow(p, pt.x, half, monodromy=True, tol=problem.tol)
+    if not fl.success:
+        return f"lost: the period-{half} orbit at {problem.name} = {pt.lam:.6g} failed: {fl.message}"
+    mu = np.linalg.eigvals(fl.monodromy)
     if not first and np.min(np.abs(mu + 1.0)) < 0.05:
         return f"merges into the period-{half} branch at {problem.name} = {pt.lam:.8g}"
     return (f"lost: the corrector fell onto the doubled period-{half} orbit at "
             f"{problem.name} = {pt.lam:.6g}")
 
 
-def _seen(found, name, lam) -> bool:
-    kind = "grazing" if name not in ("PD", "SN", "NS") else name
+def _seen(found, kind, lam) -> bool:
     return any(b.type == kind and abs(b.value - lam) < 1e-7 for b in found)
 
 
@@ -188,9 +189,14 @@ def continue_orbits(params: GearParams, name: str, lo: float, hi: float, *,
         diagram.bifurcations += found
         if switched and branch.end.startswith("merges"):
             lam_end = branch.points[-1].lam
-            for sw in switches:
-                if sw["period"] == problem.period // 2 and abs(sw["value"] - lam_end) < 1e-3:
-                    sw["done"] = True
+            near = [sw for sw in switches
+                    if sw["period"] == problem.period // 2 and abs(sw["value"] - lam_end) < 1e-3]
+            for sw in near:
+                sw["done"] = True
+            if near:   # the branch ends at the PD it merges into, located on the parent
+                pd = min(near, key=lambda sw: abs(sw["value"] - lam_end))["bif"]
+                branch.end = (f"merges into the period-{pd.period} branch at its PD, "
+                              f"{name} = {pd.value:.8g}")
         for bif in found:
             if bif.type == "PD" and 2 * problem.period <= max_period and not any(
                     sw["period"] == problem.period and abs(sw["value"] - bif.value) < 1e-6

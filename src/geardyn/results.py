@@ -3,8 +3,11 @@
 A diagram is written as one Dataset: dimension ``point`` runs over every
 continuation point of every branch (``branch`` says which), ``section`` over
 the section points of an orbit (padded with NaN to the longest period), and
-``sample``/``record`` over the brute-force sweeps. Every parameter and the
-bifurcation list are attributes, so the file says how it was made. ``.nc``
+``sample``/``record`` over the brute-force sweeps, ``bifurcation`` over the
+bifurcation points (with ``bifurcation_located`` and the residual of the
+defining condition). Every parameter and the bifurcation list are
+attributes too, so the file says how it was made; every variable has a CF
+``long_name`` and ``units`` ("1": the model is nondimensional). ``.nc``
 writes NetCDF-4 (h5netcdf), ``.csv`` one row per continuation point.
 """
 
@@ -20,6 +23,28 @@ from geardyn.diagram import Diagram
 from geardyn.errors import GeardynError
 
 _METRICS = ("impact", "dc1", "dc2", "dlc", "rms", "x5_min", "x5_max")
+#: long_name by variable (the brute-force sweeps use the same with a prefix).
+_LONG_NAMES = {
+    "branch": "index of the branch", "period": "period of the orbit in forcing periods",
+    "stable": "orbit is stable (all multipliers inside the unit circle)",
+    "max_multiplier": "largest Floquet multiplier modulus",
+    "section_x5": "x5 at the section points tau = 0 (mod T) of the orbit",
+    "state": "section point of the orbit (x1, x2, x3, x4, x5, x6)",
+    "component": "component of the state",
+    "multiplier_re": "Floquet multiplier, real part", "multiplier_im": "Floquet multiplier, imaginary part",
+    "impact": "impact state (0 no impact, 1 single-sided, 2 double-sided)",
+    "dc1": "DC1: fraction of time with the teeth apart, |x5| < b",
+    "dc2": "DC2: fraction of time in back-side contact, x5 < -b",
+    "dlc": "DLC: max |k(tau) f(x5, b)| / fm, dynamic load coefficient",
+    "rms": "RMS of the mesh displacement x5", "x5_min": "minimum of x5 along the orbit",
+    "x5_max": "maximum of x5 along the orbit",
+    "bifurcation_type": "type of the bifurcation: PD, SN, NS or grazing",
+    "bifurcation_period": "period of the orbit at the bifurcation",
+    "bifurcation_branch": "index of the branch of the bifurcation",
+    "bifurcation_located": "defining condition holds to the promised residual",
+    "bifurcation_residual": "residual of the defining condition: |mu + 1| (PD), |mu - 1| (SN), "
+                            "||mu| - 1| (NS), |extremum -+ clearance| (grazing)",
+}
 
 
 def diagram_dataset(d: Diagram):
@@ -58,6 +83,11 @@ def diagram_dataset(d: Diagram):
         "multiplier_re": (("point", "multiplier"), mu.real),
         "multiplier_im": (("point", "multiplier"), mu.imag),
     }
+    for key, field, dtype in (("type", "type", str), (d.parameter, "value", float), ("period", "period", int),
+                              ("branch", "branch", int), ("located", "located", bool),
+                              ("residual", "residual", float)):
+        data[f"bifurcation_{key}"] = (("bifurcation",),
+                                      np.array([getattr(f, field) for f in d.bifurcations], dtype=dtype))
     for m in _METRICS:
         data[m] = (("point",), cat(cols[m], (0,)))
     for sw in d.sweeps:
@@ -73,7 +103,20 @@ def diagram_dataset(d: Diagram):
              "bifurcations": json.dumps([b.record() for b in d.bifurcations]),
              "branch_ends": json.dumps({b.index: b.end for b in d.branches}),
              "branch_parents": json.dumps({b.index: b.parent for b in d.branches})}
-    return xr.Dataset(data, attrs=attrs)
+    ds = xr.Dataset(data, coords={"component": [f"x{i}" for i in range(1, 7)]}, attrs=attrs)
+    for name, var in ds.variables.items():
+        var.attrs.update(long_name=_long_name(name, d.parameter), units="1")
+    return ds
+
+
+def _long_name(name: str, parameter: str) -> str:
+    if name in (parameter, f"bifurcation_{parameter}"):
+        return f"continued parameter {parameter}" + (" at the bifurcation" if name != parameter else "")
+    if name.startswith("brute_"):
+        direction, rest = name[len("brute_"):].split("_", 1)
+        what = "sample index" if rest == "sample" else _long_name(rest, parameter)
+        return f"brute-force sweep {direction}: {what}"
+    return _LONG_NAMES[name]
 
 
 def save_diagram(d: Diagram, path: str | Path) -> Path:
