@@ -76,8 +76,9 @@ def test_long_period_bifurcations_are_located_to_the_promise():
 def test_an_unlocated_bifurcation_is_flagged(diagram_b01, monkeypatch):
     # a brentq that stops at the first bracket, never closer than 1e-3 in
     # arclength, leaves the multipliers far from the circle: flagged, not claimed
-    import geardyn.bifurcations as bifurcations
     from scipy.optimize import brentq as real
+
+    from geardyn import bifurcations
     monkeypatch.setattr(bifurcations, "brentq",
                         lambda f, a, b, **kw: real(f, a, b, **{**kw, "xtol": 1e-3 * abs(b - a)}))
     monkeypatch.setattr(bifurcations, "_narrowest_sign_change", lambda corrected: None)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-import geardyn.attractor as attractor
+from geardyn import attractor
 from geardyn.attractor import AttractorOptions, classify_non_periodic, find_attractor
 from geardyn.errors import ConvergenceError, GeardynError
 from geardyn.integrate import Tolerances, flow

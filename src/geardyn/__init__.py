@@ -4,6 +4,7 @@ Which module owns what (each calls only the ones above it):
 
 ================ ============================================================
 ``params``       `GearParams`, the frozen, self-checking model parameters
+``status``       `Status`, the one status type of flows, shots, attractors, map points
 ``_kernels``     compiled numba code: the field, DOP853, crossing location
 ``integrate``    `flow`: periods of the model, monodromy, crossings, statistics
 ``floquet``      multipliers, stability, critical kind
@@ -30,8 +31,9 @@ from geardyn.integrate import Tolerances, flow  # noqa: E402
 from geardyn.metrics import OrbitMetrics, orbit_metrics  # noqa: E402
 from geardyn.params import GearParams  # noqa: E402
 from geardyn.shooting import Shot, ShootingOptions, shoot, shoot_or_raise  # noqa: E402
+from geardyn.status import Status  # noqa: E402
 
 __all__ = ["Attractor", "AttractorOptions", "ConvergenceError", "Floquet", "GearParams",
-           "GeardynError", "OrbitMetrics", "ParameterError", "Shot", "ShootingOptions",
+           "GeardynError", "OrbitMetrics", "ParameterError", "Shot", "ShootingOptions", "Status",
            "Tolerances", "find_attractor", "floquet", "flow", "orbit_metrics", "shoot",
            "shoot_or_raise"]

@@ -26,6 +26,7 @@ correction that failed) is kept with ``located=False`` and its residual.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
 from scipy.optimize import brentq
@@ -105,7 +106,7 @@ class Bifurcation:
                 "state": [float(v) for v in self.state]}
 
 
-def residual(name: str, pt: "BranchPoint") -> float:
+def residual(name: str, pt: BranchPoint) -> float:
     """How far test ``name`` is from its defining condition at ``pt``.
 
     PD: min |mu + 1|; SN: min |mu - 1|; NS: min ||mu| - 1| over the complex
@@ -234,8 +235,8 @@ def _brent(f, lo, hi, xtol):
 
 def _narrowest_sign_change(corrected):
     """The adjacent pair of evaluated arclengths with the narrowest sign change of fn."""
-    ss = sorted(corrected)
-    pairs = [(a, b) for a, b in zip(ss, ss[1:]) if (corrected[a][0] > 0) != (corrected[b][0] > 0)]
+    pairs = [(a, b) for a, b in pairwise(sorted(corrected))
+             if (corrected[a][0] > 0) != (corrected[b][0] > 0)]
     return min(pairs, key=lambda p: p[1] - p[0]) if pairs else None
 
 
@@ -260,7 +261,7 @@ def make_bifurcation(problem: OrbitProblem, name: str, pt: BranchPoint, ev: Eval
                      located: bool, branch: int) -> Bifurcation:
     """The record of a bifurcation point; PD and SN carry their critical eigenvector."""
     mu = pt.floquet.multipliers
-    common = dict(located=bool(located), residual=residual(name, pt))
+    common = {"located": bool(located), "residual": residual(name, pt)}
     if name in ("PD", "SN"):
         target = -1.0 if name == "PD" else 1.0
         k = int(np.argmin(np.abs(mu - target)))
