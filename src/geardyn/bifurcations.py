@@ -95,8 +95,8 @@ class Bifurcation:
     detail: str
     branch: int
     eigenvector: np.ndarray | None = None
-    located: bool = True
-    residual: float = 0.0
+    located: bool = False    # not claimed unless shown (make_bifurcation sets both)
+    residual: float = np.inf
 
     def record(self) -> dict:
         return {"type": self.type, "parameter": self.parameter, "value": self.value,

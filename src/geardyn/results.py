@@ -83,9 +83,9 @@ def diagram_dataset(d: Diagram):
         "multiplier_re": (("point", "multiplier"), mu.real),
         "multiplier_im": (("point", "multiplier"), mu.imag),
     }
-    for key, field, dtype in (("type", "type", str), (d.parameter, "value", float), ("period", "period", int),
-                              ("branch", "branch", int), ("located", "located", bool),
-                              ("residual", "residual", float)):
+    for key, field, dtype in (("type", "type", str), (d.parameter, "value", float),
+                              ("period", "period", int), ("branch", "branch", int),
+                              ("located", "located", bool), ("residual", "residual", float)):
         data[f"bifurcation_{key}"] = (("bifurcation",),
                                       np.array([getattr(f, field) for f in d.bifurcations], dtype=dtype))
     for m in _METRICS:
@@ -110,8 +110,10 @@ def diagram_dataset(d: Diagram):
 
 
 def _long_name(name: str, parameter: str) -> str:
-    if name in (parameter, f"bifurcation_{parameter}"):
-        return f"continued parameter {parameter}" + (" at the bifurcation" if name != parameter else "")
+    if name == parameter:
+        return f"continued parameter {parameter}"
+    if name == f"bifurcation_{parameter}":
+        return f"continued parameter {parameter} at the bifurcation"
     if name.startswith("brute_"):
         direction, rest = name[len("brute_"):].split("_", 1)
         what = "sample index" if rest == "sample" else _long_name(rest, parameter)

@@ -33,8 +33,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geardyn.attractor import (AttractorOptions, PERIODIC, UNRESOLVED, at_minimal_period, classify_non_periodic, detect_period, find_attractor,
-                               lyapunov_exponent, periodic_attractor, static_equilibrium)
+from geardyn.attractor import (
+    PERIODIC,
+    UNRESOLVED,
+    AttractorOptions,
+    at_minimal_period,
+    classify_non_periodic,
+    detect_period,
+    find_attractor,
+    lyapunov_exponent,
+    periodic_attractor,
+    static_equilibrium,
+)
 from geardyn.bifurcations import critical_eigenvector
 from geardyn.errors import GeardynError
 from geardyn.integrate import DEFAULT_TOL, flow
