@@ -122,5 +122,7 @@ def test_map_store_keeps_codes_and_messages_only_where_not_ok(tmp_path):
         flags = nc[name].attrs["flag_values"]
         assert flags.dtype == nc[name].dtype == np.int8, name    # CF: the variable's type
         assert len(nc[name].attrs["flag_meanings"].split()) == len(flags)
+    for name in ("message", "motion", "label", "status"):   # compressed, read back the same
+        assert nc[name].values.tolist() == ds[name].values.tolist(), name
     meanings = nc["status"].attrs["flag_meanings"].split()
     assert [meanings[c] for c in np.unique(nc["status"].values)] == ["ok", "unresolved"]

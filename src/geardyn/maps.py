@@ -126,6 +126,26 @@ def _typed_flags(ds):
     return ds
 
 
+def to_netcdf(ds, path: Path) -> None:
+    """Write a Dataset to NetCDF-4 (h5netcdf), every variable zlib-compressed, strings as
+    fixed-width characters.
+
+    h5netcdf writes variable-length strings to the HDF5 global heap, about 24
+    bytes per element and uncompressed: 1.4 MB of the default map's 3.4 MB
+    for motion, label and message, most of them short or empty. As character
+    arrays they compress like the rest; they read back as the same strings.
+    """
+    ds = ds.copy()
+    encoding = {}
+    for name, var in list(ds.variables.items()):
+        encoding[name] = {"zlib": True, "complevel": 4} if var.dims else {}
+        if var.dtype.kind in "OUT":
+            encoding[name]["dtype"] = "S1"
+        if var.dtype.kind == "T":    # numpy's StringDType (Zarr reads strings so) casts via object
+            ds[name] = var.astype(object)
+    ds.to_netcdf(path, engine="h5netcdf", encoding=encoding)
+
+
 def _open_or_create(store: Path, omega, b, sweeps, attrs, resume: bool, overwrite: bool):
     import xarray as xr
 
@@ -284,5 +304,5 @@ def export_map(store: str | Path, out: str | Path) -> Path:
         raise GeardynError(f"export: the output must be a .nc file, got {str(out)!r}")
     ds = load_map(store)
     out.parent.mkdir(parents=True, exist_ok=True)
-    ds.to_netcdf(out, engine="h5netcdf")
+    to_netcdf(ds, out)
     return out

@@ -128,7 +128,8 @@ def save_diagram(d: Diagram, path: str | Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     ds = diagram_dataset(d)
     if path.suffix == ".nc":
-        ds.to_netcdf(path, engine="h5netcdf")
+        from geardyn.maps import to_netcdf
+        to_netcdf(ds, path)
     else:
         flat = ds[[v for v in ds.data_vars if ds[v].dims == ("point",)]].to_dataframe()
         for j in range(ds.sizes["section"]):
