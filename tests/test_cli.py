@@ -7,6 +7,8 @@ import numpy as np
 import pytest
 from conftest import VALIDATION_MULTIPLIERS, VALIDATION_STATE
 
+from geardyn import GearParams, find_attractor, shoot
+from geardyn.attractor import periodic_attractor
 from geardyn.cli import main
 
 
@@ -23,9 +25,26 @@ def test_point_json_validation_orbit(capsys):
     np.testing.assert_allclose(mu, VALIDATION_MULTIPLIERS, atol=1e-4)
     np.testing.assert_allclose(out["state"], VALIDATION_STATE, atol=1e-6)
     assert out["stable"] is False and out["critical"] == "PD" and out["status"] == "ok"
+    assert out["motion"] == "P1"
+    # the metrics are those of the orbit itself, not just numbers of the right type
+    p = GearParams(b=0.1, omega=1.5275)
+    m = periodic_attractor(p, shoot(p, [float(v) for v in guess.split(",")], period=1)).metrics
     for key in ("dc1", "dc2", "dlc", "rms"):
-        assert isinstance(out[key], float)
+        assert out[key] == pytest.approx(getattr(m, key), rel=1e-9, abs=1e-12), key
+    assert 0 < out["dc1"] < 1 and out["dc2"] == 0.0        # single-sided impact: apart, never back-side
+    assert out["dlc"] == pytest.approx(2.62, abs=0.01)     # docs: DLC 2.62 of the P1 orbit here
     assert out["lyapunov"] is None and out["residual"] <= 1e-10
+
+
+def test_negative_numbers_as_typed(capsys):
+    guess = ",".join(f"{v:.4f}" for v in VALIDATION_STATE)
+    assert guess.startswith("-")
+    typed = run_json(capsys, "--period", "1", "--guess", guess)
+    with_equals = run_json(capsys, "--period", "1", f"--guess={guess}")
+    assert typed["state"] == with_equals["state"]
+    np.testing.assert_allclose(typed["state"], VALIDATION_STATE, atol=1e-6)
+    assert main(["point", "--b", "-0.1"]) == 2      # a negative value reaches the parameter check
+    assert "b must be >= 0, got -0.1" in capsys.readouterr().err
 
 
 def test_point_attractor_and_params_file(capsys, tmp_path):
@@ -41,21 +60,72 @@ def test_point_attractor_and_params_file(capsys, tmp_path):
 
 def test_point_chaos_reports_lyapunov(capsys):
     out = run_json(capsys, "--b", "0.2", "--omega", "1.4")
-    assert out["period"] == "CH" and out["label"] == "2/CH"
+    assert out["period"] is None and out["motion"] == "CH" and out["label"] == "2/CH"
     assert out["lyapunov"] > 5e-3 and out["multipliers"] == []
 
 
 def test_point_table_and_plot(capsys, tmp_path):
     fig = tmp_path / "fig" / "point.png"
-    assert main(["point", "--b", "0.1", "--omega", "1.45", "--plot", str(fig)]) == 0
+    argv = ["point", "--b", "0.1", "--omega", "1.45", "--plot", str(fig)]
+    assert main(argv) == 0
     text = capsys.readouterr().out
     assert "Floquet multipliers" in text and "I/P 2/2" in text and "DC1" in text
-    assert fig.stat().st_size > 10_000
+    assert fig.stat().st_size > 10_000 and f"figure written to {fig}\n" in text
+    # a stable orbit has no critical multiplier: the nearest one is named as such
+    assert "critical" not in text
+    assert "stable; nearest the unit circle: a " in text and "-type multiplier (|mu| = 0." in text
+    assert main(argv) == 0                             # our own figure is replaced, and it says so
+    assert f"figure written to {fig} (replacing the earlier figure)" in capsys.readouterr().out
+
+
+def test_unstable_orbit_names_its_critical_multiplier(capsys):
+    guess = ",".join(f"{v:.4f}" for v in VALIDATION_STATE)
+    assert main(["point", "--period", "1", "--guess", guess]) == 0
+    assert "unstable; critical: PD (|mu| = 1.0015" in capsys.readouterr().out
 
 
 def test_harmonics_options(capsys):
     out = run_json(capsys, "--omega", "1.2", "--alpha", "0.2,0.05", "--phi", "0,0.5")
-    assert out["params"]["alpha"] == [0.2, 0.05] and math.isfinite(out["rms"])
+    assert out["params"]["alpha"] == [0.2, 0.05] and out["params"]["phi"] == [0.0, 0.5]
+    both = find_attractor(GearParams(omega=1.2, alpha=(0.2, 0.05), phi=(0.0, 0.5))).metrics
+    first = find_attractor(GearParams(omega=1.2)).metrics
+    in_phase = find_attractor(GearParams(omega=1.2, alpha=(0.2, 0.05), phi=(0.0, 0.0))).metrics
+    assert out["rms"] == pytest.approx(both.rms, rel=1e-12)
+    assert out["dlc"] == pytest.approx(both.dlc, rel=1e-12)
+    # the second harmonic and its phase change the response: ignoring either fails here
+    assert abs(out["dlc"] - first.dlc) > 5e-3 and abs(out["rms"] - first.rms) > 1e-4
+    assert abs(out["dlc"] - in_phase.dlc) > 5e-3
+
+
+def test_bare_command_prints_the_command_list(capsys):
+    assert main([]) == 2
+    out = capsys.readouterr().out
+    assert all(c in out for c in ("point", "diagram", "map", "plot", "export"))
+    assert "usage: geardyn" in out
+
+
+def test_help_says_what_each_parameter_is_and_its_default(capsys):
+    from geardyn.params import DESCRIPTIONS
+    with pytest.raises(SystemExit):
+        main(["point", "--help"])
+    text = " ".join(capsys.readouterr().out.split())     # argparse wraps lines
+    assert "--z13 X mesh damping ratio seen by the pinion bearing (0.0125)" in text
+    assert "--psi X phases of the transmission error harmonics" in text and "(3.14159)" in text
+    assert "--alpha X amplitudes of the mesh stiffness harmonics" in text and "(0.2)" in text
+    for name, words in DESCRIPTIONS.items():
+        assert f"--{name} X {' '.join(words.split())}" in text, name
+    assert "(0.2,)" not in text and "3.141592653589793" not in text   # no Python tuples
+
+
+def test_example_params_file_is_the_defaults_and_the_readme_example_runs(capsys, tmp_path):
+    from pathlib import Path
+    example = Path(__file__).parent.parent / "examples" / "gear.toml"
+    assert GearParams.from_toml(example) == GearParams()    # every key read, the documented defaults
+    fig = tmp_path / "point.pdf"
+    out = run_json(capsys, "--params", str(example), "--fah", "0.08", "--plot", str(fig))
+    assert out["params"] == GearParams(fah=0.08).as_dict() and fig.read_bytes().startswith(b"%PDF")
+    readme = (Path(__file__).parent.parent / "README.md").read_text()
+    assert "--params examples/gear.toml" in readme
 
 
 @pytest.mark.parametrize("argv,fragment", [
@@ -112,7 +182,7 @@ def test_diagram_json_out_and_figure(capsys, tmp_path):
     (["diagram", "--omega", "2:1"], "--omega: need START < STOP"),
     (["diagram", "--omega", "1:x"], "--omega: expected START:STOP, got '1:x'"),
     (["diagram", "--omega=-1:2"], "omega must be > 0, got -1.0"),
-    (["diagram", "--omega", "-1:2"], "argument --omega: expected one argument"),
+    (["diagram", "--omega", "-1:2"], "omega must be > 0, got -1.0"),
     (["diagram", "--omega", "1:2", "--out", "x.txt"], "--out: use a .nc (NetCDF) or .csv file"),
     (["diagram", "--omega", "1:2", "--sweep", "sideways"], "invalid choice: 'sideways'"),
 ])

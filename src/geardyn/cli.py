@@ -1,7 +1,10 @@
 """Command line: ``geardyn point`` (more subcommands join here).
 
-User mistakes (bad parameter, option, file, non-convergence) print one line
-``geardyn: error: ...`` and exit non-zero, without a traceback.
+User mistakes (bad parameter, option or file) print one line
+``geardyn: error: ...`` and exit with status 2, a computation that failed
+(non-convergence) with status 1, never with a traceback. Every output path
+is checked before the work starts. Output to a closed pipe (``| head -1``)
+ends quietly with status 1.
 """
 
 from __future__ import annotations
@@ -10,6 +13,8 @@ import argparse
 import dataclasses
 import json
 import math
+import os
+import re
 import sys
 from pathlib import Path
 
@@ -18,16 +23,25 @@ import numpy as np
 from geardyn import __version__
 from geardyn.attractor import (AttractorOptions, PERIODIC, find_attractor, periodic_attractor,
                                static_equilibrium)
-from geardyn.errors import GeardynError
+from geardyn.errors import ConvergenceError, GeardynError
 from geardyn.integrate import flow
-from geardyn.params import HARMONIC_FIELDS, GearParams
+from geardyn.maps import Interrupted
+from geardyn.outputs import figure_dir, figure_file, output_file
+from geardyn.params import DESCRIPTIONS, HARMONIC_FIELDS, GearParams
 from geardyn.shooting import shoot_or_raise
+from geardyn.sweep import MapOptions
 
 _IMPACT_WORDS = {0: "no impact", 1: "single-sided impact", 2: "double-sided impact"}
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with a one-line error (no usage dump)."""
+    """argparse with a one-line error (no usage dump), taking negative numbers as values."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # "--guess -0.07,..." and "--b -0.1:0.5:11" as a user types them: anything
+        # starting with "-" and a digit is a value (no option of geardyn looks like that)
+        self._negative_number_matcher = re.compile(r"^-\.?\d")
 
     def error(self, message):
         raise GeardynError(message)
@@ -37,17 +51,34 @@ def _param_fields():
     return [f.name for f in dataclasses.fields(GearParams) if f.name != "_array"]
 
 
+def _number(v) -> str:
+    """A default as the user would type it: 0.0125, 0.2,0.05 (never a Python tuple)."""
+    if isinstance(v, (tuple, list)):
+        return ",".join(_number(x) for x in v)
+    return f"{v:g}" if isinstance(v, float) else str(v)
+
+
 def _add_param_options(cmd, ranges: bool = False):
-    group = cmd.add_argument_group("model parameters (MODEL.md section 2; defaults there)")
+    group = cmd.add_argument_group("model parameters (docs/model.md; the default in parentheses)")
     defaults = GearParams()
     for name in _param_fields():
-        helptext = f"default {getattr(defaults, name)}"
+        helptext = DESCRIPTIONS[name]
         if name in HARMONIC_FIELDS:
             helptext += "; one value per harmonic, comma-separated"
         elif ranges:
             helptext += "; START:STOP makes it the diagram's parameter"
-        group.add_argument(f"--{name}", metavar="X", help=helptext)
-    cmd.add_argument("--params", metavar="FILE", help="TOML file of parameters (options override it)")
+        group.add_argument(f"--{name}", metavar="X", help=f"{helptext} ({_number(getattr(defaults, name))})")
+    cmd.add_argument("--params", metavar="FILE",
+                     help="TOML file of parameters, e.g. examples/gear.toml (options override it)")
+
+
+def _add_attractor_options(cmd, defaults):
+    """--max-transient and --window, with the defaults of ``defaults`` (an options dataclass)."""
+    cmd.add_argument("--max-transient", type=int, metavar="N",
+                     help=f"periods integrated before motion without a period counts as "
+                          f"non-periodic ({defaults.max_transient})")
+    cmd.add_argument("--window", type=int, metavar="N",
+                     help=f"periods of the statistics window of non-periodic motion ({defaults.window})")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -60,6 +91,7 @@ def build_parser() -> argparse.ArgumentParser:
     point.add_argument("--period", type=int, metavar="N", help="shoot for the period-N orbit (stable or not)")
     point.add_argument("--guess", metavar="x1,...,x6", help="initial guess (with --period) or initial state")
     point.add_argument("--max-period", type=int, default=32, metavar="N", help="largest period detected (32)")
+    _add_attractor_options(point, AttractorOptions())
     point.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     point.add_argument("--plot", metavar="FILE", help="write the figure (.png, .pdf or .svg)")
     point.set_defaults(run=_cmd_point)
@@ -84,24 +116,7 @@ def build_parser() -> argparse.ArgumentParser:
     diag.set_defaults(run=_cmd_diagram)
 
     mp_ = sub.add_parser("map", help="(Omega, b) map of motion, impact, DC1, DC2, DLC, RMS (the main job)")
-    _add_param_options(mp_)
-    mp_.set_defaults(omega="1:2:201", b="0:0.5:101")
-    for action in mp_._actions:   # the grid axes take START:STOP:COUNT here
-        if action.dest in ("omega", "b"):
-            action.help = f"grid START:STOP:COUNT (default {action.default})"
-    mp_.add_argument("--method", choices=("cpnf", "brute"), default="cpnf",
-                     help="cpnf: continuation + Newton + Floquet (default); brute: plain simulation")
-    mp_.add_argument("--sweep", choices=("up", "down", "both"), default="up",
-                     help="direction of Omega along each line (both: two results, for hysteresis)")
-    mp_.add_argument("--out", metavar="PATH", default="results/map.zarr", help="Zarr store (results/map.zarr)")
-    mp_.add_argument("--resume", action="store_true", help="finish the missing lines of the store (or start it)")
-    mp_.add_argument("--overwrite", action="store_true", help="replace an existing store")
-    mp_.add_argument("--workers", type=int, metavar="N", help="local processes (default: all cores)")
-    mp_.add_argument("--scheduler", metavar="ADDRESS", help="run the lines on this Dask distributed scheduler")
-    mp_.add_argument("--max-period", type=int, default=32, metavar="N", help="largest period (32)")
-    mp_.add_argument("--window", type=int, default=300, metavar="N",
-                     help="periods of the statistics window of non-periodic motion (300)")
-    mp_.add_argument("--no-plot", action="store_true", help="do not write the figures")
+    _add_map_options(mp_)
     _add_figure_options(mp_)
     mp_.set_defaults(run=_cmd_map)
 
@@ -113,8 +128,35 @@ def build_parser() -> argparse.ArgumentParser:
     ex = sub.add_parser("export", help="write a map store to NetCDF")
     ex.add_argument("store", help="Zarr store written by geardyn map")
     ex.add_argument("out", help="NetCDF file (.nc)")
+    ex.add_argument("--overwrite", action="store_true", help="replace an existing file")
     ex.set_defaults(run=_cmd_export)
     return parser
+
+
+#: Defaults of the map's settings. They are applied after parsing, so that with
+#: --resume only the options the user typed are compared with the store.
+_MAP_DEFAULTS = {"omega": "1:2:201", "b": "0:0.5:101", "method": "cpnf", "sweep": "up",
+                 **{k: getattr(MapOptions(), k) for k in ("max_period", "max_transient", "window")}}
+
+
+def _add_map_options(cmd):
+    _add_param_options(cmd)
+    for action in cmd._actions:   # the grid axes take START:STOP:COUNT here
+        if action.dest in ("omega", "b"):
+            action.help = f"{DESCRIPTIONS[action.dest]}: grid START:STOP:COUNT ({_MAP_DEFAULTS[action.dest]})"
+    cmd.add_argument("--method", choices=("cpnf", "brute"),
+                     help="cpnf: continuation + Newton + Floquet (default); brute: plain simulation")
+    cmd.add_argument("--sweep", choices=("up", "down", "both"),
+                     help="direction of Omega along each line (up; both: two results, for hysteresis)")
+    cmd.add_argument("--out", metavar="PATH", default="results/map.zarr", help="Zarr store (results/map.zarr)")
+    cmd.add_argument("--resume", action="store_true",
+                     help="finish the missing lines of the store with the store's settings (or start it)")
+    cmd.add_argument("--overwrite", action="store_true", help="replace an existing map store (only a map store)")
+    cmd.add_argument("--workers", type=int, metavar="N", help="local processes (default: all cores)")
+    cmd.add_argument("--scheduler", metavar="ADDRESS", help="run the lines on this Dask distributed scheduler")
+    cmd.add_argument("--max-period", type=int, metavar="N", help=f"largest period ({_MAP_DEFAULTS['max_period']})")
+    _add_attractor_options(cmd, MapOptions())
+    cmd.add_argument("--no-plot", action="store_true", help="do not write the figures")
 
 
 def _add_figure_options(cmd):
@@ -141,9 +183,9 @@ def parse_range(name: str, text: str, count: bool = False):
     return (lo, hi, n) if count else (lo, hi)
 
 
-def params_from_args(args, ranges: dict | None = None) -> GearParams:
-    """Parameters from --params and the options; options given as ranges go into ``ranges``."""
-    base = GearParams.from_toml(args.params) if args.params else GearParams()
+def params_from_args(args, ranges: dict | None = None, base: GearParams | None = None) -> GearParams:
+    """Parameters from ``base``, --params and the options; options given as ranges go into ``ranges``."""
+    base = GearParams.from_toml(args.params, base) if args.params else (base or GearParams())
     given = {}
     for name in _param_fields():
         value = getattr(args, name)
@@ -179,12 +221,15 @@ def _cmd_point(args) -> int:
     if args.period is not None and args.period < 1:
         raise GeardynError(f"--period must be >= 1, got {args.period}")
     guess = _parse_state(args.guess) if args.guess else None
+    options = AttractorOptions(**_given(args, max_period="max_period", max_transient="max_transient",
+                                        window="window"))
+    replaces = figure_file("--plot", args.plot) if args.plot else False
     if args.period is not None:
         if guess is None:  # a point of the attractor's basin after a short transient
             guess = flow(params, static_equilibrium(params), 100).raise_on_failure().end
         att = periodic_attractor(params, shoot_or_raise(params, guess, args.period))
     else:
-        att = find_attractor(params, guess, options=AttractorOptions(max_period=args.max_period))
+        att = find_attractor(params, guess, options=options)
     if args.plot:
         from geardyn.plotting import point_figure
         point_figure(params, att, args.plot)
@@ -192,9 +237,18 @@ def _cmd_point(args) -> int:
         print(json.dumps(point_record(params, att)))
     else:
         print(point_table(params, att))
-        if args.plot:
-            print(f"figure written to {args.plot}")
+    if args.plot:   # on stderr with --json, so that stdout stays one JSON object
+        print(_written(args.plot, replaces), file=sys.stderr if args.json else sys.stdout)
     return 0
+
+
+def _given(args, **fields) -> dict:
+    """{field: value} of the options in ``fields`` (field=dest) that have a value."""
+    return {f: getattr(args, d) for f, d in fields.items() if getattr(args, d, None) is not None}
+
+
+def _written(path, replaces: bool) -> str:
+    return f"figure written to {path}" + (" (replacing the earlier figure)" if replaces else "")
 
 
 def point_record(params: GearParams, att) -> dict:
@@ -202,15 +256,17 @@ def point_record(params: GearParams, att) -> dict:
     fq = att.floquet
     m = att.metrics
     finite = lambda v: v if v is None or math.isfinite(v) else None  # noqa: E731
+    periodic = att.kind == PERIODIC
     return {
-        "period": att.period,
+        "period": int(att.period) if periodic else None,   # a number or null, never "CH"
+        "motion": f"P{att.period}" if periodic else att.kind,
         "kind": att.kind,
         "impact": m.impact,
         "label": att.label,
         "multipliers": [[float(z.real), float(z.imag)] for z in fq.multipliers] if fq else [],
         "moduli": [float(v) for v in fq.moduli] if fq else [],
         "stable": bool(fq.stable) if fq else None,
-        "critical": fq.critical if fq else None,
+        "critical": fq.kind if fq and not fq.stable else None,   # only on or outside the circle
         "leading_kind": fq.kind if fq else None,
         "dc1": m.dc1, "dc2": m.dc2, "dlc": finite(m.dlc), "rms": m.rms,
         "contact_ratio": m.contact_ratio, "x5_min": m.x5_min, "x5_max": m.x5_max,
@@ -235,10 +291,12 @@ def point_table(params: GearParams, att) -> str:
         for z, r in zip(fq.multipliers, fq.moduli):
             lines.append(f"    {z.real:+.6f} {'+' if z.imag >= 0 else '-'} {abs(z.imag):.6f}i"
                          f"              {r:.6f}")
-        stab = "stable" if fq.stable else "unstable"
-        lines.append(f"  stability       {stab}; leading multiplier kind {fq.kind}; "
-                     f"critical: {fq.critical or 'none'}")
-    else:
+        if fq.stable:
+            lines.append(f"  stability       stable; nearest the unit circle: a {fq.kind}-type "
+                         f"multiplier (|mu| = {fq.max_modulus:.6f})")
+        else:
+            lines.append(f"  stability       unstable; critical: {fq.kind} (|mu| = {fq.max_modulus:.6f})")
+    elif att.lyapunov is not None:
         lines.append(f"  Lyapunov        {att.lyapunov:.4g} +- {att.lyapunov_stderr:.1g} (largest, per unit tau)")
     lines += [
         f"  DC1             {m.dc1:.6f}   (teeth apart; contact ratio {m.contact_ratio:.6f})",
@@ -267,9 +325,10 @@ def _cmd_diagram(args) -> int:
     lo, hi = parse_range(name, text)
     if args.max_period < 1 or args.brute < 0:
         raise GeardynError(f"--max-period must be >= 1 and --brute >= 0, got {args.max_period}, {args.brute}")
-    if args.out:   # refuse a bad output name before the work, not after
-        if Path(args.out).suffix not in (".nc", ".csv"):
-            raise GeardynError(f"--out: use a .nc (NetCDF) or .csv file, got {args.out!r}")
+    # every output checked before the work, not after it
+    if args.out:
+        output_file("--out", args.out, overwrite=True, suffixes=(".nc", ".csv"))
+    replaces = figure_file("--plot", args.plot)
     options = ContinuationOptions(locate_tol=args.locate_tol, ds_max=args.ds_max,
                                   ds=min(0.01, args.ds_max))
     guess = _parse_state(args.guess) if args.guess else None
@@ -292,60 +351,95 @@ def _cmd_diagram(args) -> int:
         print(json.dumps(diagram_record(d)))
     else:
         print(diagram_table(d))
-        print(f"figure written to {path}" + (f"; branches saved to {args.out}" if args.out else ""))
+    print(_written(path, replaces) + (f"; branches saved to {args.out}" if args.out else ""),
+          file=sys.stderr if args.json else sys.stdout)
     return 0
 
 
 def _cmd_map(args) -> int:
-    from geardyn.maps import Axis, compute_map
-    from geardyn.sweep import MapOptions
+    from geardyn.maps import compute_map
 
-    ranges: dict = {}
-    params = params_from_args(args, ranges)
-    if set(ranges) != {"omega", "b"} or len(ranges) != 2:
-        raise GeardynError("map: --omega and --b are the grid (START:STOP:COUNT); other parameters "
-                           f"take one value (got ranges for {', '.join(sorted(ranges))})")
-    omega = Axis("omega", *parse_range("omega", ranges["omega"], count=True))
-    b = Axis("b", *parse_range("b", ranges["b"], count=True))
     if args.resume and args.overwrite:
         raise GeardynError("--resume and --overwrite exclude each other")
-    options = MapOptions(max_period=args.max_period, window=args.window)
+    settings = _map_settings(args)
+    if not args.no_plot:
+        figure_dir("--figures", args.figures, _map_figure_names(settings["sweep"], args.format))
     # --resume on a store that does not exist yet simply starts it
-    ds = compute_map(params, omega, b, method=args.method, sweep=args.sweep, options=options,
-                     store=args.out, resume=args.resume and Path(args.out).exists(),
+    ds = compute_map(**settings, store=args.out, resume=args.resume and Path(args.out).exists(),
                      overwrite=args.overwrite, workers=args.workers, scheduler=args.scheduler)
     print(map_summary(ds, args.out))
     if not args.no_plot:
-        from geardyn.plotting import map_figures
-        paths = map_figures(ds, args.figures, args.format)
-        print(f"figures written to {args.figures}/: " + ", ".join(p.name for p in paths))
+        _map_figures(ds, args)
     return 0
+
+
+def _map_settings(args) -> dict:
+    """compute_map's settings: the options typed, over the store's settings with --resume
+    (a store is finished as it was begun), over the defaults."""
+    from geardyn.maps import Axis, is_map_store, read_settings
+
+    stored = read_settings(args.out) if args.resume and is_map_store(args.out) else None
+    ranges: dict = {}
+    params = params_from_args(args, ranges, base=stored["params"] if stored else None)
+    if not set(ranges) <= {"omega", "b"}:
+        raise GeardynError("map: --omega and --b are the grid (START:STOP:COUNT); other parameters "
+                           f"take one value (got ranges for {', '.join(sorted(ranges))})")
+    for name in ("omega", "b"):
+        if getattr(args, name) is not None and name not in ranges:
+            raise GeardynError(f"--{name}: expected START:STOP:COUNT (the grid), got {getattr(args, name)!r}")
+    typed = _given(args, method="method", sweep="sweep")
+    typed.update({name: Axis(name, *parse_range(name, text, count=True)) for name, text in ranges.items()})
+    options = _given(args, max_period="max_period", max_transient="max_transient", window="window")
+    if stored:
+        return {**stored, **typed, "params": params,
+                "options": dataclasses.replace(stored["options"], **options)}
+    defaults = {"method": _MAP_DEFAULTS["method"], "sweep": _MAP_DEFAULTS["sweep"],
+                **{name: Axis(name, *parse_range(name, _MAP_DEFAULTS[name], count=True))
+                   for name in ("omega", "b")}}
+    return {**defaults, **typed, "params": params, "options": MapOptions(**options)}
+
+
+def _map_figure_names(sweep: str, fmt: str) -> list[str]:
+    suffixes = ("_up", "_down") if sweep == "both" else ("",)
+    return [f"{v}{s}.{fmt}" for s in suffixes for v in ("ip", "dc1", "dc2", "dlc", "rms")]
+
+
+def _map_figures(ds, args) -> None:
+    from geardyn.plotting import map_figures
+
+    paths = map_figures(ds, args.figures, args.format)
+    print(f"figures written to {args.figures}/: " + ", ".join(p.name for p in paths))
+
+
+def _share(count: int, total: int) -> str:
+    share = 100 * count / total
+    return "<0.1%" if 0 < share < 0.1 else f"{share:.1f}%"
 
 
 def map_summary(ds, store) -> str:
     labels, counts = np.unique(ds["label"].values, return_counts=True)
     total = int(ds["label"].size)
-    parts = ", ".join(f"{lab} {100 * c / total:.1f}%" for lab, c in
-                      sorted(zip(labels, counts), key=lambda t: -t[1]))
+    parts = ", ".join(f"{lab} {c} ({_share(c, total)})" for lab, c in
+                      sorted(zip(labels, counts), key=lambda t: (-t[1], t[0])))
     unresolved = int((ds["motion"].values == "unresolved").sum())
     return (f"geardyn map   {ds.sizes['omega']} x {ds.sizes['b']} points, method {ds.attrs['method']}, "
-            f"sweep {ds.attrs['sweep']}, stored in {store}\n  I/P: {parts}\n"
-            f"  unresolved points: {unresolved}")
+            f"sweep {ds.attrs['sweep']}, stored in {store}\n  I/P (points, share): {parts}\n"
+            f"  unresolved points: {unresolved} ({_share(unresolved, total)})")
 
 
 def _cmd_plot(args) -> int:
     from geardyn.maps import load_map
-    from geardyn.plotting import map_figures
 
-    paths = map_figures(load_map(args.store), args.figures, args.format)
-    print(f"figures written to {args.figures}/: " + ", ".join(p.name for p in paths))
+    ds = load_map(args.store)
+    figure_dir("--figures", args.figures, _map_figure_names(ds.attrs.get("sweep", "up"), args.format))
+    _map_figures(ds, args)
     return 0
 
 
 def _cmd_export(args) -> int:
     from geardyn.maps import export_map
 
-    print(f"written {export_map(args.store, args.out)}")
+    print(f"written {export_map(args.store, args.out, overwrite=args.overwrite)}")
     return 0
 
 
@@ -384,13 +478,30 @@ def diagram_table(d) -> str:
 
 def main(argv=None) -> int:
     parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if not argv:   # bare `geardyn`: the list of commands
+        parser.print_help()
+        return 2
     try:
         args = parser.parse_args(argv)
-        return args.run(args)
+        status = args.run(args)
+        sys.stdout.flush()   # a closed pipe shows here, not at exit
+        return status
+    except BrokenPipeError:
+        # the reader went away (`geardyn point | head -1`): nothing left to say to it
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 1
+    except Interrupted as exc:
+        print(f"geardyn: {exc}", file=sys.stderr)
+        return exc.exit_status
     except GeardynError as exc:
-        from geardyn.maps import Interrupted
-        print(f"geardyn: {'' if isinstance(exc, Interrupted) else 'error: '}{exc}", file=sys.stderr)
-        return 130 if isinstance(exc, Interrupted) else 2
+        print(f"geardyn: error: {exc}", file=sys.stderr)
+        return 1 if isinstance(exc, ConvergenceError) else 2
+    except OSError as exc:   # a file problem not caught by the checks above: still one line
+        where = f": {exc.filename!r}" if exc.filename else ""
+        print(f"geardyn: error: {exc.strerror or exc}{where}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("geardyn: interrupted", file=sys.stderr)
         return 130

@@ -7,15 +7,21 @@ dimensions (sweep, b, omega): every finished line is written into its own
 chunk and then flagged in ``done``, so a killed run leaves a store that
 ``resume=True`` completes, and the result equals an uninterrupted run (every
 line is deterministic and independent of the others). A store made with
-other parameters, grid, method, sweep or options is refused, never mixed.
+other parameters, grid, method, sweep or options is refused, never mixed,
+and only a directory that is a geardyn store (by its attributes) is ever
+replaced. SIGINT and SIGTERM stop the workers and leave the store resumable.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
+import multiprocessing
 import os
 import shutil
+import signal
+import threading
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
@@ -52,11 +58,29 @@ class Axis:
         return np.linspace(self.start, self.stop, int(self.count))
 
     def text(self) -> str:
-        return f"{self.start:g}:{self.stop:g}:{self.count}"
+        """START:STOP:COUNT, exact (the store keeps it, and --resume rebuilds the grid from it)."""
+        return f"{_exact(self.start)}:{_exact(self.stop)}:{self.count}"
+
+    @classmethod
+    def parse(cls, name: str, text: str) -> "Axis":
+        try:
+            start, stop, count = text.split(":")
+            return cls(name, float(start), float(stop), int(count))
+        except ValueError:
+            raise GeardynError(f"--{name}: expected START:STOP:COUNT, got {text!r}") from None
+
+
+def _exact(x: float) -> str:
+    short = f"{x:g}"
+    return short if float(short) == x else repr(x)
 
 
 class Interrupted(GeardynError):
-    """The run was interrupted; the store holds every line finished so far."""
+    """The run was stopped by a signal; the store holds every line finished so far."""
+
+    def __init__(self, message: str, signum: int = signal.SIGINT):
+        super().__init__(message)
+        self.exit_status = 128 + int(signum)   # the shell's convention for a signalled process
 
 
 def _line_task(params: dict, b: float, omegas: np.ndarray, direction: str, method: str,
@@ -101,29 +125,92 @@ def _empty_dataset(omega, b, sweeps, attrs):
     return ds
 
 
+#: Attributes every geardyn map store has; a directory without them is not ours.
+_STORE_KEYS = ("geardyn_version", "method", "omega_grid", "b_grid", "params", "options")
+
+
+def is_map_store(path: str | Path) -> bool:
+    """Whether ``path`` is a directory holding a geardyn map store (by its attributes)."""
+    attrs = Path(path) / ".zattrs"   # Zarr format 2 group attributes, readable without zarr
+    try:
+        found = json.loads(attrs.read_text())
+    except (OSError, ValueError):
+        return False
+    return isinstance(found, dict) and all(k in found for k in _STORE_KEYS)
+
+
+def read_settings(store: str | Path) -> dict:
+    """The settings a store was computed with, as keyword arguments of `compute_map`."""
+    store = Path(store)
+    if not is_map_store(store):
+        raise GeardynError(f"{str(store)!r} is not a geardyn map store")
+    attrs = json.loads((store / ".zattrs").read_text())
+    try:
+        return {"params": GearParams.from_mapping(json.loads(attrs["params"])),
+                "omega": Axis.parse("omega", attrs["omega_grid"]),
+                "b": Axis.parse("b", attrs["b_grid"]), "method": attrs["method"],
+                "sweep": attrs["sweep"], "options": MapOptions(**json.loads(attrs["options"]))}
+    except (GeardynError, KeyError, TypeError, ValueError) as exc:
+        raise GeardynError(f"{str(store)!r}: unreadable settings ({exc})") from None
+
+
+def differences(stored: dict, wanted: dict) -> list[str]:
+    """'key: store X, asked Y' for every setting (parameter, grid, option) that differs."""
+    def flat(attrs):
+        out = {"omega": attrs.get("omega_grid"), "b": attrs.get("b_grid"),
+               "method": attrs.get("method"), "sweep": attrs.get("sweep")}
+        for group in ("params", "options"):
+            try:
+                out.update(json.loads(attrs.get(group, "{}")))
+            except ValueError:
+                out[group] = attrs.get(group)
+        return out
+
+    old, new = flat(stored), flat(wanted)
+    return [f"{k}: store {_show(old.get(k))}, asked {_show(new.get(k))}"
+            for k in new if old.get(k) != new[k]]
+
+
+def _show(v) -> str:
+    if isinstance(v, list):
+        return ",".join(_show(x) for x in v)
+    return _exact(v) if isinstance(v, float) else str(v)
+
+
 def _open_or_create(store: Path, omega, b, sweeps, attrs, resume: bool, overwrite: bool):
+    """Open the store to resume, or create it; refuse anything that would lose a file."""
     import xarray as xr
 
-    if store.exists() and not (resume or overwrite):
-        raise GeardynError(f"--out: {str(store)!r} exists; use --resume to finish it or --overwrite")
-    if store.exists() and resume:
+    name = str(store)
+    if store.exists() and not store.is_dir():
+        raise GeardynError(f"--out: {name!r} is a file, not a map store (a directory)")
+    ours = store.exists() and is_map_store(store)
+    if store.exists() and not ours and (resume or overwrite or any(store.iterdir())):
+        raise GeardynError(f"--out: {name!r} is not a geardyn map store; nothing was changed "
+                           "(--overwrite replaces only a map store)")
+    if ours and not (resume or overwrite):
+        raise GeardynError(f"--out: {name!r} exists; use --resume to finish it or --overwrite")
+    from geardyn.outputs import writable_dir
+    writable_dir("--out", store)
+    if ours and resume:
+        diff = differences(json.loads((store / ".zattrs").read_text()), attrs)
+        if diff:
+            raise GeardynError(f"--resume: {name!r} was computed with other settings; refusing to "
+                               f"mix them: {'; '.join(diff)}")
         try:
-            old = xr.open_zarr(store, consolidated=False)
-        except Exception as exc:  # noqa: BLE001 - any unreadable store is the user's file problem
-            raise GeardynError(f"--resume: {str(store)!r} is not a geardyn map store ({exc})") from None
-        for key, value in attrs.items():
-            if old.attrs.get(key) != value:
-                raise GeardynError(f"--resume: {str(store)!r} was computed with another {key} "
-                                   f"({old.attrs.get(key)} instead of {value}); refusing to mix them")
-        return old
-    if store.exists():
+            return xr.open_zarr(store)
+        except Exception as exc:  # noqa: BLE001 - a damaged store is the user's file problem
+            raise GeardynError(f"--resume: cannot read the store {name!r} ({exc})") from None
+    if ours:
         shutil.rmtree(store)
     ds = _empty_dataset(omega, b, sweeps, attrs)
     encoding = {v: {"chunks": (1, 1, omega.count)} for v in FIELDS}
     encoding["done"] = {"chunks": (1, 1)}
     # Zarr format 2: fixed-width strings (motion, label, status) have a
-    # specification there, so other Zarr readers can open the store
-    ds.to_zarr(store, mode="w", encoding=encoding, consolidated=False, zarr_format=2)
+    # specification there, so other Zarr readers can open the store. The
+    # metadata is consolidated once here: lines write data only, never
+    # metadata, so it stays valid through every write, a kill and a resume.
+    ds.to_zarr(store, mode="w", encoding=encoding, consolidated=True, zarr_format=2)
     return ds
 
 
@@ -143,15 +230,20 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
                 b: Axis | tuple = (0.0, 0.5, 101), *, method: str = "cpnf", sweep: str = "up",
                 options: MapOptions = MapOptions(), store: str | Path | None = None,
                 resume: bool = False, overwrite: bool = False, workers: int | None = None,
-                scheduler: str | None = None, progress: bool | None = None):
+                scheduler: str | None = None, progress: bool | None = None,
+                start_method: str | None = None):
     """The (Omega, b) map as an xarray Dataset, written line by line to ``store`` when given.
 
     ``workers``: local processes (default: all cores; 1 runs in this
     process). ``scheduler``: address of a Dask distributed scheduler, used
-    instead of the local pool. Every other parameter comes from ``params``.
+    instead of the local pool. ``start_method``: how the local workers
+    start ("fork", "forkserver" or "spawn"); by default fork where it exists
+    and no other thread runs in this process (then a script needs no
+    ``__main__`` guard), else spawn. Every other parameter comes from
+    ``params``. ``overwrite`` replaces only a geardyn map store; SIGINT and
+    SIGTERM stop the workers and raise `Interrupted`, the store resumable.
     """
     import xarray as xr
-    from tqdm import tqdm
 
     omega = omega if isinstance(omega, Axis) else Axis("omega", *omega)
     b = b if isinstance(b, Axis) else Axis("b", *b)
@@ -161,44 +253,33 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
         raise GeardynError(f"--sweep must be one of {', '.join(SWEEPS)}, got {sweep!r}")
     if workers is not None and workers < 1:
         raise GeardynError(f"--workers must be >= 1, got {workers}")
+    if start_method is not None and start_method not in multiprocessing.get_all_start_methods():
+        raise GeardynError(f"start_method must be one of {', '.join(multiprocessing.get_all_start_methods())}"
+                           f", got {start_method!r}")
     params.replace(b=b.start, omega=omega.start)   # the grid's corners must be valid parameters
     params.replace(b=b.stop, omega=omega.stop)
     sweeps = SWEEPS[sweep]
     attrs = _attrs(params, omega, b, method, sweep, options)
-    if store is not None:
-        store = Path(store)
-        ds = _open_or_create(store, omega, b, sweeps, attrs, resume, overwrite)
-        done = ds["done"].values.copy()
-    else:
-        ds = _empty_dataset(omega, b, sweeps, attrs)
-        done = np.zeros((len(sweeps), b.count), dtype=bool)
-    results = {}
-    todo = [(k, j) for k in range(len(sweeps)) for j in range(b.count) if not done[k, j]]
-    pdict, odict, om = params.as_dict(), dataclasses.asdict(options), omega.values
-
-    def task(k, j):
-        return pdict, float(b.values[j]), om, sweeps[k], method, odict
-
-    # progress=None: a bar on a terminal only
-    bar = tqdm(total=len(todo), unit="line", desc=f"map {method}",
-               disable=None if progress is None else not progress)
-    try:
-        for (k, j), line in _run(todo, task, workers, scheduler):
-            if store is not None:
-                _write_line(store, k, j, line, omega.count)
-            else:
-                results[(k, j)] = line
-            bar.update()
-    except KeyboardInterrupt:
-        where = ""
+    # the cluster first: an unreachable scheduler must not leave an empty store behind
+    with contextlib.ExitStack() as stack:
+        client = stack.enter_context(_connect(scheduler)) if scheduler is not None else None
         if store is not None:
-            saved = int(xr.open_zarr(store, consolidated=False)["done"].values.sum())
-            where = f"; {saved} of {done.size} lines are saved in {store}, finish with --resume"
-        raise Interrupted(f"interrupted{where}") from None
-    finally:
-        bar.close()
+            store = Path(store)
+            ds = _open_or_create(store, omega, b, sweeps, attrs, resume, overwrite)
+            done = ds["done"].values.copy()
+        else:
+            ds = _empty_dataset(omega, b, sweeps, attrs)
+            done = np.zeros((len(sweeps), b.count), dtype=bool)
+        todo = [(k, j) for k in range(len(sweeps)) for j in range(b.count) if not done[k, j]]
+        pdict, odict, om = params.as_dict(), dataclasses.asdict(options), omega.values
+
+        def task(k, j):
+            return pdict, float(b.values[j]), om, sweeps[k], method, odict
+
+        results = _collect(todo, task, workers, client, start_method, store, omega.count,
+                           f"map {method}", progress)
     if store is not None:
-        return xr.open_zarr(store, consolidated=False).load()
+        return xr.open_zarr(store).load()
     for (k, j), line in results.items():
         for f in FIELDS:
             ds[f].values[k, j] = line[f]
@@ -206,35 +287,168 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
     return ds
 
 
-def _run(todo, task, workers, scheduler):
-    """Yield ((k, j), line) as lines finish, on Dask, a process pool, or in-process."""
-    if scheduler is not None:
-        from distributed import Client, as_completed as dask_completed
+def _collect(todo, task, workers, client, start_method, store, omega_count, desc, progress):
+    """Run the lines; write each to the store as it finishes (else return them by (k, j))."""
+    from tqdm import tqdm
+
+    results, written = {}, 0
+    kill_after = _test_kill_hook()
+    stop = _SignalGuard()
+    try:
+        with stop, _lines(todo, task, workers, client, start_method) as lines:
+            # the bar after the pool: tqdm's monitor thread must not run when workers fork;
+            # progress=None: a bar on a terminal only
+            with tqdm(total=len(todo), unit="line", desc=desc,
+                      disable=None if progress is None else not progress) as bar:
+                for (k, j), line in lines:
+                    if store is None:
+                        results[(k, j)] = line
+                    else:
+                        with stop.deferred():   # a line is written whole or not flagged done
+                            _write_line(store, k, j, line, omega_count)
+                        written += 1
+                        if kill_after is not None and written == kill_after[0]:
+                            os.kill(os.getpid(), kill_after[1])
+                    bar.update()
+    except KeyboardInterrupt as exc:
+        signum = getattr(exc, "signum", signal.SIGINT)
+        where = ""
+        if store is not None:
+            import xarray as xr
+            ds = xr.open_zarr(store)
+            saved, total = int(ds["done"].values.sum()), int(ds["done"].size)
+            where = (f"; {saved} of {total} lines are saved in {str(store)!r}, finish them with "
+                     f"geardyn map --resume --out {store}")
+        raise Interrupted(f"stopped by {signal.Signals(signum).name}{where}", signum) from None
+    return results
+
+
+class _Stop(KeyboardInterrupt):
+    """SIGTERM (or SIGINT) turned into an exception in the main thread."""
+
+    def __init__(self, signum):
+        super().__init__(signum)
+        self.signum = signum
+
+
+class _SignalGuard:
+    """SIGINT and SIGTERM raise `_Stop` in the main thread while active, except inside
+    ``deferred()``, where they wait until the block ends."""
+
+    def __init__(self):
+        self._previous, self._pending, self._deferring = {}, None, False
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._previous[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def __exit__(self, *exc):
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)
+        return False
+
+    def _handle(self, signum, frame):
+        if self._deferring:
+            self._pending = signum
+        else:
+            raise _Stop(signum)
+
+    @contextlib.contextmanager
+    def deferred(self):
+        self._deferring = True
         try:
-            client = Client(scheduler, timeout="3s")
-        except (OSError, TimeoutError) as exc:
-            raise GeardynError(f"--scheduler: cannot reach {scheduler!r} ({exc})") from None
-        try:
-            futures = {client.submit(_line_task, *task(k, j), pure=False): (k, j) for k, j in todo}
-            for fut in dask_completed(futures):
-                yield futures[fut], fut.result()
+            yield
         finally:
-            client.close()
+            self._deferring = False
+        if self._pending is not None:
+            raise _Stop(self._pending)
+
+
+def _test_kill_hook():
+    """GEARDYN_TEST_SIGNAL_AFTER="N:SIGNAL" (tests only): this process sends itself SIGNAL
+    after writing N lines, so kill-and-resume tests stop at a known line, not a time."""
+    text = os.environ.get("GEARDYN_TEST_SIGNAL_AFTER")
+    if not text:
+        return None
+    n, name = text.split(":")
+    return int(n), signal.Signals[name]
+
+
+@contextlib.contextmanager
+def _connect(scheduler: str):
+    from distributed import Client
+    try:
+        client = Client(scheduler, timeout="3s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise GeardynError(f"--scheduler: cannot reach {scheduler!r} ({exc})") from None
+    try:
+        yield client
+    finally:
+        client.close()
+
+
+def _start_method(requested: str | None) -> str:
+    """fork where it exists and this process runs no other thread (forking a threaded
+    process can deadlock the child); otherwise spawn, which works everywhere."""
+    if requested is not None:
+        return requested
+    if "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1:
+        return "fork"
+    return "spawn"
+
+
+def _worker_init():
+    # Ctrl-C reaches the whole process group: the parent handles it and stops the
+    # workers, which must not print tracebacks of their own. A forked worker
+    # inherits the parent's handlers; SIGTERM must simply end it.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+@contextlib.contextmanager
+def _lines(todo, task, workers, client, start_method):
+    """An iterator of ((k, j), line) as lines finish: on Dask, a process pool, or in-process.
+
+    Every local worker is started before the iterator is handed out, and stopped
+    (terminated when the run is interrupted) when the block ends.
+    """
+    if client is not None:
+        from distributed import as_completed as dask_completed
+        futures = {client.submit(_line_task, *task(k, j), pure=False): (k, j) for k, j in todo}
+        try:
+            yield ((futures[f], f.result()) for f in dask_completed(futures))
+        finally:
+            client.cancel(list(futures))
         return
     n = workers or os.cpu_count() or 1
     if n == 1 or len(todo) <= 1:
-        for k, j in todo:
-            yield (k, j), _line_task(*task(k, j))
+        yield (((k, j), _line_task(*task(k, j))) for k, j in todo)
         return
-    # The platform's default start method (fork on Linux) lets scripts call
-    # compute_map without a __main__ guard; the kernels start no threads.
-    pool = ProcessPoolExecutor(max_workers=n)
+    context = multiprocessing.get_context(_start_method(start_method))
+    pool = ProcessPoolExecutor(max_workers=min(n, len(todo)), mp_context=context,
+                               initializer=_worker_init)
     try:
         futures = {pool.submit(_line_task, *task(k, j)): (k, j) for k, j in todo}
-        for fut in as_completed(futures):
-            yield futures[fut], fut.result()
+        yield ((futures[f], f.result()) for f in as_completed(futures))
+    except BaseException:
+        _terminate(pool)
+        raise
     finally:
-        pool.shutdown(wait=False, cancel_futures=True)
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _terminate(pool: ProcessPoolExecutor) -> None:
+    """End the pool's workers now (a running line is lost; it is computed again on resume)."""
+    stop = getattr(pool, "terminate_workers", None)   # Python >= 3.14
+    if stop is not None:
+        stop()
+        return
+    for proc in list((pool._processes or {}).values()):   # noqa: SLF001 - no public API before 3.14
+        proc.terminate()
+    for proc in list((pool._processes or {}).values()):   # noqa: SLF001
+        proc.join(5)
 
 
 def load_map(store: str | Path):
@@ -244,17 +458,19 @@ def load_map(store: str | Path):
     store = Path(store)
     if not store.exists():
         raise GeardynError(f"no such map store {str(store)!r}")
+    if not is_map_store(store):
+        raise GeardynError(f"{str(store)!r} is not a geardyn map store")
     try:
-        return xr.open_zarr(store, consolidated=False).load()
+        return xr.open_zarr(store).load()
     except Exception as exc:  # noqa: BLE001
-        raise GeardynError(f"{str(store)!r} is not a geardyn map store ({exc})") from None
+        raise GeardynError(f"cannot read the map store {str(store)!r} ({exc})") from None
 
 
-def export_map(store: str | Path, out: str | Path) -> Path:
-    """Write a map store to NetCDF-4."""
-    out = Path(out)
-    if out.suffix != ".nc":
-        raise GeardynError(f"export: the output must be a .nc file, got {str(out)!r}")
+def export_map(store: str | Path, out: str | Path, overwrite: bool = False) -> Path:
+    """Write a map store to NetCDF-4; an existing ``out`` is replaced only with ``overwrite``."""
+    from geardyn.outputs import output_file
+
+    out = output_file("export", out, overwrite=overwrite, suffixes=(".nc",))
     ds = load_map(store)
     out.parent.mkdir(parents=True, exist_ok=True)
     ds.to_netcdf(out, engine="h5netcdf")

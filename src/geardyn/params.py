@@ -21,6 +21,30 @@ from geardyn.errors import ParameterError
 #: Fields that hold one value per harmonic (comma lists on the command line).
 HARMONIC_FIELDS = ("alpha", "phi", "fah", "psi")
 
+#: What each parameter is, in words (``--help`` and the TOML example use these).
+DESCRIPTIONS = {
+    "z11": "damping ratio of the pinion bearing",
+    "z22": "damping ratio of the gear bearing",
+    "z13": "mesh damping ratio seen by the pinion bearing",
+    "z23": "mesh damping ratio seen by the gear bearing",
+    "z33": "mesh damping ratio",
+    "k11": "stiffness ratio of the pinion bearing",
+    "k22": "stiffness ratio of the gear bearing",
+    "k13": "mesh stiffness ratio seen by the pinion bearing",
+    "k23": "mesh stiffness ratio seen by the gear bearing",
+    "fm": "mean external load on the mesh",
+    "fb1": "preload of the pinion bearing",
+    "fb2": "preload of the gear bearing",
+    "b1": "clearance of the pinion bearing, half the gap",
+    "b2": "clearance of the gear bearing, half the gap",
+    "b": "mesh backlash b3, half the gap",
+    "omega": "mesh frequency ratio Omega = mesh frequency / natural frequency",
+    "alpha": "amplitudes of the mesh stiffness harmonics, k = 1 + sum alpha_j cos(j Omega tau + phi_j)",
+    "phi": "phases of the mesh stiffness harmonics in rad",
+    "fah": "amplitudes of the static transmission error harmonics e_j",
+    "psi": "phases of the transmission error harmonics in rad; pi puts the largest error where the stiffness is lowest",
+}
+
 #: Plain scalar fields that must be >= 0 (damping, stiffness, clearances).
 _NON_NEGATIVE = ("z11", "z22", "z13", "z23", "z33", "k11", "k22", "k13", "k23", "b1", "b2", "b")
 
@@ -145,18 +169,44 @@ class GearParams:
 
     @classmethod
     def from_toml(cls, path: str | Path, base: "GearParams | None" = None) -> "GearParams":
-        """Parameters from a TOML file of ``name = value`` lines (a [params] table also works)."""
+        """Parameters from a TOML file of ``name = value`` lines, or of a ``[params]`` table.
+
+        Every key is read or refused: an unknown name, a table other than
+        ``[params]``, or a key beside the ``[params]`` table is an error that
+        names it (a misspelt key would otherwise leave its default in force).
+        """
         path = Path(path)
+        where = f"--params {str(path)!r}"
         try:
             with path.open("rb") as fh:
                 data = tomllib.load(fh)
         except FileNotFoundError:
             raise ParameterError(f"--params: no such file {str(path)!r}") from None
+        except OSError as exc:   # a directory, no permission
+            raise ParameterError(f"{where}: cannot read it ({exc.strerror})") from None
         except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-            raise ParameterError(f"--params: {str(path)!r} is not valid TOML ({exc})") from None
-        if isinstance(data.get("params"), dict):
+            raise ParameterError(f"{where} is not valid TOML ({exc})") from None
+        if "params" in data:
+            others = [k for k in data if k != "params"]
+            if not isinstance(data["params"], dict):
+                raise ParameterError(f"{where}: 'params' must be a table [params], "
+                                     f"got {data['params']!r}")
+            if others:
+                raise ParameterError(f"{where}: {_names(others)} outside the [params] table "
+                                     "would not be read; move them into it")
             data = data["params"]
-        return cls.from_mapping(data, base)
+        tables = [k for k, v in data.items() if isinstance(v, dict)]
+        if tables:
+            raise ParameterError(f"{where}: table {_names(tables)} is not read (parameters are "
+                                 "name = value lines, optionally in one [params] table)")
+        try:
+            return cls.from_mapping(data, base)
+        except ParameterError as exc:
+            raise ParameterError(f"{where}: {exc}") from None
+
+
+def _names(keys) -> str:
+    return ", ".join(repr(k) for k in keys)
 
 
 def _as_float(name: str, value) -> float:
