@@ -1,3 +1,4 @@
+import dataclasses
 import math
 
 import numpy as np
@@ -69,6 +70,37 @@ def test_toml(tmp_path):
         GearParams.from_toml(f)
     with pytest.raises(ParameterError, match="no such file"):
         GearParams.from_toml(tmp_path / "missing.toml")
+
+
+@pytest.mark.parametrize("text,fragment", [
+    ("b = 0.2\n[params]\nomega = 1.4\n", "'b' outside the [params] table would not be read"),
+    ("[params]\nomega = 1.4\n[gear]\nteeth = 23\n", "'gear' outside the [params] table"),
+    ("omega = 1.4\n[gear]\nteeth = 23\n", "table 'gear' is not read"),
+    ("[params]\nomega = 1.4\n[params.extra]\nb = 0.1\n", "table 'extra' is not read"),
+    ("params = 3\n", "'params' must be a table [params], got 3"),
+    ("omgea = 1.4\n", "unknown parameter 'omgea'"),
+])
+def test_toml_keys_that_are_not_read_are_errors(tmp_path, text, fragment):
+    f = tmp_path / "p.toml"
+    f.write_text(text)
+    with pytest.raises(ParameterError) as exc:
+        GearParams.from_toml(f)
+    assert fragment in str(exc.value) and str(f) in str(exc.value) and "\n" not in str(exc.value)
+
+
+def test_toml_params_table_and_base(tmp_path):
+    f = tmp_path / "p.toml"
+    f.write_text("[params]\nfm = 0.3\nfah = [0.05, 0.01]\npsi = [3.0, 0.0]\n")
+    p = GearParams.from_toml(f, base=GearParams(b=0.25))
+    assert (p.fm, p.fah, p.psi, p.b) == (0.3, (0.05, 0.01), (3.0, 0.0), 0.25)
+    with pytest.raises(ParameterError, match="cannot read it"):
+        GearParams.from_toml(tmp_path)                   # a directory
+
+
+def test_every_parameter_is_described_in_words():
+    from geardyn.params import DESCRIPTIONS
+    fields = [f.name for f in dataclasses.fields(GearParams) if f.name != "_array"]
+    assert list(DESCRIPTIONS) == fields and all(len(v.split()) >= 3 for v in DESCRIPTIONS.values())
 
 
 def test_numerics_import_without_presentation_libraries():
