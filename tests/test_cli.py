@@ -1,7 +1,6 @@
 """The command line called as a function."""
 
 import json
-import math
 
 import numpy as np
 import pytest
@@ -164,6 +163,9 @@ def test_diagram_json_out_and_figure(capsys, tmp_path):
     res = json.loads(capsys.readouterr().out)
     assert res["parameter"] == "omega" and fig.stat().st_size > 10_000
     types = {b["type"] for b in res["bifurcations"]}
+    # the README's period doublings at b = 0.1: P2 at 1.46129 and 1.50541, P4 at 1.48153, 1.48372
+    pd = sorted((b["period"], round(b["value"], 5)) for b in res["bifurcations"] if b["type"] == "PD")
+    assert pd == [(2, 1.46129), (2, 1.50541), (4, 1.48153), (4, 1.48372)]
     assert "PD" in types and all(set(b) >= {"type", "parameter", "value", "period", "multipliers"}
                                  for b in res["bifurcations"])
     assert len(res["brute_force"]) == 1 and len(res["brute_force"][0]["values"]) == 30
@@ -174,6 +176,12 @@ def test_diagram_json_out_and_figure(capsys, tmp_path):
     csv = tmp_path / "d.csv"
     assert main(argv[:-5] + ["--plot", str(fig), "--out", str(csv)]) == 0
     assert csv.read_text().splitlines()[0].startswith("branch,period,omega")
+    capsys.readouterr()
+    assert main(argv[:-5] + ["--plot", str(fig), "--out", str(csv)]) == 2     # not replaced unasked
+    assert capsys.readouterr().err == f"geardyn: error: --out: {str(csv)!r} exists; add --overwrite to replace it\n"
+    assert main(argv[:-5] + ["--plot", str(fig), "--out", str(csv), "--overwrite"]) == 0
+    assert f"figure written to {fig} (replacing the earlier figure); branches saved to {csv}" in \
+        capsys.readouterr().out
 
 
 @pytest.mark.parametrize("argv,fragment", [

@@ -112,6 +112,7 @@ def build_parser() -> argparse.ArgumentParser:
     diag.add_argument("--plot", metavar="FILE", default="figures/diagram.png",
                       help="figure file (figures/diagram.png; .pdf/.svg for vector)")
     diag.add_argument("--out", metavar="FILE", help="save branches and sweeps (.nc NetCDF or .csv)")
+    diag.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
     diag.add_argument("--json", action="store_true", help="print branches and bifurcations as JSON")
     diag.set_defaults(run=_cmd_diagram)
 
@@ -327,7 +328,7 @@ def _cmd_diagram(args) -> int:
         raise GeardynError(f"--max-period must be >= 1 and --brute >= 0, got {args.max_period}, {args.brute}")
     # every output checked before the work, not after it
     if args.out:
-        output_file("--out", args.out, overwrite=True, suffixes=(".nc", ".csv"))
+        output_file("--out", args.out, overwrite=args.overwrite, suffixes=(".nc", ".csv"))
     replaces = figure_file("--plot", args.plot)
     options = ContinuationOptions(locate_tol=args.locate_tol, ds_max=args.ds_max,
                                   ds=min(0.01, args.ds_max))
