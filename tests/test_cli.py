@@ -52,6 +52,7 @@ def test_point_attractor_and_params_file(capsys, tmp_path):
     out = run_json(capsys, "--params", str(f))
     assert out["period"] == 2 and out["impact"] == 2 and out["label"] == "2/2"
     assert out["dc2"] > 0 and out["stable"] is True
+    assert out["critical"] is None and out["leading_kind"] in ("PD", "SN", "NS")   # stable: none critical
     # an option overrides the file
     out = run_json(capsys, "--params", str(f), "--omega", "1.2")
     assert out["period"] == 1 and out["impact"] == 0 and out["dc1"] == 0.0
@@ -198,3 +199,16 @@ def test_diagram_bad_input(capsys, argv, fragment):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert fragment in err and err.count("\n") == 1
+
+
+def test_map_summary_gives_counts_and_readable_shares():
+    import xarray as xr
+
+    from geardyn.cli import map_summary
+    labels = np.array(["1/1"] * 1997 + ["2/16"] + ["2/?"] * 2)
+    motion = np.where(labels == "2/?", "unresolved", "P1")
+    ds = xr.Dataset({"label": (("omega",), labels), "motion": (("omega",), motion)},
+                    attrs={"method": "cpnf", "sweep": "up"}).expand_dims(b=1)
+    text = map_summary(ds, "m.zarr")
+    assert "I/P (points, share): 1/1 1997 (99.8%), 2/? 2 (0.1%), 2/16 1 (<0.1%)" in text
+    assert "unresolved points: 2 (0.1%)" in text and "0.0%" not in text
