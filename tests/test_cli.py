@@ -64,6 +64,16 @@ def test_point_chaos_reports_lyapunov(capsys):
     assert out["lyapunov"] > 5e-3 and out["multipliers"] == []
 
 
+def test_point_attractor_options_reach_the_search(capsys):
+    from geardyn import AttractorOptions
+    out = run_json(capsys, "--b", "0.2", "--omega", "1.4", "--max-transient", "150", "--window", "400")
+    short = find_attractor(GearParams(b=0.2, omega=1.4),
+                           options=AttractorOptions(max_transient=150, window=400))
+    default = find_attractor(GearParams(b=0.2, omega=1.4))
+    assert out["lyapunov"] == pytest.approx(short.lyapunov, rel=1e-12)
+    assert abs(out["lyapunov"] - default.lyapunov) > 1e-5       # the window is not the default one
+
+
 def test_point_table_and_plot(capsys, tmp_path):
     fig = tmp_path / "fig" / "point.png"
     argv = ["point", "--b", "0.1", "--omega", "1.45", "--plot", str(fig)]

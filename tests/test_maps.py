@@ -195,9 +195,12 @@ def test_interrupt_leaves_a_resumable_store(tmp_path, monkeypatch):
 def test_resume_takes_the_settings_from_the_store_and_names_every_difference(tmp_path, capsys):
     store = tmp_path / "m.zarr"
     argv = ["map", "--omega", "1.4:1.5:3", "--b", "0.1:0.2:2", "--fm", "0.25", "--sweep", "both",
-            "--window", "200", "--workers", "1", "--no-plot", "--out", str(store)]
+            "--window", "200", "--max-transient", "500", "--workers", "1", "--no-plot", "--out", str(store)]
     assert main(argv) == 0
     first = xr.open_zarr(store).load()
+    stored = json.loads(first.attrs["options"])
+    assert (stored["window"], stored["max_transient"], stored["max_period"]) == (200, 500, 32)
+    assert json.loads(first.attrs["params"])["fm"] == 0.25 and first.attrs["sweep"] == "both"
     capsys.readouterr()
     # the same settings typed again agree with the store
     assert main([*argv, "--resume"]) == 0
