@@ -125,3 +125,24 @@ def test_an_unexpected_file_error_is_still_one_line(capsys, tmp_path, places, mo
     monkeypatch.setattr(xr.Dataset, "to_netcdf", refuse)
     assert main(["export", str(places / "store.zarr"), str(tmp_path / "m.nc")]) == 2
     assert capsys.readouterr().err == f"geardyn: error: Permission denied: '{tmp_path / 'm.nc'}'\n"
+
+
+@pytest.mark.parametrize("fmt", ["png", "pdf", "svg"])
+def test_only_figures_written_by_matplotlib_count_as_ours(tmp_path, fmt):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from geardyn.outputs import is_figure
+    fig, ax = plt.subplots()
+    ax.plot([0, 1])
+    ours = tmp_path / f"ours.{fmt}"
+    fig.savefig(ours)
+    plt.close(fig)
+    assert is_figure(ours)
+    other = tmp_path / f"other.{fmt}"
+    other.write_bytes(ours.read_bytes()[:8] + b" a file that only starts like a figure")
+    assert not is_figure(other)
+    renamed = tmp_path / "ours.png" if fmt != "png" else tmp_path / "ours.pdf"
+    renamed.write_bytes(ours.read_bytes())            # content and name must agree
+    assert not is_figure(renamed)
