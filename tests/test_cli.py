@@ -83,7 +83,7 @@ def test_point_table_and_plot(capsys, tmp_path):
     assert fig.stat().st_size > 10_000 and f"figure written to {fig}\n" in text
     # a stable orbit has no critical multiplier: the nearest one is named as such
     assert "critical" not in text
-    assert "stable; nearest the unit circle: a " in text and "-type multiplier (|mu| = 0." in text
+    assert "stable; multiplier nearest the unit circle: NS-type, |mu| = 0.84" in text
     assert main(argv) == 0                             # our own figure is replaced, and it says so
     assert f"figure written to {fig} (replacing the earlier figure)" in capsys.readouterr().out
 

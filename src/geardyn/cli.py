@@ -293,8 +293,8 @@ def point_table(params: GearParams, att) -> str:
             lines.append(f"    {z.real:+.6f} {'+' if z.imag >= 0 else '-'} {abs(z.imag):.6f}i"
                          f"              {r:.6f}")
         if fq.stable:
-            lines.append(f"  stability       stable; nearest the unit circle: a {fq.kind}-type "
-                         f"multiplier (|mu| = {fq.max_modulus:.6f})")
+            lines.append(f"  stability       stable; multiplier nearest the unit circle: {fq.kind}-type, "
+                         f"|mu| = {fq.max_modulus:.6f}")
         else:
             lines.append(f"  stability       unstable; critical: {fq.kind} (|mu| = {fq.max_modulus:.6f})")
     elif att.lyapunov is not None:
