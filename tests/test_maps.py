@@ -123,9 +123,17 @@ def _group_members(pgid: int) -> list[int]:
 KILL_GRID = ["--omega", "1.36:1.46:6", "--b", "0.2:0.34:6", "--no-plot"]
 
 
+SIGNAL_GRID = ["--omega", "1.2:1.35:6", "--b", "0.1:0.3:6", "--no-plot"]   # cheap lines, P1 and P2
+
+
 @pytest.fixture(scope="module")
 def kill_grid_map():
     return compute_map(omega=(1.36, 1.46, 6), b=(0.2, 0.34, 6), workers=1, progress=False)
+
+
+@pytest.fixture(scope="module")
+def signal_grid_map():
+    return compute_map(omega=(1.2, 1.35, 6), b=(0.1, 0.3, 6), workers=1, progress=False)
 
 
 def test_resume_after_a_kill_equals_an_uninterrupted_run(tmp_path, kill_grid_map):
@@ -136,7 +144,7 @@ def test_resume_after_a_kill_equals_an_uninterrupted_run(tmp_path, kill_grid_map
     partial = xr.open_zarr(store)
     assert partial["done"].values.sum() == 2            # killed right after the 2nd line
     # --resume alone: the grid, parameters and options come from the store
-    assert main(["map", "--resume", "--no-plot", "--out", str(store)]) == 0
+    assert main(["map", "--resume", "--workers", "1", "--no-plot", "--out", str(store)]) == 0
     resumed = xr.open_zarr(store).load()
     assert resumed["done"].values.all()
     _assert_same(resumed, kill_grid_map)
@@ -144,9 +152,9 @@ def test_resume_after_a_kill_equals_an_uninterrupted_run(tmp_path, kill_grid_map
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc to list a process group")
 @pytest.mark.parametrize("signame,status", [("SIGTERM", 143), ("SIGINT", 130)])
-def test_a_signal_stops_the_workers_and_leaves_a_resumable_store(tmp_path, signame, status, kill_grid_map):
+def test_a_signal_stops_the_workers_and_leaves_a_resumable_store(tmp_path, signame, status, signal_grid_map):
     store = tmp_path / "m.zarr"
-    argv = ["map", *KILL_GRID, "--workers", "2", "--out", str(store)]
+    argv = ["map", *SIGNAL_GRID, "--workers", "2", "--out", str(store)]
     err_file = tmp_path / "stderr"
     with err_file.open("w") as err_out:   # a file, not a pipe: orphaned workers would hold a pipe open
         proc = subprocess.Popen([sys.executable, "-m", "geardyn.cli", *argv], start_new_session=True,
@@ -166,8 +174,8 @@ def test_a_signal_stops_the_workers_and_leaves_a_resumable_store(tmp_path, signa
     assert 2 <= saved < 6
     assert err == (f"geardyn: stopped by {signame}; {saved} of 6 lines are saved in {str(store)!r}, "
                    f"finish them with geardyn map --resume --out {store}\n")
-    assert main(["map", "--resume", "--no-plot", "--out", str(store)]) == 0
-    _assert_same(xr.open_zarr(store).load(), kill_grid_map)
+    assert main(["map", "--resume", "--workers", "1", "--no-plot", "--out", str(store)]) == 0
+    _assert_same(xr.open_zarr(store).load(), signal_grid_map)
 
 
 def test_interrupt_leaves_a_resumable_store(tmp_path, monkeypatch):
