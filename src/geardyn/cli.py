@@ -274,7 +274,7 @@ def point_record(params: GearParams, att) -> dict:
         "state": [float(v) for v in att.state],
         "residual": float(att.shot.residual) if att.shot else None,
         "lyapunov": att.lyapunov,
-        "status": "ok" if att.period is not None else "unresolved",
+        "status": str(att.status),
         "message": att.message,
         "params": params.as_dict(),
     }
@@ -470,7 +470,8 @@ def diagram_table(d) -> str:
                      f"{lam.min():.5f} .. {lam.max():.5f}{frm}; {b.end}")
     lines += ["", "  bifurcations"]
     for bif in sorted(d.bifurcations, key=lambda x: x.value):
-        lines.append(f"    {bif.type:8s} {d.parameter} = {bif.value:.7f}   P{bif.period:<3d} {bif.detail}")
+        flag = "" if bif.located else f"   NOT LOCATED (residual {bif.residual:.1e})"
+        lines.append(f"    {bif.type:8s} {d.parameter} = {bif.value:.7f}   P{bif.period:<3d} {bif.detail}{flag}")
     for s in d.sweeps:
         ch = ", ".join(f"{a}->{b} at {v:.4f}" for v, a, b in s.period_changes()) or "none"
         lines.append(f"  brute force {s.direction}: period changes {ch}")
