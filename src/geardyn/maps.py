@@ -91,10 +91,13 @@ def _empty_dataset(omega, b, sweeps, attrs):
             data[f] = (dims, np.full(shape, _FILL[f], dtype="<U160"))
         elif f in ("period", "impact"):
             data[f] = (dims, np.full(shape, _FILL[f], dtype=np.int64))
+        elif f == "state":
+            data[f] = ((*dims, "component"), np.full((*shape, 6), np.nan))
         else:
             data[f] = (dims, np.full(shape, np.nan))
     data["done"] = (("sweep", "b"), np.zeros(shape[:2], dtype=bool))
-    ds = xr.Dataset(data, coords={"sweep": list(sweeps), "b": b.values, "omega": omega.values},
+    ds = xr.Dataset(data, coords={"sweep": list(sweeps), "b": b.values, "omega": omega.values,
+                                  "component": [f"x{c}" for c in range(1, 7)]},
                     attrs={**attrs, "geardyn_version": __version__})
     ds["omega"].attrs["long_name"] = "mesh frequency ratio Omega"
     ds["b"].attrs["long_name"] = "mesh backlash b"
@@ -120,6 +123,7 @@ def _open_or_create(store: Path, omega, b, sweeps, attrs, resume: bool, overwrit
         shutil.rmtree(store)
     ds = _empty_dataset(omega, b, sweeps, attrs)
     encoding = {v: {"chunks": (1, 1, omega.count)} for v in FIELDS}
+    encoding["state"] = {"chunks": (1, 1, omega.count, 6)}
     encoding["done"] = {"chunks": (1, 1)}
     # Zarr format 2: fixed-width strings (motion, label, status) have a
     # specification there, so other Zarr readers can open the store
@@ -132,7 +136,8 @@ def _write_line(store: Path, k: int, j: int, line: dict, omega_count: int):
 
     dims = ("sweep", "b", "omega")
     region = {"sweep": slice(k, k + 1), "b": slice(j, j + 1), "omega": slice(0, omega_count)}
-    part = xr.Dataset({f: (dims, np.asarray(line[f])[None, None, :]) for f in FIELDS})
+    part = xr.Dataset({f: (dims + (("component",) if f == "state" else ()),
+                           np.asarray(line[f])[None, None, :]) for f in FIELDS})
     part.to_zarr(store, region=region, consolidated=False)
     # the flag last: a line killed half-written is computed again on resume
     flag = xr.Dataset({"done": (("sweep", "b"), np.ones((1, 1), dtype=bool))})

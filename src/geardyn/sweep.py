@@ -42,9 +42,10 @@ from geardyn.metrics import label, metrics_from_stats
 from geardyn.params import GearParams
 from geardyn.shooting import ShootingOptions, shoot
 
-#: Fields of a line result, in order; all arrays of the line's length.
+#: Fields of a line result, in order; all arrays of the line's length (``state``: (m, 6), the
+#: section point of a periodic attractor, the last section point of a non-periodic one).
 FIELDS = ("period", "motion", "impact", "label", "dc1", "dc2", "dlc", "rms", "max_multiplier",
-          "lyapunov", "status")
+          "lyapunov", "status", "state")
 _NEWTON = ShootingOptions(max_iter=10)
 
 
@@ -81,11 +82,13 @@ class _Line:
         self.motion = np.full(m, "", dtype="<U16")
         self.label = np.full(m, "", dtype="<U16")
         self.status = np.full(m, "", dtype="<U160")
+        self.state = np.full((m, 6), np.nan)   # enough to compute the attractor again
         for k in ("dc1", "dc2", "dlc", "rms", "max_multiplier", "lyapunov"):
             setattr(self, k, np.full(m, np.nan))
 
     def put(self, i, att):
         m = att.metrics
+        self.state[i] = att.state if att.kind == PERIODIC else att.strobe[-1]
         self.impact[i] = m.impact
         self.dc1[i], self.dc2[i], self.dlc[i], self.rms[i] = m.dc1, m.dc2, m.dlc, m.rms
         if att.kind == PERIODIC:
@@ -185,7 +188,7 @@ def brute_line(line_params: list[GearParams], options: MapOptions = MapOptions()
             out.fail(i, f"failed: integration: {win.message}")
             x = static_equilibrium(p)
             continue
-        x = win.end
+        x = out.state[i] = win.end
         met = metrics_from_stats(p, win.stats)
         scale = 1.0 + float(np.max(np.abs(x)))
         n = detect_period(win.strobe, options.max_period, 1e-6 * scale)
