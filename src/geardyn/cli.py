@@ -114,6 +114,9 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("store", help="Zarr store written by geardyn map")
     ex.add_argument("out", help="NetCDF file (.nc)")
     ex.set_defaults(run=_cmd_export)
+
+    from geardyn.explore import add_parser as add_explore_parser   # the page's options live with it
+    add_explore_parser(sub)
     return parser
 
 

@@ -1,0 +1,79 @@
+"""``geardyn explore``: a map store as an interactive page in the browser.
+
+================ ============================================================
+``store``        which variables and axes a store has, colour codes, curves
+``orbit``        the orbit at a pixel from its stored state; the line diagram
+``page``         the Panel page (HoloViews/Bokeh plots, background threads)
+================ ============================================================
+
+This module itself imports neither Panel nor the numerics, so the ``geardyn``
+command starts fast; `serve` loads them.
+"""
+
+from __future__ import annotations
+
+import socket
+import sys
+from pathlib import Path
+
+from geardyn.errors import GeardynError
+
+LOOPBACK = "127.0.0.1"
+
+
+def add_parser(sub):
+    """The ``explore`` subcommand (called by `geardyn.cli.build_parser`)."""
+    ex = sub.add_parser("explore", help="the map as an interactive page: click a pixel, see its orbit")
+    ex.add_argument("store", help="Zarr store written by geardyn map")
+    ex.add_argument("--curves", metavar="FILE", help="bifurcation curves to draw on the map (.nc)")
+    ex.add_argument("--port", type=int, default=5006, metavar="N", help="port of the page (5006)")
+    ex.add_argument("--address", default=LOOPBACK, metavar="HOST",
+                    help=f"address to listen on ({LOOPBACK}: this machine only)")
+    ex.add_argument("--no-browser", action="store_true", help="do not open a browser")
+    ex.set_defaults(run=lambda args: serve(args.store, curves=args.curves, port=args.port,
+                                           address=args.address, show=not args.no_browser))
+
+
+def _check_port(address: str, port: int):
+    if not 0 < port < 65536:
+        raise GeardynError(f"--port must be in 1..65535, got {port}")
+    with socket.socket(socket.AF_INET6 if ":" in address else socket.AF_INET) as s:
+        try:
+            s.bind((address, port))
+        except OSError as exc:
+            raise GeardynError(f"--port: cannot listen on {address}:{port} ({exc.strerror})") from None
+
+
+def serve(store, *, curves=None, port: int = 5006, address: str = LOOPBACK, show: bool = True) -> int:
+    """Serve the page of ``store`` until interrupted (Ctrl-C)."""
+    from geardyn.explore.store import grid, load_curves
+    from geardyn.maps import load_map
+
+    ds = load_map(store)
+    grid(ds)
+    cv = load_curves(curves, ds) if curves else None
+    _check_port(address, port)
+    if address not in (LOOPBACK, "localhost", "::1"):
+        print(f"geardyn: warning: --address {address}: the page (which runs computations on this "
+              "machine) is reachable from other machines", file=sys.stderr)
+
+    from geardyn.attractor import static_equilibrium
+    from geardyn.integrate import flow
+    from geardyn.params import GearParams
+    p = GearParams()     # load the compiled kernels now, not at the first click
+    flow(p, static_equilibrium(p), 1, monodromy=True, stats=True, t_eval=[0.0])
+
+    from bokeh.settings import settings
+    settings.resources = "server"     # every script from this server: no CDN, works offline
+    import panel as pn
+
+    from geardyn.explore.page import Explorer
+
+    name = Path(store).name
+    origins = [f"{LOOPBACK}:{port}", f"localhost:{port}"] if address in (LOOPBACK, "localhost") \
+        else ["*"]
+    host = "localhost" if address == "localhost" else address
+    print(f"geardyn explore: {name} at http://{host}:{port}/ (Ctrl-C stops)", flush=True)
+    pn.serve({"/": lambda: Explorer(ds, name, cv).view()}, port=port, address=address, show=show,
+             websocket_origin=origins, title=f"geardyn explore: {name}", verbose=False)
+    return 0

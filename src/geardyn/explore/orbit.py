@@ -1,0 +1,223 @@
+"""What happens at one pixel of a map: the orbit computed again from the stored state.
+
+Every map point keeps ``state`` (the section point of a periodic attractor,
+the last section point of a non-periodic one). A periodic pixel is shot
+again from it with its stored period (Newton converges in a step or two, so
+the orbit, its multipliers and its metrics are exact, not read off the
+store); a non-periodic one gets a fresh statistics window and Lyapunov
+exponent from there. Failures are values: `PixelOrbit.message` says what
+went wrong and the page shows it.
+
+No Panel, HoloViews or Bokeh here: the page calls these in a worker thread.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+from geardyn.attractor import PERIODIC, Attractor, find_attractor, periodic_attractor, static_equilibrium
+from geardyn.errors import GeardynError
+from geardyn.explore.store import grid, line_parameter, pixel_parameters
+from geardyn.integrate import flow
+from geardyn.params import GearParams
+from geardyn.shooting import shoot
+from geardyn.sweep import MapOptions
+
+#: Periods of the time history shown for non-periodic motion.
+SHOWN_PERIODS = 12
+#: Samples per forcing period of the time history.
+SAMPLES_PER_PERIOD = 200
+
+
+@dataclass(frozen=True, slots=True)
+class Pixel:
+    """One grid point of a map store and what the store says about it."""
+
+    sweep: str
+    where: dict             # the grid coordinates of the point, e.g. {"b": 0.1, "omega": 1.5}
+    params: GearParams
+    options: MapOptions
+    stored: dict            # every map variable at the point by name (``state``: a (6,) array)
+
+    @property
+    def state(self) -> np.ndarray | None:
+        x = self.stored.get("state")
+        return None if x is None or not np.all(np.isfinite(x)) else np.asarray(x, float)
+
+
+def store_params(ds) -> GearParams:
+    """The fixed parameters of a map store (every one but the axes b and omega)."""
+    return GearParams.from_mapping(json.loads(ds.attrs.get("params", "{}")))
+
+
+def store_options(ds) -> MapOptions:
+    """The map options of a store; names this version does not know are ignored."""
+    known = {f.name for f in dataclasses.fields(MapOptions)}
+    given = json.loads(ds.attrs.get("options", "{}"))
+    return MapOptions(**{k: v for k, v in given.items() if k in known})
+
+
+def pixel(ds, sweep: str, y: float, x: float) -> Pixel:
+    """The grid point of ``ds`` nearest (y, x) (e.g. b, omega) in ``sweep``."""
+    where, values = pixel_parameters(ds, sweep, y, x)
+    at = ds.sel(sweep=sweep).sel(where)
+    stored = {}
+    for name, var in at.data_vars.items():
+        if var.dims == ("component",):
+            stored[name] = var.values.astype(float)
+        elif var.ndim == 0:
+            stored[name] = var.values.item()
+    return Pixel(sweep, where, store_params(ds).replace(**values), store_options(ds), stored)
+
+
+@dataclass(frozen=True, slots=True)
+class PixelOrbit:
+    """The orbit at a pixel, ready to draw; ``attractor`` is None when it could not be computed."""
+
+    pixel: Pixel
+    attractor: Attractor | None
+    message: str                     # why it failed, or a note (empty when all is well)
+    t: np.ndarray                    # (k,) sample times of the time history
+    x: np.ndarray                    # (k, 6) samples
+
+    @property
+    def ok(self) -> bool:
+        return self.attractor is not None
+
+    def rows(self) -> list[tuple[str, str]]:
+        """(quantity, value) rows of the orbit table."""
+        att, st = self.attractor, self.pixel.stored
+        rows = [(name, f"{value:.6g}") for name, value in self.pixel.where.items()]
+        if att is None:
+            return rows + [("stored label", str(st.get("label", "?"))),
+                           ("status", str(st.get("status", "")))]
+        m = att.metrics
+        rows += [("period", str(att.period if att.kind == PERIODIC else att.kind)),
+                 ("impact", str(m.impact)), ("label", att.label),
+                 ("DC1", f"{m.dc1:.6f}"), ("DC2", f"{m.dc2:.6f}"),
+                 ("DLC", f"{m.dlc:.6f}"), ("RMS", f"{m.rms:.6f}")]
+        if att.floquet is not None:
+            rows += [(f"multiplier {k + 1}", _complex(z)) for k, z in enumerate(att.floquet.multipliers)]
+            rows.append(("max |multiplier|", f"{att.floquet.max_modulus:.6f}"))
+        else:
+            rows.append(("Lyapunov exponent", f"{att.lyapunov:.4g} +- {att.lyapunov_stderr:.1g}"))
+        if str(st.get("label", "")) and st.get("label") != att.label:
+            rows.append(("stored label", str(st["label"])))
+        return rows
+
+    def command(self) -> str:
+        """The ``geardyn point`` command that computes this orbit."""
+        return point_command(self.pixel, self.attractor)
+
+    def csv(self) -> str:
+        """The time history as CSV (tau, x1..x6), the reproducing command as a comment line."""
+        out = io.StringIO()
+        out.write(f"# {self.command()}\n")
+        out.write("tau,x1,x2,x3,x4,x5,x6\n")
+        np.savetxt(out, np.column_stack([self.t, self.x]), delimiter=",", fmt="%.17g")
+        return out.getvalue()
+
+
+def _complex(z: complex) -> str:
+    return f"{z.real:+.6f} {'+' if z.imag >= 0 else '-'} {abs(z.imag):.6f}i"
+
+
+def point_command(px: Pixel, att: Attractor | None) -> str:
+    """``geardyn point`` with every parameter that differs from the defaults, exact to the bit.
+
+    A periodic orbit gets ``--period N --guess=...`` (Newton from the section
+    point finds the same orbit); other motion starts from its stored state.
+    """
+    words = ["geardyn", "point"]
+    default = GearParams().as_dict()
+    for name, value in px.params.as_dict().items():
+        if name in ("b", "omega") or value != default[name]:   # b and Omega always, for the reader
+            text = ",".join(map(repr, value)) if isinstance(value, list) else repr(value)
+            words.append(f"--{name}={text}")
+    x = att.state if att is not None else px.state
+    if att is not None and att.kind == PERIODIC:
+        words.append(f"--period={att.period}")
+    elif px.options.max_period != 32:
+        words.append(f"--max-period={px.options.max_period}")
+    if x is not None:
+        words.append("--guess=" + ",".join(repr(float(v)) for v in x))
+    return " ".join(words)
+
+
+def _failed(px: Pixel, message: str) -> PixelOrbit:
+    return PixelOrbit(px, None, message, np.empty(0), np.empty((0, 6)))
+
+
+def orbit_at(px: Pixel) -> PixelOrbit:
+    """Compute the attractor at ``px`` from its stored state; never raises on a failed orbit."""
+    status = str(px.stored.get("status", ""))
+    x = px.state
+    note = ""
+    if x is None and "state" in px.stored:
+        return _failed(px, f"no attractor stored at this point: {status or 'no state'}")
+    try:
+        period = int(px.stored.get("period", 0) or 0)
+        if x is not None and period > 0:
+            shot = shoot(px.params, x, period)
+            if not shot.success:
+                return _failed(px, f"period-{period} shooting from the stored section point failed: "
+                                   f"{shot.message}")
+            att = periodic_attractor(px.params, shot)
+        else:
+            if x is None:   # a store written before states were kept
+                note = ("this store keeps no states; the attractor was searched from the static "
+                        "equilibrium and may differ from the map's")
+            start = static_equilibrium(px.params) if x is None else x
+            # from a stored state the motion is on its attractor: no transient needed
+            opts = px.options.attractor_options()
+            if x is not None:
+                opts = dataclasses.replace(opts, transient=1, chunk=1, max_transient=1)
+            att = find_attractor(px.params, start, options=opts)
+            if att.kind == PERIODIC and note == "":
+                note = "the stored state lies on a periodic orbit now found by period detection"
+        shown = att.period if att.kind == PERIODIC else SHOWN_PERIODS
+        t = np.linspace(0.0, shown * px.params.period, SAMPLES_PER_PERIOD * shown + 1)
+        fl = flow(px.params, att.state, shown, t_eval=t).raise_on_failure()
+    except GeardynError as exc:
+        return _failed(px, str(exc))
+    if att.kind not in (PERIODIC, "QP", "CH"):
+        note = att.message
+    return PixelOrbit(px, att, note, fl.t, fl.x)
+
+
+
+def line_diagram(ds, px: Pixel, *, brute: int = 0, max_period: int = 8, progress=None):
+    """The one-parameter diagram along the map line through ``px`` (its x axis, y fixed).
+
+    Continuation (`geardyn.diagram.continue_orbits`) from the stored
+    attractor at the start of the line, and with ``brute`` > 0 a brute-force
+    up-sweep of that many points behind it. ``progress(text, fraction)`` is
+    called as the work goes on. Raises GeardynError when it cannot start.
+    """
+    from geardyn.diagram import brute_force, continue_orbits
+
+    found = line_parameter(ds)
+    if found is None:
+        raise GeardynError("the map's x axis is not a model parameter: no diagram along it")
+    name, lo, hi = found
+    g = grid(ds)
+    first = pixel(ds, px.sweep, px.where[g.y], float(ds[g.x].values[0]))
+    period = int(first.stored.get("period", 0) or 0) or None
+    report = progress or (lambda text, fraction: None)
+
+    def step(branch, pt):   # the last point of a branch may lie just outside the range
+        report(f"continuation: branch {branch.index} (P{branch.period}), {name} = {pt.lam:.5f}",
+               min(max((pt.lam - lo) / (hi - lo), 0.0), 1.0))
+
+    d = continue_orbits(px.params, name, lo, hi, period=period if first.state is not None else None,
+                        guess=first.state, max_period=max_period, progress=step)
+    if brute:
+        values = np.linspace(lo, hi, brute)
+        d.sweeps.append(brute_force(px.params, name, values, progress=lambda i: report(
+            f"brute force: {name} = {values[i]:.5f}", (i + 1) / brute)))
+    return d

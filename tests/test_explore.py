@@ -1,0 +1,198 @@
+"""``geardyn explore`` without a browser: stored states, the orbit at a pixel, the page's pieces."""
+
+import json
+import shlex
+import socket
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from geardyn.cli import main
+from geardyn.errors import GeardynError
+from geardyn.explore import orbit as orb
+from geardyn.explore.store import (categories, codes, curve_paths, load_curves, map_variables, stride,
+                                   title)
+from geardyn.integrate import flow
+from geardyn.maps import compute_map, load_map
+
+SMALL = dict(omega=(1.30, 1.60, 13), b=(0.05, 0.15, 3))
+
+
+def small_store(tmp_path_factory):
+    """A 13 x 3 map store with P1, P2, P4 and chaotic pixels, made once per test session."""
+    path = tmp_path_factory.getbasetemp() / "explore-small.zarr"
+    if not path.exists():
+        compute_map(**SMALL, workers=1, store=path, progress=False)
+    return path
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    return load_map(small_store(tmp_path_factory))
+
+
+def _pixels(ds):
+    up = ds.sel(sweep="up")
+    for b in up["b"].values:
+        for w in up["omega"].values:
+            yield orb.pixel(ds, "up", b, w)
+
+
+def test_the_small_store_has_the_cases_the_page_tests_use(small):
+    labels = set(small["label"].values.ravel())
+    assert {"0/1", "1/1", "2/2", "2/4"} <= labels and any(s.endswith("/CH") for s in labels)
+    assert (small["status"].values == "ok").all()
+
+
+def test_stored_states_reproduce_the_stored_attractors(small):
+    checked = {"periodic": 0, "other": 0}
+    for px in _pixels(small):
+        n = int(px.stored["period"])
+        o = orb.orbit_at(px)
+        assert o.ok, (px.where, o.message)
+        assert o.attractor.label == px.stored["label"], px.where
+        if n:
+            # the stored state is the section point itself: P^n(x) = x, and the
+            # shot from it is that point again with the same period
+            x = px.state
+            assert np.max(np.abs(flow(px.params, x, n).end - x)) < 1e-8, px.where
+            assert o.attractor.period == n
+            assert np.max(np.abs(o.attractor.state - x)) < 1e-8
+            checked["periodic"] += 1
+        else:
+            assert o.attractor.kind == px.stored["motion"]
+            checked["other"] += 1
+    assert checked["periodic"] >= 30 and checked["other"] >= 1
+
+
+def test_the_command_line_reproduces_the_pixel(small, capsys):
+    for b, omega in ((0.1, 1.4), (0.15, 1.45)):          # a P2 and the chaotic pixel
+        px = orb.pixel(small, "up", b, omega)
+        o = orb.orbit_at(px)
+        words = shlex.split(o.command())
+        assert words[:2] == ["geardyn", "point"]
+        assert main(words[1:] + ["--json"]) == 0
+        out = json.loads(capsys.readouterr().out)
+        assert out["label"] == px.stored["label"] == o.attractor.label
+        assert out["params"]["b"] == px.params.b and out["params"]["omega"] == px.params.omega
+
+
+def test_non_default_parameters_go_into_the_command():
+    px = orb.Pixel("up", {"b": 0.1, "omega": 1.4}, orb.GearParams(b=0.1, omega=1.4, fm=0.25,
+                                                                   alpha=(0.2, 0.05), phi=(0.0, 0.3)),
+                   orb.MapOptions(max_period=16), {"state": np.full(6, 0.5)})
+    cmd = orb.point_command(px, None)
+    assert "--fm=0.25" in cmd and "--alpha=0.2,0.05" in cmd and "--phi=0.0,0.3" in cmd
+    assert "--z11" not in cmd and "--max-period=16" in cmd and "--guess=0.5,0.5,0.5,0.5,0.5,0.5" in cmd
+
+
+def test_the_csv_is_the_shown_orbit(small):
+    px = orb.pixel(small, "up", 0.1, 1.4)
+    o = orb.orbit_at(px)
+    lines = o.csv().splitlines()
+    assert lines[0] == "# " + o.command() and lines[1] == "tau,x1,x2,x3,x4,x5,x6"
+    data = np.loadtxt(lines[2:], delimiter=",")
+    assert data.shape == (2 * orb.SAMPLES_PER_PERIOD + 1, 7)
+    assert data[0, 0] == 0.0 and data[-1, 0] == pytest.approx(2 * px.params.period, rel=1e-15)
+    np.testing.assert_allclose(data[0, 1:], px.state, atol=1e-8)      # starts at the section point
+    np.testing.assert_allclose(data[-1, 1:], px.state, atol=1e-8)     # and returns to it (period 2)
+
+
+def test_a_failed_pixel_is_a_message_not_an_exception(small):
+    ds = small.copy(deep=True)
+    ds["state"][0, 1, 5, :] = np.nan
+    ds["status"][0, 1, 5] = "failed: integration failed: the state became NaN or infinite"
+    px = orb.pixel(ds, "up", float(ds["b"][1]), float(ds["omega"][5]))
+    o = orb.orbit_at(px)
+    assert not o.ok and "the state became NaN or infinite" in o.message
+    assert ("status", "failed: integration failed: the state became NaN or infinite") in o.rows()
+
+
+def test_a_store_without_states_searches_from_the_equilibrium(small):
+    px = orb.pixel(small.drop_vars("state"), "up", 0.1, 1.3)
+    o = orb.orbit_at(px)
+    assert o.ok and o.attractor.label == "0/1" and "keeps no states" in o.message
+
+
+def test_the_diagram_along_a_line_starts_from_the_stored_attractor(small):
+    px = orb.pixel(small, "up", 0.1, 1.4)
+    seen = []
+    d = orb.line_diagram(small, px, progress=lambda text, f: seen.append(f))
+    assert d.parameter == "omega" and (d.lo, d.hi) == (1.3, 1.6)
+    assert d.branches[0].period == int(small["period"].sel(sweep="up", b=0.1, omega=1.3))
+    assert any(bf.type == "PD" for bf in d.bifurcations)
+    assert seen and all(-1e-9 <= f <= 1 + 1e-9 for f in seen)
+
+
+def test_labels_are_ordered_by_impact_then_period():
+    cats = categories(np.array(["2/CH", "1/2", "", "0/1", "1/10", "1/4", "1/QP", "1/2"]))
+    assert cats == ["0/1", "1/2", "1/4", "1/10", "1/QP", "2/CH", ""]
+    np.testing.assert_array_equal(codes(np.array([["1/4", ""], ["0/1", "2/CH"]]), cats),
+                                  [[2.0, 6.0], [0.0, 5.0]])
+
+
+def test_big_grids_are_strided_to_the_pixel_budget():
+    assert stride(201, 401) == 1
+    s = stride(1001, 2001, max_pixels=250_000)
+    assert (1001 // s) * (2001 // s) <= 250_000 < (1001 // (s - 1)) * (2001 // (s - 1))
+
+
+def test_new_variables_and_units_appear_without_code_changes(small):
+    ds = small.copy()
+    ds["n_attractors"] = xr.ones_like(ds["impact"]).assign_attrs(long_name="number of attractors")
+    ds["worst_dlc"] = (ds["dlc"] * 1.5).assign_attrs(long_name="worst-case DLC", units="1")
+    ds["b"].attrs.update(long_name="half backlash", units="um")
+    names = map_variables(ds)
+    assert names[0] == "label" and {"n_attractors", "worst_dlc", "dc1"} <= set(names)
+    assert not {"status", "done", "state"} & set(names)
+    assert title(ds, "worst_dlc") == "worst-case DLC [1]" and title(ds, "b") == "half backlash [um]"
+
+    import holoviews as hv
+
+    from geardyn.explore.page import Explorer
+    page = Explorer(ds, "test")
+    fig = hv.render(page.map_element("worst_dlc", "up"))
+    assert fig.right[0].title == "worst-case DLC [1]"
+    assert fig.yaxis[0].axis_label == "half backlash [um]"
+    hover = [t for t in fig.tools if type(t).__name__ == "HoverTool"][0]
+    assert {name for name, _ in hover.tooltips} >= set(names)      # every variable in the tooltip
+
+
+def _curves(path, **drop):
+    cv = xr.Dataset({"omega": (("curve", "point"), [[1.34, 1.35, 1.36], [1.52, 1.53, np.nan]]),
+                     "b": (("curve", "point"), [[0.05, 0.10, 0.15], [0.06, 0.14, np.nan]]),
+                     "type": (("curve",), ["PD", "grazing"]), "period": (("curve",), [1, 2])})
+    cv.drop_vars(list(drop)).to_netcdf(path, engine="h5netcdf")
+    return path
+
+
+def test_curves_are_read_and_drawn(small, tmp_path):
+    cv = load_curves(_curves(tmp_path / "c.nc"), small)
+    paths = curve_paths(cv, orb.grid(small))
+    assert [p["type"] for p in paths] == ["PD", "grazing"] and [len(p["x"]) for p in paths] == [3, 2]
+    np.testing.assert_array_equal(paths[1]["y"], [0.06, 0.14])
+
+    from geardyn.explore.page import Explorer
+    drawn = Explorer(small, "test", cv)._curve_overlay()
+    assert [c.label for c in drawn] == ["PD", "grazing"]
+    np.testing.assert_array_equal(drawn[1].dimension_values("b"), [0.06, 0.14])
+    with pytest.raises(GeardynError, match="type"):
+        load_curves(_curves(tmp_path / "bad.nc", type=True), small)
+
+
+def test_user_mistakes_are_one_line(small, tmp_path, capsys, tmp_path_factory):
+    store = str(small_store(tmp_path_factory))
+    assert main(["explore", str(tmp_path / "none.zarr"), "--no-browser"]) == 2
+    assert main(["explore", store, "--curves", str(tmp_path / "none.nc"), "--no-browser"]) == 2
+    assert main(["explore", store, "--curves", str(_curves(tmp_path / "b.nc", period=1)),
+                 "--no-browser"]) == 2
+    assert main(["explore", store, "--port", "70000", "--no-browser"]) == 2
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        assert main(["explore", store, "--port", str(busy.getsockname()[1]), "--no-browser"]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 5 and all(line.startswith("geardyn: error: ") for line in lines)
+    assert "none.zarr" in lines[0] and "none.nc" in lines[1] and "period" in lines[2]
+    assert "70000" in lines[3] and "cannot listen" in lines[4]

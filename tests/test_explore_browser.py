@@ -1,0 +1,250 @@
+"""``geardyn explore`` in a real browser: headless Chromium driven by Playwright.
+
+The server runs as the user starts it (``python -m geardyn.cli explore``) on a
+free loopback port; every request that leaves 127.0.0.1 is blocked and
+recorded, so the page is shown to work offline. On CI (CI=true) a missing
+browser fails the test; elsewhere it skips and says how to install one.
+"""
+
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import test_explore  # the small store both test files share
+
+CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                  "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+INSTALL = ("the browser test needs Chromium and Playwright: apt-get install chromium chromium-driver "
+           "(Debian/Ubuntu; or set GEARDYN_CHROMIUM to a Chromium binary) and pip install playwright")
+
+# Finds the map figure by name and reads it: the plot is a canvas, so where a
+# data point is drawn comes from the frame's scales, and the colour bar title
+# from the Bokeh model the page renders.
+_FIND = """
+  const seen = new Set();
+  function walk(v) {
+    if (!v || seen.has(v)) return null;
+    seen.add(v);
+    if (v.model.name === 'geardyn-map') return v;
+    for (const c of (v.child_views || [])) { const f = walk(c); if (f) return f; }
+    return null;
+  }
+  let map = null;
+  for (const r of Bokeh.index.roots) { map = map || walk(r); }
+  const bar = map ? map.model.right.find(m => m.type === 'ColorBar') : null;
+"""
+
+
+def _js(body: str) -> str:
+    return f"(arg) => {{ {_FIND} {body} }}"
+
+
+_FOUND = _js("return map !== null;")
+_TO_PAGE = _js("const box = map.canvas_view.el.getBoundingClientRect();"
+               "return [box.left + map.frame.x_scale.compute(arg[0]),"
+               "        box.top + map.frame.y_scale.compute(arg[1])];")
+_COLORBAR_TITLE = _js("return bar ? bar.title : null;")
+_COLORBAR_IS = _js("return bar !== null && bar.title === arg;")
+
+
+def _chromium() -> str | None:
+    path = os.environ.get("GEARDYN_CHROMIUM") or shutil.which("chromium") or shutil.which("chromium-browser")
+    return path if path and Path(path).exists() else None
+
+
+@pytest.fixture(scope="module")
+def browser():
+    path = _chromium()
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        path = None
+    if path is None:
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"no browser on CI: {INSTALL}")
+        pytest.skip(INSTALL)
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=path, args=CHROMIUM_FLAGS)
+        yield b
+        b.close()
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _serve(store, *extra):
+    """Start ``geardyn explore`` in a subprocess; return (process, url) once it answers."""
+    port = _free_port()
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    proc = subprocess.Popen([sys.executable, "-m", "geardyn.cli", "explore", str(store), "--port",
+                             str(port), "--no-browser", *extra], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        if proc.poll() is not None:
+            raise AssertionError(f"geardyn explore exited: {proc.stdout.read()}")
+        try:
+            socket.create_connection(("127.0.0.1", port), timeout=0.5).close()
+            return proc, f"http://127.0.0.1:{port}/"
+        except OSError:
+            time.sleep(0.2)
+    proc.kill()
+    raise AssertionError("geardyn explore did not start within 60 s")
+
+
+def _stop(proc):
+    proc.terminate()
+    try:
+        out, _ = proc.communicate(timeout=10)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        out, _ = proc.communicate()
+    return out
+
+
+class _Page:
+    """A page with every off-machine request blocked and every console error kept."""
+
+    def __init__(self, browser, url):
+        self.page = browser.new_page(viewport={"width": 1500, "height": 1250})
+        self.errors, self.offline = [], []
+        self.page.on("console", lambda m: self.errors.append(m.text) if m.type == "error" else None)
+        self.page.on("pageerror", lambda e: self.errors.append(str(e)))
+        self.page.route("**/*", self._route)
+        started = time.perf_counter()
+        self.page.goto(url)
+        self.page.wait_for_selector("canvas", timeout=30_000)
+        self.page.wait_for_function(_FOUND, timeout=30_000)
+        self.load_seconds = time.perf_counter() - started
+
+    def _route(self, route):
+        url = route.request.url
+        if url.startswith(("http://127.0.0.1", "ws://127.0.0.1")):
+            route.continue_()
+        else:
+            self.offline.append(url)
+            route.abort()
+
+    def click(self, x, y):
+        px, py = self.page.evaluate(_TO_PAGE, [x, y])
+        self.page.mouse.click(px, py)
+
+    def wait_text(self, selector, text, timeout=20_000) -> str:
+        """The text of the first ``selector`` element once it contains ``text``."""
+        found = self.page.locator(selector).filter(has_text=text).first
+        found.wait_for(timeout=timeout)
+        return found.inner_text()
+
+
+def _eventually(read, want: str, timeout: float = 10.0) -> str:
+    """``read()`` once it contains ``want`` (widgets update a moment after each other)."""
+    deadline = time.monotonic() + timeout
+    while want not in (text := read()) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    return text
+
+
+@pytest.fixture(scope="module")
+def small_store(tmp_path_factory):
+    return test_explore.small_store(tmp_path_factory)
+
+
+def test_page_renders_offline_and_a_click_shows_the_orbit(browser, small_store, tmp_path):
+    import xarray as xr
+
+    ds = xr.open_zarr(small_store, consolidated=False).load()
+    up = ds.sel(sweep="up")
+    # the known pixels, read from the store: a P1 and a P2 at b = 0.1
+    assert str(up["label"].sel(b=0.1, omega=1.3, method="nearest").values) == "0/1"
+    assert str(up["label"].sel(b=0.1, omega=1.4, method="nearest").values) == "2/2"
+    # one failed pixel (as a map records an integration failure) and a curves file
+    failed = ds.copy(deep=True)
+    failed["state"][0, 2, 12, :] = np.nan
+    failed["status"][0, 2, 12] = "failed: integration failed: the state became NaN or infinite"
+    failed["motion"][0, 2, 12], failed["label"][0, 2, 12] = "unresolved", "?/?"
+    store = tmp_path / "failed.zarr"
+    failed.to_zarr(store, mode="w", consolidated=False, zarr_format=2)
+    curves = xr.Dataset({"omega": (("curve", "point"), [[1.34, 1.35, 1.36], [1.52, 1.53, np.nan]]),
+                         "b": (("curve", "point"), [[0.05, 0.10, 0.15], [0.06, 0.14, np.nan]]),
+                         "type": (("curve",), ["PD", "grazing"]), "period": (("curve",), [1, 2])})
+    curves.to_netcdf(tmp_path / "curves.nc", engine="h5netcdf")
+
+    proc, url = _serve(store, "--curves", str(tmp_path / "curves.nc"))
+    try:
+        page = _Page(browser, url)
+        print(f"page load {page.load_seconds:.2f} s")
+        p = page.page
+        assert p.evaluate(_COLORBAR_TITLE) == "I/P (impact/period)"
+        for (b, omega, period, label) in ((0.1, 1.3, "1", "0/1"), (0.1, 1.4, "2", "2/2")):
+            started = time.perf_counter()
+            page.click(omega, b)
+            page.wait_text(".orbit-status .msg", label)
+            print(f"orbit {label} shown after {time.perf_counter() - started:.2f} s")
+            assert p.locator(".orbit-table td.v-period").inner_text() == period
+            assert p.locator(".orbit-table td.v-label").inner_text() == label
+        command = _eventually(lambda: p.locator("textarea").input_value(), "--omega=1.4")
+        assert command.startswith("geardyn point --b=0.1 --omega=1.4") and "--period=2" in command
+        p.screenshot(path=str(tmp_path / "orbit.png"), full_page=True)
+
+        # the failed pixel: its status, no stack trace
+        page.click(1.6, 0.15)
+        text = page.wait_text(".orbit-status .msg", "no orbit")
+        assert "the state became NaN or infinite" in text and "Traceback" not in text
+
+        # the diagram along the P2 pixel's line, with its progress bar
+        page.click(1.4, 0.1)
+        page.wait_text(".orbit-status .msg", "2/2")
+        p.get_by_role("button", name="Diagram along this line").click()
+        page.wait_text(".diagram-status .msg", "branches", timeout=60_000)
+        assert "bifurcations" in page.wait_text(".diagram-status .msg", "branches")
+
+        # another variable: the colour bar follows
+        p.locator("select").first.select_option(label="DC1 (teeth apart)")
+        p.wait_for_function(_COLORBAR_IS, arg="DC1 (teeth apart)", timeout=10_000)
+        p.screenshot(path=str(tmp_path / "explore.png"), full_page=True)
+        assert page.offline == [], f"the page asked for resources off this machine: {page.offline}"
+        assert page.errors == [], f"console errors: {page.errors}"
+    finally:
+        log = _stop(proc)
+    assert "Traceback" not in log, log
+
+
+def test_a_401_by_201_map_loads_and_answers_a_click(browser, small_store, tmp_path):
+    # A store of the default map's size, every pixel copied from the nearest
+    # pixel of the small store (so its states are real ones): timing only.
+    import xarray as xr
+
+    small = xr.open_zarr(small_store, consolidated=False).load()
+    big = small.sel(omega=np.linspace(1.3, 1.6, 401), b=np.linspace(0.05, 0.15, 201), method="nearest")
+    big = big.assign_coords(omega=np.linspace(1.3, 1.6, 401), b=np.linspace(0.05, 0.15, 201))
+    for v in big.variables.values():
+        v.encoding = {}
+    store = tmp_path / "big.zarr"
+    big.chunk({"sweep": 1, "b": 1}).to_zarr(store, mode="w", consolidated=False, zarr_format=2)
+    proc, url = _serve(store)
+    try:
+        page = _Page(browser, url)
+        started = time.perf_counter()
+        page.click(1.4, 0.1)
+        page.wait_text(".orbit-status .msg", "2/2")
+        click = time.perf_counter() - started
+        print(f"401 x 201 map: page load {page.load_seconds:.2f} s, orbit shown {click:.2f} s after the click")
+        p = page.page
+        p.locator("select").first.select_option(label="DC1 (teeth apart)")
+        started = time.perf_counter()
+        p.wait_for_function(_COLORBAR_IS, arg="DC1 (teeth apart)", timeout=20_000)
+        print(f"401 x 201 map: variable switched in {time.perf_counter() - started:.2f} s")
+        assert page.load_seconds < 30 and click < 10
+        assert page.errors == [] and page.offline == []
+    finally:
+        _stop(proc)
