@@ -196,3 +196,19 @@ def test_user_mistakes_are_one_line(small, tmp_path, capsys, tmp_path_factory):
     assert len(lines) == 5 and all(line.startswith("geardyn: error: ") for line in lines)
     assert "none.zarr" in lines[0] and "none.nc" in lines[1] and "period" in lines[2]
     assert "70000" in lines[3] and "cannot listen" in lines[4]
+
+
+def test_a_two_sweep_store_gets_a_sweep_selector(small):
+    down = small.copy(deep=True).assign_coords(sweep=["down"])
+    down["dc1"][:] = 0.75
+    both = xr.concat([small, down], dim="sweep")
+
+    from geardyn.explore.page import Explorer
+    page = Explorer(both, "test")
+    assert page.sweep.visible and page.sweep.options == ["up", "down"]
+    assert not Explorer(small, "test").sweep.visible
+    img = page.map_element("dc1", "down")
+    np.testing.assert_array_equal(img.dimension_values("dc1"), 0.75)
+    assert orb.pixel(both, "down", 0.1, 1.4).stored["dc1"] == 0.75
+    assert orb.pixel(both, "up", 0.1, 1.4).stored["dc1"] == float(small["dc1"].sel(
+        sweep="up", b=0.1, omega=1.4, method="nearest"))

@@ -101,7 +101,7 @@ class OrbitFigures:
         else:
             self.multipliers.data = {"re": [], "im": []}
             r = 1.15
-            self.note.text = f"{att.kind}: no multipliers; Lyapunov exponent {att.lyapunov:.3g}"
+            self.note.text = f"{att.kind}: no multipliers\nLyapunov exponent {att.lyapunov:.3g}"
             self.f_mult.title.text = "Floquet multipliers"
         self.f_mult.x_range.start, self.f_mult.x_range.end = -r, r
         self.f_mult.y_range.start, self.f_mult.y_range.end = -r, r

@@ -185,8 +185,8 @@ def orbit_at(px: Pixel) -> PixelOrbit:
         fl = flow(px.params, att.state, shown, t_eval=t).raise_on_failure()
     except GeardynError as exc:
         return _failed(px, str(exc))
-    if att.kind not in (PERIODIC, "QP", "CH"):
-        note = att.message
+    if att.kind not in (PERIODIC, "QP", "CH"):   # the map's own verdict says more than 1 period
+        note = (f"unresolved: {status}" if x is not None and status not in ("", "ok") else att.message)
     return PixelOrbit(px, att, note, fl.t, fl.x)
 
 

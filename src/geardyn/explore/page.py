@@ -84,6 +84,7 @@ class Explorer:
         self._orbit_pool = ThreadPoolExecutor(1, thread_name_prefix="geardyn-orbit")
         self._diagram_pool = ThreadPoolExecutor(1, thread_name_prefix="geardyn-diagram")
         self._last_progress = 0.0
+        self._diagram_running = False
         self._marker = hv.streams.Pipe(data=[])   # the clicked pixel
 
         self.variable = pn.widgets.Select(label="Map variable", value=self.variables[0],
@@ -119,8 +120,8 @@ class Explorer:
         sub = ds.sel(sweep=sweep)
         step = stride(sub.sizes[g.y], sub.sizes[g.x])
         sub = sub.isel({g.y: slice(None, None, step), g.x: slice(None, None, step)})
-        names = [variable] + [v for v in self.variables if v != variable]
-        arrays, dims, tips, formatters = [], [], [], {}
+        names = [variable] + [v for v in self.variables if v != variable]   # the image's first
+        arrays, dims, tips, formatters = [], [], {}, {}
         for v in names:
             field = "@image" if v == variable else f"@{{{v}}}"
             if is_categorical(ds, v):
@@ -129,12 +130,13 @@ class Explorer:
                 formatters[field] = CustomJSHover(
                     args={"cats": [c or "(pending)" for c in cats]},
                     code="const k = Math.round(value); return k >= 0 && k < cats.length ? cats[k] : '';")
-                tips.append((v, field + "{custom}"))
+                tips[v] = field + "{custom}"
             else:
                 arrays.append(sub[v].values.astype(float))
-                tips.append((v, field))
+                tips[v] = field
             dims.append(hv.Dimension(v, label=title(ds, v)))
-        tooltips = [(title(ds, g.x), "$x{0.0000}"), (title(ds, g.y), "$y{0.0000}")] + tips
+        tooltips = [(title(ds, g.x), "$x{0.0000}"), (title(ds, g.y), "$y{0.0000}")] + [
+            (v, tips[v]) for v in self.variables]          # the same order whatever is shown
         img = hv.Image((sub[g.x].values, sub[g.y].values, *arrays),
                        kdims=[hv.Dimension(g.x, label=title(ds, g.x)),
                               hv.Dimension(g.y, label=title(ds, g.y))], vdims=dims)
@@ -214,7 +216,7 @@ class Explorer:
         self.download.filename = "orbit_" + "_".join(
             f"{k}{v:.6g}" for k, v in o.pixel.where.items()) + ".csv"
         self.download.disabled = not o.ok
-        self.diagram_button.disabled = False
+        self.diagram_button.disabled = self._diagram_running
 
     def _csv(self):
         from io import StringIO
@@ -227,7 +229,7 @@ class Explorer:
             return
         doc = pn.state.curdoc
         brute = BRUTE_POINTS if self.with_brute.value else 0
-        self.diagram_button.disabled = True
+        self.diagram_button.disabled = self._diagram_running = True
         self.progress.value, self.progress.visible = 0, True
         y = self.grid.y
         _say(self.diagram_status, f"computing the diagram along {y} = {px.where[y]:.6g} ...")
@@ -241,17 +243,17 @@ class Explorer:
             doc.add_next_tick_callback(lambda: self._show_progress(text, fraction))
 
         def done(result):
-            self.progress.visible = False
-            self.diagram_button.disabled = False
+            self.progress.visible = self._diagram_running = False
+            self.diagram_button.disabled = self.pixel is None
             if isinstance(result, BaseException):
                 _say(self.diagram_status, f"<span style='color:#b00'>no diagram: "
                                           f"{html.escape(_message(result))}</span>")
                 return
+            self.diagram_pane.object = self.diagram_plot(result, px)
             nbif = len(result.bifurcations)
             _say(self.diagram_status, f"diagram along {y} = {px.where[y]:.6g}: "
                                       f"{len(result.branches)} branches, {nbif} bifurcations "
                                       f"({time.perf_counter() - started:.1f} s)")
-            self.diagram_pane.object = self.diagram_plot(result, px)
 
         _background(self._diagram_pool, doc,
                     lambda: orb.line_diagram(self.ds, px, brute=brute, progress=report), done)
@@ -286,8 +288,15 @@ class Explorer:
             width=560, height=430, legend_position="right", show_legend=True,
             title=f"diagram along the line, {self.grid.y} = {px.where[self.grid.y]:.6g}")
 
+    def close(self, *_):
+        """Stop the worker threads (the session has ended)."""
+        self._orbit_pool.shutdown(wait=False, cancel_futures=True)
+        self._diagram_pool.shutdown(wait=False, cancel_futures=True)
+
     # -- layout ---------------------------------------------------------------
     def view(self):
+        if pn.state.curdoc is not None:
+            pn.state.on_session_destroyed(self.close)
         controls = pn.Column(self.variable, self.sweep, pn.layout.Divider(),
                              self.diagram_button, self.with_brute, self.progress,
                              self.diagram_status, self.download, width=320)

@@ -50,11 +50,12 @@ def grid(ds) -> Grid:
 
 
 def map_variables(ds) -> list[str]:
-    """Names of the map variables, the I/P label first, then the store's order."""
+    """Names of the map variables: those of `TITLES` in its order (I/P first), then the others."""
     g = grid(ds)
     names = [n for n, v in ds.data_vars.items()
              if v.dims == ("sweep", g.y, g.x) and n not in NOT_MAPS]
-    return sorted(names, key=lambda n: n != "label")
+    known = list(TITLES)
+    return sorted(names, key=lambda n: known.index(n) if n in known else len(known))
 
 
 def is_categorical(ds, name: str) -> bool:
