@@ -185,6 +185,14 @@ def test_page_renders_offline_and_a_click_shows_the_orbit(browser, small_store, 
         print(f"page load {page.load_seconds:.2f} s")
         p = page.page
         assert p.evaluate(_COLORBAR_TITLE) == "I/P (impact/period)"
+        # the tooltip: every variable at the pixel, the label as text
+        x, y = p.evaluate(_TO_PAGE, [1.4, 0.1])
+        p.mouse.move(x - 5, y - 5)
+        p.mouse.move(x, y)
+        tip = page.wait_text(".bk-tooltip-content", "max_multiplier", timeout=10_000)
+        for name in ("label", "motion", "period", "impact", "dc1", "dc2", "dlc", "rms", "lyapunov"):
+            assert f"{name}:" in tip.replace(" ", ""), tip
+        assert "2/2" in tip and "P2" in tip
         for (b, omega, period, label) in ((0.1, 1.3, "1", "0/1"), (0.1, 1.4, "2", "2/2")):
             started = time.perf_counter()
             page.click(omega, b)
