@@ -246,7 +246,7 @@ def test_a_401_by_201_map_loads_and_answers_a_click(browser, small_store, tmp_pa
         page.click(1.4, 0.1)
         page.wait_text(".orbit-status .msg", "2/2")
         click = time.perf_counter() - started
-        print(f"401 x 201 map: page load {page.load_seconds:.2f} s, orbit shown {click:.2f} s after the click")
+        print(f"401 x 201 map: page load {page.load_seconds:.2f} s, orbit {click:.2f} s after the click")
         p = page.page
         p.locator("select").first.select_option(label="DC1 (teeth apart)")
         started = time.perf_counter()

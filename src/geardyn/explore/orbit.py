@@ -190,7 +190,6 @@ def orbit_at(px: Pixel) -> PixelOrbit:
     return PixelOrbit(px, att, note, fl.t, fl.x)
 
 
-
 def line_diagram(ds, px: Pixel, *, brute: int = 0, max_period: int = 8, progress=None):
     """The one-parameter diagram along the map line through ``px`` (its x axis, y fixed).
 
