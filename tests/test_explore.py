@@ -28,8 +28,13 @@ def small_store(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def small(tmp_path_factory):
-    return load_map(small_store(tmp_path_factory))
+def small_path(tmp_path_factory):
+    return small_store(tmp_path_factory)
+
+
+@pytest.fixture(scope="module")
+def small(small_path):
+    return load_map(small_path)
 
 
 def _pixels(ds):
@@ -181,8 +186,8 @@ def test_curves_are_read_and_drawn(small, tmp_path):
         load_curves(_curves(tmp_path / "bad.nc", type=True), small)
 
 
-def test_user_mistakes_are_one_line(small, tmp_path, capsys, tmp_path_factory):
-    store = str(small_store(tmp_path_factory))
+def test_user_mistakes_are_one_line(small_path, tmp_path, capsys):
+    store = str(small_path)
     assert main(["explore", str(tmp_path / "none.zarr"), "--no-browser"]) == 2
     assert main(["explore", store, "--curves", str(tmp_path / "none.nc"), "--no-browser"]) == 2
     assert main(["explore", store, "--curves", str(_curves(tmp_path / "b.nc", period=1)),
@@ -212,3 +217,17 @@ def test_a_two_sweep_store_gets_a_sweep_selector(small):
     assert orb.pixel(both, "down", 0.1, 1.4).stored["dc1"] == 0.75
     assert orb.pixel(both, "up", 0.1, 1.4).stored["dc1"] == float(small["dc1"].sel(
         sweep="up", b=0.1, omega=1.4, method="nearest"))
+
+
+def test_resuming_a_store_without_states_is_refused_in_one_line(small_path, tmp_path, capsys):
+    import shutil
+    old = tmp_path / "old.zarr"
+    shutil.copytree(small_path, old)
+    for part in ("state", "component"):        # as the stores before states were kept
+        shutil.rmtree(old / part)
+    args = ["map", "--omega", "1.3:1.6:13", "--b", "0.05:0.15:3", "--out", str(old), "--resume",
+            "--workers", "1", "--no-plot"]
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("geardyn: error: --resume:") and "state" in err[0]
+    assert load_map(old)["done"].values.all()                     # nothing lost

@@ -118,6 +118,10 @@ def _open_or_create(store: Path, omega, b, sweeps, attrs, resume: bool, overwrit
             if old.attrs.get(key) != value:
                 raise GeardynError(f"--resume: {str(store)!r} was computed with another {key} "
                                    f"({old.attrs.get(key)} instead of {value}); refusing to mix them")
+        missing = [f for f in FIELDS if f not in old.variables]   # written by an older geardyn
+        if missing:
+            raise GeardynError(f"--resume: {str(store)!r} has no {', '.join(missing)} (an older "
+                               "geardyn wrote it); finish it with that version or use --overwrite")
         return old
     if store.exists():
         shutil.rmtree(store)
