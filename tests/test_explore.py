@@ -225,9 +225,11 @@ def test_resuming_a_store_without_states_is_refused_in_one_line(small_path, tmp_
     shutil.copytree(small_path, old)
     for part in ("state", "component"):        # as the stores before states were kept
         shutil.rmtree(old / part)
+    import zarr
+    zarr.open_group(old, mode="r+")["done"][0, 2] = False    # and one line left to compute
     args = ["map", "--omega", "1.3:1.6:13", "--b", "0.05:0.15:3", "--out", str(old), "--resume",
             "--workers", "1", "--no-plot"]
     assert main(args) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("geardyn: error: --resume:") and "state" in err[0]
-    assert load_map(old)["done"].values.all()                     # nothing lost
+    assert load_map(old)["done"].values.sum() == 2                # nothing lost
