@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 import test_explore  # the small store both test files share
+from geardyn.explore.orbit import SAMPLES_PER_PERIOD
 
 CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                   "--disable-background-networking", "--disable-component-update", "--disable-sync"]
@@ -202,6 +203,11 @@ def test_page_renders_offline_and_a_click_shows_the_orbit(browser, small_store, 
             assert p.locator(".orbit-table td.v-label").inner_text() == label
         command = _eventually(lambda: p.locator("textarea").input_value(), "--omega=1.4")
         assert command.startswith("geardyn point --b=0.1 --omega=1.4") and "--period=2" in command
+        with p.expect_download(timeout=20_000) as info:
+            p.get_by_role("button", name="Download orbit CSV").click()
+        lines = Path(info.value.path()).read_text().splitlines()
+        assert lines[0] == "# " + command and lines[1] == "tau,x1,x2,x3,x4,x5,x6"
+        assert len(lines) == 2 + 2 * SAMPLES_PER_PERIOD + 1     # two periods of samples
         p.screenshot(path=str(tmp_path / "orbit.png"), full_page=True)
 
         # the failed pixel: its status, no stack trace
