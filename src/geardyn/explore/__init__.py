@@ -3,6 +3,7 @@
 ================ ============================================================
 ``store``        which variables and axes a store has, colour codes, curves
 ``orbit``        the orbit at a pixel from its stored state; the line diagram
+``figures``      the orbit panel: four Bokeh figures updated in place
 ``page``         the Panel page (HoloViews/Bokeh plots, background threads)
 ================ ============================================================
 
@@ -53,7 +54,8 @@ def serve(store, *, curves=None, port: int = 5006, address: str = LOOPBACK, show
     grid(ds)
     cv = load_curves(curves, ds) if curves else None
     _check_port(address, port)
-    if address not in (LOOPBACK, "localhost", "::1"):
+    loopback = address in (LOOPBACK, "localhost", "::1")
+    if not loopback:
         print(f"geardyn: warning: --address {address}: the page (which runs computations on this "
               "machine) is reachable from other machines", file=sys.stderr)
 
@@ -70,9 +72,8 @@ def serve(store, *, curves=None, port: int = 5006, address: str = LOOPBACK, show
     from geardyn.explore.page import Explorer
 
     name = Path(store).name
-    origins = [f"{LOOPBACK}:{port}", f"localhost:{port}"] if address in (LOOPBACK, "localhost") \
-        else ["*"]
-    host = "localhost" if address == "localhost" else address
+    host = f"[{address}]" if ":" in address else address
+    origins = [f"{LOOPBACK}:{port}", f"localhost:{port}", f"{host}:{port}"] if loopback else ["*"]
     print(f"geardyn explore: {name} at http://{host}:{port}/ (Ctrl-C stops)", flush=True)
     pn.serve({"/": lambda: Explorer(ds, name, cv).view()}, port=port, address=address, show=show,
              websocket_origin=origins, title=f"geardyn explore: {name}", verbose=False)

@@ -149,7 +149,8 @@ def point_command(px: Pixel, att: Attractor | None) -> str:
     return " ".join(words)
 
 
-def _failed(px: Pixel, message: str) -> PixelOrbit:
+def failed_orbit(px: Pixel, message: str) -> PixelOrbit:
+    """The value of an orbit that could not be computed: ``message`` says why."""
     return PixelOrbit(px, None, message, np.empty(0), np.empty((0, 6)))
 
 
@@ -159,14 +160,14 @@ def orbit_at(px: Pixel) -> PixelOrbit:
     x = px.state
     note = ""
     if x is None and "state" in px.stored:
-        return _failed(px, f"no attractor stored at this point: {status or 'no state'}")
+        return failed_orbit(px, f"no attractor stored at this point: {status or 'no state'}")
     try:
         period = int(px.stored.get("period", 0) or 0)
         if x is not None and period > 0:
             shot = shoot(px.params, x, period)
             if not shot.success:
-                return _failed(px, f"period-{period} shooting from the stored section point failed: "
-                                   f"{shot.message}")
+                return failed_orbit(px, f"period-{period} shooting from the stored section point "
+                                        f"failed: {shot.message}")
             att = periodic_attractor(px.params, shot)
         else:
             if x is None:   # a store written before states were kept
@@ -184,7 +185,7 @@ def orbit_at(px: Pixel) -> PixelOrbit:
         t = np.linspace(0.0, shown * px.params.period, SAMPLES_PER_PERIOD * shown + 1)
         fl = flow(px.params, att.state, shown, t_eval=t).raise_on_failure()
     except GeardynError as exc:
-        return _failed(px, str(exc))
+        return failed_orbit(px, str(exc))
     if att.kind not in (PERIODIC, "QP", "CH"):   # the map's own verdict says more than 1 period
         note = (f"unresolved: {status}" if x is not None and status not in ("", "ok") else att.message)
     return PixelOrbit(px, att, note, fl.t, fl.x)

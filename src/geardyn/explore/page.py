@@ -193,7 +193,7 @@ class Explorer:
             if click != self._clicks:          # the user has clicked elsewhere since
                 return
             if isinstance(result, BaseException):
-                result = orb._failed(px, _message(result))
+                result = orb.failed_orbit(px, _message(result))
             self._show_orbit(result, time.perf_counter() - started)
         _background(self._orbit_pool, pn.state.curdoc, lambda: orb.orbit_at(px), done)
         self._marker.send([(px.where[self.grid.x], px.where[self.grid.y])])
@@ -264,7 +264,7 @@ class Explorer:
             _say(self.diagram_status, html.escape(text))
 
     def diagram_plot(self, d, px: orb.Pixel):
-        """Section x5 of the branches (stable solid, unstable faint), bifurcations, the pixel."""
+        """Section x5 of the branches (stable opaque, unstable faint), bifurcations, the pixel."""
         layers = []
         for sw in d.sweeps:
             v = np.repeat(sw.values, sw.section_x5.shape[1])
