@@ -55,7 +55,7 @@ class OrbitFigures:
 
         self.f_mult = figure(title="Floquet multipliers", x_axis_label="Re", y_axis_label="Im",
                              x_range=Range1d(-1.15, 1.15), y_range=Range1d(-1.15, 1.15),
-                             frame_width=220, frame_height=220, tools=_SIZE["tools"])
+                             frame_width=250, frame_height=250, tools=_SIZE["tools"])
         th = np.linspace(0, 2 * np.pi, 361)
         self.f_mult.line(np.cos(th), np.sin(th), color="grey")
         self.f_mult.scatter("re", "im", source=self.multipliers, marker="x", size=12, line_width=2,
@@ -97,7 +97,7 @@ class OrbitFigures:
             self.multipliers.data = {"re": mu.real, "im": mu.imag}
             r = max(1.15, 1.1 * att.floquet.max_modulus)
             self.note.text = ""
-            self.f_mult.title.text = f"Floquet multipliers (max |mu| = {att.floquet.max_modulus:.4f})"
+            self.f_mult.title.text = f"multipliers (max |mu| = {att.floquet.max_modulus:.4f})"
         else:
             self.multipliers.data = {"re": [], "im": []}
             r = 1.15
