@@ -131,6 +131,9 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("out", help="NetCDF file (.nc)")
     ex.add_argument("--overwrite", action="store_true", help="replace an existing file")
     ex.set_defaults(run=_cmd_export)
+
+    from geardyn.explore import add_parser as add_explore_parser   # the page's options live with it
+    add_explore_parser(sub)
     return parser
 
 

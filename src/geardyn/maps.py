@@ -32,7 +32,7 @@ from geardyn import __version__
 from geardyn.errors import GeardynError
 from geardyn.params import GearParams
 from geardyn.status import flag_attrs
-from geardyn.sweep import FIELDS, MapOptions, brute_line, cpnf_line
+from geardyn.sweep import FIELDS, VECTOR_FIELDS, MapOptions, brute_line, cpnf_line
 
 METHODS = {"cpnf": cpnf_line, "brute": brute_line}
 SWEEPS = {"up": ("up",), "down": ("down",), "both": ("up", "down")}
@@ -56,6 +56,9 @@ _LONG_NAMES = {
     "status": "status of the point",
     "message": "why the point is not ok (empty where it is)",
     "done": "line computed and written",
+    "state": "section point of the attractor (tau = 0 mod T): the orbit's, or the last one "
+             "of non-periodic motion",
+    "component": "state component",
 }
 _IMPACT_FLAGS = {"flag_values": np.array([-1, 0, 1, 2], dtype=np.int8),
                  "flag_meanings": "not_computed no_impact single_sided_impact double_sided_impact"}
@@ -130,9 +133,14 @@ def _empty_dataset(omega, b, sweeps, attrs):
 
     shape = (len(sweeps), b.count, omega.count)
     dims = ("sweep", "b", "omega")
-    data = {f: (dims, np.full(shape, fill, dtype=dtype)) for f, (dtype, fill) in FIELDS.items()}
+    data = {}
+    for f, (dtype, fill) in FIELDS.items():
+        extra = VECTOR_FIELDS.get(f)
+        data[f] = ((*dims, extra[0]) if extra else dims,
+                   np.full((*shape, extra[1]) if extra else shape, fill, dtype=dtype))
     data["done"] = (("sweep", "b"), np.zeros(shape[:2], dtype=bool))
-    ds = xr.Dataset(data, coords={"sweep": list(sweeps), "b": b.values, "omega": omega.values},
+    ds = xr.Dataset(data, coords={"sweep": list(sweeps), "b": b.values, "omega": omega.values,
+                                  "component": [f"x{c}" for c in range(1, 7)]},
                     attrs={**attrs, "geardyn_version": __version__})
     for name in ds.variables:
         ds[name].attrs.update(long_name=_LONG_NAMES[name], units="1")
@@ -243,13 +251,20 @@ def _open_or_create(store: Path, omega, b, sweeps, attrs, resume: bool, overwrit
             raise GeardynError(f"--resume: {name!r} was computed with other settings; refusing to "
                                f"mix them: {'; '.join(diff)}")
         try:
-            return xr.open_zarr(store)
+            old = xr.open_zarr(store)
         except Exception as exc:  # noqa: BLE001 - a damaged store is the user's file problem
             raise GeardynError(f"--resume: cannot read the store {name!r} ({exc})") from None
+        missing = [f for f in FIELDS if f not in old.variables]   # written by an older geardyn
+        if missing:
+            raise GeardynError(f"--resume: {name!r} has no {', '.join(missing)} (an older "
+                               "geardyn wrote it); finish it with that version or use --overwrite")
+        return old
     if ours:
         shutil.rmtree(store)
     ds = _empty_dataset(omega, b, sweeps, attrs)
     encoding = {v: {"chunks": (1, 1, omega.count)} for v in FIELDS}
+    for f, (_, length) in VECTOR_FIELDS.items():
+        encoding[f] = {"chunks": (1, 1, omega.count, length)}
     encoding["done"] = {"chunks": (1, 1)}
     # Zarr format 2: fixed-width strings (motion, label, status) have a
     # specification there, so other Zarr readers can open the store. The
@@ -264,7 +279,8 @@ def _write_line(store: Path, k: int, j: int, line: dict, omega_count: int):
 
     dims = ("sweep", "b", "omega")
     region = {"sweep": slice(k, k + 1), "b": slice(j, j + 1), "omega": slice(0, omega_count)}
-    part = xr.Dataset({f: (dims, np.asarray(line[f], dtype=dtype)[None, None, :])
+    part = xr.Dataset({f: (dims + ((VECTOR_FIELDS[f][0],) if f in VECTOR_FIELDS else ()),
+                           np.asarray(line[f], dtype=dtype)[None, None, :])
                        for f, (dtype, _) in FIELDS.items()})
     part.to_zarr(store, region=region, consolidated=False)
     # the flag last: a line killed half-written is computed again on resume
