@@ -7,6 +7,8 @@ from geardyn.continuation import ContinuationOptions, OrbitProblem
 from geardyn.diagram import brute_force, continue_orbits
 from geardyn.errors import GeardynError
 from geardyn.integrate import Tolerances, flow
+from geardyn.kernel.layout import extremum_slot
+from geardyn.models.gear6 import MODEL as GEAR6
 from geardyn.params import GearParams
 from geardyn.shooting import shoot
 
@@ -46,7 +48,7 @@ def test_located_bifurcations_satisfy_their_test_functions(diagram_b01):
             # tangency: the orbit's extremum of x5 lies on the surface
             fl = flow(p.replace(omega=bif.value), bif.state, bif.period, stats=True)
             level = p.b if "= b" in bif.detail else -p.b
-            ext = fl.stats[6] if "min x5" in bif.detail else fl.stats[7]
+            ext = fl.stats[extremum_slot(GEAR6.contact, "min")] if "min x5" in bif.detail else fl.stats[extremum_slot(GEAR6.contact, "max")]
             assert abs(ext - level) < 1e-7, bif
 
 

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from geardyn.integrate import Tolerances, flow
+from geardyn.kernel.layout import ST_BACK
 from geardyn.params import GearParams
 
 
@@ -111,7 +112,7 @@ def test_b_independence_while_in_contact():
     p = GearParams(b=0.0, omega=1.2, fah=0.01)
     t = np.linspace(0, p.period, 9)
     a = flow(p, x, 1, t_eval=t, stats=True)
-    assert a.stats[1] == 0  # no back-side time: contact throughout
+    assert a.stats[ST_BACK] == 0  # no back-side time: contact throughout
     for b in (0.05, 0.2):
         xb = x.copy()
         xb[4] += b

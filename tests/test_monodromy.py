@@ -8,6 +8,7 @@ from geardyn.attractor import find_attractor
 from geardyn.errors import ConvergenceError
 from geardyn.floquet import floquet
 from geardyn.integrate import Tolerances, flow
+from geardyn.kernel.layout import ST_APART, ST_BACK
 from geardyn.params import GearParams
 from geardyn.shooting import NOT_CONVERGED, ShootingOptions, shoot, shoot_or_raise
 
@@ -26,7 +27,7 @@ def test_liouville_determinant(b, omega, impacts):
     n = att.period if isinstance(att.period, int) else 3
     fl = flow(p, att.state, n, monodromy=True, stats=True)
     assert np.linalg.det(fl.monodromy) == pytest.approx(np.exp(p.trace * n * p.period), rel=1e-9)
-    assert (fl.stats[2] + fl.stats[1] > 0) == impacts
+    assert (fl.stats[ST_APART] + fl.stats[ST_BACK] > 0) == impacts
 
 
 def _quick():

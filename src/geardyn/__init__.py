@@ -4,7 +4,8 @@ Which module owns what (each calls only the ones above it):
 
 ================ ============================================================
 ``params``       `GearParams`, the frozen, self-checking model parameters
-``_kernels``     compiled numba code: the field, DOP853, crossing location
+``models``       the model descriptions (state, parameters, field, surfaces)
+``kernel``       compiled numba code, generic: DOP853, crossing location, statistics
 ``integrate``    `flow`: periods of the model, monodromy, crossings, statistics
 ``floquet``      multipliers, stability, critical kind
 ``shooting``     Poincare-Newton shooting for period-n orbits (`shoot`)

@@ -5,7 +5,8 @@ returns the section points, optionally the exact monodromy matrix (variational
 equation integrated alongside, crossings located exactly), the statistics of
 the trajectory built from the located crossing times, the crossings
 themselves, and samples at requested times. `tangent_growth` follows one
-tangent vector for Lyapunov exponents. The numerics are in `_kernels`.
+tangent vector for Lyapunov exponents. The numerics are in `geardyn.kernel`,
+compiled for the model of the parameters (`geardyn.models`).
 """
 
 from __future__ import annotations
@@ -14,7 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geardyn import _kernels, _layout as L
+from geardyn import _layout as L, models
+from geardyn.kernel import layout as KL
 from geardyn.errors import ConvergenceError, GeardynError
 from geardyn.params import GearParams
 
@@ -51,7 +53,8 @@ DEFAULT_TOL = Tolerances()
 class Crossings:
     """Located switching-surface crossings, in time order.
 
-    ``clearance``: 0 bearing 1 (x1), 1 bearing 2 (x3), 2 mesh (x5);
+    ``clearance``: index of the model's switching surface (6-state model: 0
+    bearing 1 (x1), 1 bearing 2 (x3), 2 mesh (x5));
     ``before``/``after``: region -1 (x < -b), 0 (|x| <= b), +1 (x > b).
     """
 
@@ -69,13 +72,13 @@ class Flow:
 
     status: int
     message: str
-    strobe: np.ndarray                 # (periods + 1, 6) section points
-    monodromy: np.ndarray | None       # (6, 6) d strobe[-1] / d strobe[0]
-    sensitivity: np.ndarray | None     # (6,) d strobe[-1] / d lambda
-    stats: np.ndarray | None           # raw statistics, layout in geardyn._layout (ST_*)
+    strobe: np.ndarray                 # (periods + 1, n) section points
+    monodromy: np.ndarray | None       # (n, n) d strobe[-1] / d strobe[0]
+    sensitivity: np.ndarray | None     # (n,) d strobe[-1] / d lambda
+    stats: np.ndarray | None           # raw statistics, layout in geardyn.kernel.layout (ST_*)
     crossings: Crossings | None
     t: np.ndarray | None               # sample times (from the start)
-    x: np.ndarray | None               # (len(t), 6) samples
+    x: np.ndarray | None               # (len(t), n) samples
     steps: int
 
     @property
@@ -92,44 +95,43 @@ class Flow:
         return self
 
 
-def _as_state(x0) -> np.ndarray:
+def _as_state(x0, n: int) -> np.ndarray:
     x = np.ascontiguousarray(x0, dtype=np.float64)
-    if x.shape != (6,):
-        raise GeardynError(f"a state needs 6 components, got shape {x.shape}")
+    if x.shape != (n,):
+        raise GeardynError(f"a state needs {n} components, got shape {x.shape}")
     if not np.all(np.isfinite(x)):
         raise GeardynError(f"the state must be finite, got {x.tolist()}")
     return x
 
 
-#: Parameters with an exact sensitivity column in the kernel.
-EXACT_SENSITIVITY = ("b", "omega")
+_NO_TIMES = np.empty(0)
 
 
 def _run(params, x0, periods, V0, stats, t_eval, max_events, tol, dpar=-1):
     if int(periods) != periods or periods < 0:
         raise GeardynError(f"periods must be a whole number >= 0, got {periods!r}")
     periods = int(periods)
-    x0 = _as_state(x0)
-    t_out = np.empty(0) if t_eval is None else np.ascontiguousarray(t_eval, dtype=np.float64)
-    if t_out.ndim != 1 or np.any(np.diff(t_out) < 0):
+    model = models.of(params)
+    n = model.dimension
+    x0 = _as_state(x0, n)
+    t_out = _NO_TIMES if t_eval is None else np.ascontiguousarray(t_eval, dtype=np.float64)
+    if t_eval is not None and (t_out.ndim != 1 or np.any(np.diff(t_out) < 0)):
         raise GeardynError("t_eval must be a sorted one-dimensional array")
-    strobe = np.empty((periods + 1, 6))
-    V_end = np.empty(V0.size)
-    growth = np.zeros(periods)
-    st = np.zeros(L.ST_N)
-    st[list(L.ST_MINIMA)] = np.inf
-    st[list(L.ST_MAXIMA)] = -np.inf
-    y_out = np.full((t_out.size, 6), np.nan)
-    ev_t = np.empty(max_events)
-    ev_info = np.empty((max_events, 3), dtype=np.int64)
-    ev_x = np.empty((max_events, 6))
-    status, steps, nev = _kernels.integrate(
-        x0, V0, params.to_array(), periods, tol.rtol, tol.atol, tol.max_step, tol.variational,
-        stats, t_out, tol.max_steps, dpar, strobe, V_end, growth, st, y_out, ev_t, ev_info, ev_x)
+    st = np.zeros(KL.stats_size(len(model.surfaces)))
+    st[KL.ST_FORCE_MIN] = np.inf
+    st[KL.ST_EXTREMA::2] = np.inf
+    st[KL.ST_EXTREMA + 1::2] = -np.inf
+    out = KL.Outputs(strobe=np.empty((periods + 1, n)), V_end=np.empty(V0.size),
+                     growth=np.zeros(periods), stats=st, y_out=np.full((t_out.size, n), np.nan),
+                     ev_t=np.empty(max_events), ev_info=np.empty((max_events, 3), dtype=np.int64),
+                     ev_x=np.empty((max_events, n)))
+    opts = KL.Settings(rtol=tol.rtol, atol=tol.atol, h_max=tol.max_step, max_steps=tol.max_steps,
+                       err_all=tol.variational, want_stats=bool(stats), dpar=dpar)
+    status, steps, nev = model.kernel().integrate(x0, V0, params.to_array(), periods, opts, t_out, out)
     kept = min(nev, max_events)
-    crossings = Crossings(ev_t[:kept], ev_info[:kept, 0], ev_info[:kept, 1], ev_info[:kept, 2],
-                          ev_x[:kept], nev) if max_events else None
-    return status, strobe, V_end, growth, (st if stats else None), crossings, t_out, y_out, steps
+    crossings = Crossings(out.ev_t[:kept], out.ev_info[:kept, 0], out.ev_info[:kept, 1],
+                          out.ev_info[:kept, 2], out.ev_x[:kept], nev) if max_events else None
+    return status, out, (st if stats else None), crossings, t_out, steps
 
 
 def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
@@ -139,34 +141,41 @@ def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
 
     Parameters
     ----------
-    params : the model.
-    x0 : (6,) state on the section tau = 0 (mod T).
+    params : the model's parameters (`GearParams`, or those of another
+        model in `geardyn.models`).
+    x0 : (n,) state on the section tau = 0 (mod T).
     periods : whole forcing periods T = 2 pi / Omega to integrate.
-    monodromy : also integrate Phi' = A Phi from Phi(0) = I (the 42-state
-        system); ``Flow.monodromy`` is then d x(nT) / d x0.
-    sensitivity : "b" or "omega": also integrate S' = A S + df/dlambda, so
-        that ``Flow.sensitivity`` is the exact d x(nT) / d lambda (for omega
+    monodromy : also integrate Phi' = A Phi from Phi(0) = I (n + n^2
+        states); ``Flow.monodromy`` is then d x(nT) / d x0.
+    sensitivity : a parameter of the model's ``exact_sensitivity`` ("b" or
+        "omega"): also integrate S' = A S + df/dlambda, so that
+        ``Flow.sensitivity`` is the exact d x(nT) / d lambda (for omega
         including the change of the end time nT = 2 pi n / Omega).
-    stats : accumulate the trajectory statistics (time in each mesh region
-        from the located crossings, integrals of x5 and x5^2, extrema of x5
-        and of the mesh force).
+    stats : accumulate the trajectory statistics (time in each region of
+        the contact surface from the located crossings, integrals of the
+        contact coordinate and its square, extrema of every switching
+        coordinate and of the contact force); layout in `geardyn.kernel.layout`.
     t_eval : sorted times in [0, periods T] at which to sample the state.
     max_events : keep up to this many located crossings.
     """
-    V0 = np.eye(6).ravel() if monodromy else np.empty(0)   # columns of I, contiguous
+    model = models.of(params)
+    n = model.dimension
+    V0 = np.eye(n).ravel() if monodromy else _NO_TIMES   # columns of I, contiguous
     dpar = -1
     if sensitivity is not None:
-        if sensitivity not in EXACT_SENSITIVITY:
-            raise GeardynError(f"sensitivity must be one of {EXACT_SENSITIVITY}, got {sensitivity!r}")
-        dpar = L.SCALARS[sensitivity]
-        V0 = np.concatenate([V0, np.zeros(6)])
-    status, strobe, V_end, _, st, crossings, t_out, y_out, steps = _run(
+        if sensitivity not in model.exact_sensitivity:
+            raise GeardynError(f"sensitivity must be one of {model.exact_sensitivity}, "
+                               f"got {sensitivity!r}")
+        dpar = model.slot(sensitivity)
+        V0 = np.concatenate([V0, np.zeros(n)])
+    status, out, st, crossings, t_out, steps = _run(
         params, x0, periods, V0, stats, t_eval, max_events, tol, dpar)
-    M = V_end[:36].reshape(6, 6).T.copy() if monodromy else None
-    S = V_end[-6:].copy() if sensitivity is not None else None
-    return Flow(status, L.STATUS_MESSAGES[status], strobe, M, S, st, crossings,
+    V_end = out.V_end
+    M = V_end[:n * n].reshape(n, n).T.copy() if monodromy else None
+    S = V_end[-n:].copy() if sensitivity is not None else None
+    return Flow(status, L.STATUS_MESSAGES[status], out.strobe, M, S, st, crossings,
                 t_out if t_eval is not None else None,
-                y_out if t_eval is not None else None, steps)
+                out.y_out if t_eval is not None else None, steps)
 
 
 def tangent_growth(params: GearParams, x0, v0, periods: int, tol: Tolerances = DEFAULT_TOL,
@@ -180,22 +189,18 @@ def tangent_growth(params: GearParams, x0, v0, periods: int, tol: Tolerances = D
     """
     v = np.asarray(v0, dtype=np.float64)
     v = v / np.linalg.norm(v)
-    status, strobe, _, growth, st, *_ = _run(params, x0, periods, v.copy(), stats, None, 0, tol)
-    return status, strobe, growth, st
+    status, out, st, *_ = _run(params, x0, periods, v.copy(), stats, None, 0, tol)
+    return status, out.strobe, out.growth, st
 
 
-def regions(params: GearParams, x) -> tuple[int, int, int]:
-    """Regions (b1, b2, b) of state x, as the kernel assigns them."""
-    x = _as_state(x)
-    out = []
-    for q, b in enumerate((params.b1, params.b2, params.b)):
-        if q < 2 and b == 0.0:
-            out.append(1)
-        else:
-            out.append(int(_kernels.region_of(x[2 * q], x[2 * q + 1], b)))
-    return tuple(out)
+def regions(params: GearParams, x) -> tuple[int, ...]:
+    """Regions of state x on each switching surface of the model, as the kernel assigns them."""
+    model = models.of(params)
+    reg, _ = model.kernel().regions(_as_state(x, model.dimension), params.to_array())
+    return tuple(int(r) for r in reg)
 
 
-def linear_field(params: GearParams, t: float, region: tuple[int, int, int]):
+def linear_field(params: GearParams, t: float, region: tuple[int, ...]):
     """(A, c) with x' = A x + c in the given region at time t."""
-    return _kernels.linear_field(float(t), params.to_array(), np.asarray(region, dtype=np.int64))
+    return models.of(params).kernel().linear_field(float(t), params.to_array(),
+                                                   np.asarray(region, dtype=np.int64))

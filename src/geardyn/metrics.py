@@ -13,7 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geardyn import _layout as L
+from geardyn import models
+from geardyn.kernel import layout as L
 from geardyn.integrate import DEFAULT_TOL, Tolerances, flow
 from geardyn.params import GearParams
 
@@ -44,20 +45,25 @@ class OrbitMetrics:
 
 
 def metrics_from_stats(params: GearParams, stats: np.ndarray) -> OrbitMetrics:
-    """Interpret the kernel's statistics vector (layout ST_* in `geardyn._layout`)."""
+    """Interpret the kernel's statistics vector (layout ST_* in `geardyn.kernel.layout`).
+
+    Of the model's contact surface: x5 and the mesh force for the 6-state model.
+    """
+    model = models.of(params)
     total = stats[L.ST_TIME]
     back, apart = stats[L.ST_BACK], stats[L.ST_APART]
     impact = 2 if back > 0 else (1 if apart > 0 else 0)
-    dlc = stats[L.ST_FORCE_MAX] / params.fm if params.fm != 0 else math.nan
+    load = getattr(params, model.load)
+    dlc = stats[L.ST_FORCE_MAX] / load if load != 0 else math.nan
     return OrbitMetrics(
         impact=impact,
         dc1=float(apart / total),
         dc2=float(back / total),
         dlc=float(dlc),
-        rms=float(math.sqrt(max(stats[L.ST_INT_X5SQ], 0.0) / total)),
-        mean=float(stats[L.ST_INT_X5] / total),
-        x5_min=float(stats[L.ST_X5_MIN]),
-        x5_max=float(stats[L.ST_X5_MAX]),
+        rms=float(math.sqrt(max(stats[L.ST_INT_SQ], 0.0) / total)),
+        mean=float(stats[L.ST_INT] / total),
+        x5_min=float(stats[L.extremum_slot(model.contact, "min")]),
+        x5_max=float(stats[L.extremum_slot(model.contact, "max")]),
         duration=float(total),
     )
 

@@ -1,0 +1,39 @@
+"""The compiled kernel, written once (`template`) and compiled once per model.
+
+`compiled(model)` executes ``template.py`` in a namespace that holds the
+model's compiled description and returns that namespace: its
+``integrate``, ``regions``, ``linear_field`` and ``active_surfaces`` are
+the model's kernels. numba compiles them on first use and caches them (see
+`geardyn.kernel._cache`), one cache entry per model.
+"""
+
+from __future__ import annotations
+
+import sys
+import types
+from pathlib import Path
+
+_TEMPLATE = Path(__file__).with_name("template.py")
+_CODE = compile(_TEMPLATE.read_text(encoding="utf-8"), str(_TEMPLATE), "exec")
+_INSTANCES: dict[str, types.ModuleType] = {}
+
+
+def compiled(model) -> types.ModuleType:
+    """The generic kernel compiled for ``model`` (a `geardyn.models.Model`)."""
+    name = f"{__name__}.{model.name}"
+    kernel = _INSTANCES.get(name)
+    if kernel is None:
+        kernel = types.ModuleType(name, f"The geardyn kernel compiled for model {model.name!r}.")
+        kernel.__file__ = str(_TEMPLATE)
+        kernel.__dict__.update(
+            N=model.dimension, Q=len(model.surfaces),
+            SURF_COMP=tuple(s.component for s in model.surfaces),
+            SURF_RATE=tuple(s.rate for s in model.surfaces),
+            SURF_SLOT=tuple(model.slot(s.clearance) for s in model.surfaces),
+            CONTACT=model.contact, OMEGA=model.slot("omega"),
+            field=model.compiled.field, add_source=model.compiled.add_source,
+            contact_force=model.compiled.contact_force)
+        sys.modules[name] = kernel
+        exec(_CODE, kernel.__dict__)
+        _INSTANCES[name] = kernel
+    return kernel

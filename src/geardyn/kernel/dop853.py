@@ -1,0 +1,174 @@
+"""Model-independent pieces of the DOP853 kernel: tableau, error norm, dense output, root search.
+
+Why DOP853: shooting needs the stroboscopic map and its monodromy to ~1e-11,
+and at such tolerances an 8th-order method takes about a third of the steps
+of Dormand-Prince 5(4) (error per step ~ h^8 against h^5). Its 7th-order
+dense output, which costs three extra evaluations of the state field only,
+is what the crossing search and the orbit statistics run on. The coefficient
+tables are scipy's (`scipy.integrate._ivp.dop853_coefficients`), so the
+kernel and the reference `solve_ivp` run the same method.
+"""
+
+import math
+
+import numpy as np
+from scipy.integrate._ivp import dop853_coefficients as _dop
+
+from geardyn.kernel._cache import jit
+
+NS = _dop.N_STAGES                      # 12 stages of the method
+A = np.ascontiguousarray(_dop.A, dtype=np.float64)   # (16, 16), last 3 rows: dense output
+B = np.ascontiguousarray(_dop.B, dtype=np.float64)
+C = np.ascontiguousarray(_dop.C, dtype=np.float64)
+E3 = np.ascontiguousarray(_dop.E3, dtype=np.float64)
+E5 = np.ascontiguousarray(_dop.E5, dtype=np.float64)
+D = np.ascontiguousarray(_dop.D, dtype=np.float64)   # (4, 16)
+NDENSE = _dop.INTERPOLATOR_POWER        # 7 coefficient rows of the interpolant
+
+# 8-point Gauss-Legendre on [0, 1]: exact for x^2 of the degree-7 interpolant.
+GLX, GLW = np.polynomial.legendre.leggauss(8)
+GLX = (GLX + 1.0) / 2.0
+GLW = GLW / 2.0
+
+NSUB = 4           # sub-intervals per step searched for crossings and extrema
+ROOT_TOL = 1e-13   # absolute time tolerance of located crossings and extrema
+SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+
+
+@jit
+def error_norm(K, h, y, ynew, nerr, rtol, atol):
+    """scipy's DOP853 error norm over the first nerr components."""
+    e5 = 0.0
+    e3 = 0.0
+    for i in range(nerr):
+        sc = atol + rtol * max(abs(y[i]), abs(ynew[i]))
+        s5 = 0.0
+        s3 = 0.0
+        for q in range(NS + 1):
+            s5 += E5[q] * K[q, i]
+            s3 += E3[q] * K[q, i]
+        e5 += (s5 / sc) ** 2
+        e3 += (s3 / sc) ** 2
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0
+    return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * nerr)
+
+
+@jit
+def dense(F, y, i, x):
+    """Component i of the interpolant at fraction x of the step."""
+    v = 0.0
+    for m in range(NDENSE - 1, -1, -1):
+        v += F[m, i]
+        if (NDENSE - 1 - m) % 2 == 0:
+            v *= x
+        else:
+            v *= 1.0 - x
+    return v + y[i]
+
+
+@jit
+def outside(F, y, c, level, sigma, x):
+    return sigma * (dense(F, y, c, x) - level)
+
+
+@jit
+def illinois_outside(F, y, c, level, sigma, lo, hi, glo, ghi, tol):
+    """Root of sigma*(x_c - level) in [lo, hi] with glo <= 0 < ghi; returns the outside end."""
+    side = 0
+    for _ in range(100):
+        if hi - lo <= tol:
+            break
+        m = (lo * ghi - hi * glo) / (ghi - glo)
+        if not (lo < m < hi):
+            m = 0.5 * (lo + hi)
+        gm = outside(F, y, c, level, sigma, m)
+        if gm > 0.0:
+            hi, ghi = m, gm
+            if side == 1:
+                glo *= 0.5
+            side = 1
+        else:
+            lo, glo = m, gm
+            if side == -1:
+                ghi *= 0.5
+            side = -1
+    return hi
+
+
+@jit
+def illinois_rate_zero(F, y, c, sigma, lo, hi, vlo, vhi, tol):
+    """Where sigma*x_c turns from rising (vlo > 0) to falling (vhi <= 0)."""
+    side = 0
+    for _ in range(100):
+        if hi - lo <= tol:
+            break
+        m = (lo * vhi - hi * vlo) / (vhi - vlo)
+        if not (lo < m < hi):
+            m = 0.5 * (lo + hi)
+        vm = sigma * dense(F, y, c, m)
+        if vm > 0.0:
+            lo, vlo = m, vm
+            if side == -1:
+                vhi *= 0.5
+            side = -1
+        else:
+            hi, vhi = m, vm
+            if side == 1:
+                vlo *= 0.5
+            side = 1
+    return 0.5 * (lo + hi)
+
+
+@jit
+def first_crossing(F, y, c, rate, level, sigma, h, best):
+    """Earliest fraction x in [0, best) where sigma*(x_c - level) becomes > 0, else best.
+
+    Guard against missed crossings (scipy issue 9228): a coordinate can leave
+    and re-enter a region inside one step, with the same sign at both step
+    ends. The search samples the dense output at NSUB+1 points and, in every
+    sub-interval where the rate (component ``rate``) turns towards the
+    surface, locates the extremum and tests it too.
+    """
+    tol = ROOT_TOL / abs(h)
+    g_prev = outside(F, y, c, level, sigma, 0.0)
+    if g_prev > 0.0:
+        g_prev = 0.0  # on the surface just after a switch: treat the start as inside
+    v_prev = sigma * dense(F, y, rate, 0.0)
+    x_prev = 0.0
+    for k in range(1, NSUB + 1):
+        x = k / NSUB
+        if x_prev >= best:
+            return best
+        g = outside(F, y, c, level, sigma, x)
+        v = sigma * dense(F, y, rate, x)
+        if g > 0.0:
+            return min(best, illinois_outside(F, y, c, level, sigma, x_prev, x, g_prev, g, tol))
+        if v_prev > 0.0 and v <= 0.0:
+            xe = illinois_rate_zero(F, y, rate, sigma, x_prev, x, v_prev, v, tol)
+            ge = outside(F, y, c, level, sigma, xe)
+            if ge > 0.0:
+                return min(best, illinois_outside(F, y, c, level, sigma, x_prev, xe, g_prev, ge, tol))
+        g_prev, v_prev, x_prev = g, v, x
+    return best
+
+
+@jit
+def region_of(x, v, b):
+    """Region of a dead-zone coordinate x with rate v; ties go by the direction of motion."""
+    if b == 0.0:
+        return 1 if (x > 0.0 or (x == 0.0 and v >= 0.0)) else -1
+    if x > b or (x == b and v > 0.0):
+        return 1
+    if x < -b or (x == -b and v < 0.0):
+        return -1
+    return 0
+
+
+@jit
+def extreme(stats, slot, u):
+    """stats[slot] is a running minimum, stats[slot + 1] a running maximum."""
+    if u < stats[slot]:
+        stats[slot] = u
+    if u > stats[slot + 1]:
+        stats[slot + 1] = u

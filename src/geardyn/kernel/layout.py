@@ -1,0 +1,46 @@
+"""What crosses the compiled-kernel boundary, whatever the model: settings, outputs, statistics.
+
+The statistics vector of a trajectory (``stats``): times in the regions of
+the model's contact surface, integrals of its coordinate, extrema of the
+contact force, and the extrema of every switching coordinate.
+"""
+
+from collections import namedtuple
+
+ST_TIME = 0          # total time integrated
+ST_BACK = 1          # time in region -1 of the contact surface (back-side contact)
+ST_APART = 2         # time in region 0 (teeth apart)
+ST_DRIVE = 3         # time in region +1 (drive-side contact)
+ST_INT = 4           # integral of the contact coordinate dt
+ST_INT_SQ = 5        # integral of its square dt
+ST_FORCE_MAX = 6     # max |contact force|
+ST_FORCE_MIN = 7     # min |contact force| while in contact
+ST_EXTREMA = 8       # min, max of switching coordinate q at ST_EXTREMA + 2q, + 2q + 1
+
+
+def stats_size(surfaces: int) -> int:
+    return ST_EXTREMA + 2 * surfaces
+
+
+def extremum_slot(q: int, which: str) -> int:
+    """Slot of the "min" or "max" of switching coordinate q."""
+    return ST_EXTREMA + 2 * q + (which == "max")
+
+
+# Kernel status codes.
+OK = 0
+MAX_STEPS = 1
+STEP_TOO_SMALL = 2
+NOT_FINITE = 3
+STATUS_MESSAGES = {
+    OK: "ok",
+    MAX_STEPS: "the maximum number of integration steps was reached; raise max_steps",
+    STEP_TOO_SMALL: "the step size fell below the floating-point limit; loosen rtol/atol",
+    NOT_FINITE: "the state became NaN or infinite; check the parameters",
+}
+
+#: Integration settings, one argument of the kernel. dpar >= 0: the last
+#: variational column is the sensitivity to p[dpar].
+Settings = namedtuple("Settings", "rtol atol h_max max_steps err_all want_stats dpar")
+#: The arrays the kernel writes (see `geardyn.integrate` for their shapes).
+Outputs = namedtuple("Outputs", "strobe V_end growth stats y_out ev_t ev_info ev_x")

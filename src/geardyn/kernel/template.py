@@ -1,0 +1,452 @@
+"""The generic kernel: written once, compiled once per model (`geardyn.kernel.compiled`).
+
+This file is not imported as a module: `geardyn.kernel.compiled` executes it
+in a fresh namespace that already holds the model's compiled description
+(see `geardyn.models` for what a model provides):
+
+- ``N`` state dimension, ``Q`` number of switching surfaces;
+- ``SURF_COMP[q]``, ``SURF_RATE[q]``: the state component of surface q and
+  the component that is its rate; ``SURF_SLOT[q]``: the slot of its
+  clearance in the parameter array (the surfaces are x = +-clearance);
+- ``CONTACT``: the surface whose regions and force the statistics follow;
+- ``OMEGA``: the slot of the forcing frequency;
+- ``field(t, y, ncol, p, reg, out)``: the field of the region ``reg`` for
+  ``ncol`` columns of N (column 0 the state, the others variational);
+- ``add_source(t, tg0, y, ncol, p, reg, dpar, out)``: the source d f / d
+  p[dpar] of the sensitivity column (the last one);
+- ``contact_force(t, u, du, r, p)``: the contact force and its rate for the
+  contact coordinate u (rate du) in region r.
+
+How non-smoothness is handled: inside a region the model is linear, Y' =
+A(tau, r) Y + c(tau, r), and the state column and the variational columns
+(Phi' = A Phi) share one A. Each step is taken with the region in force at
+its start, i.e. with that region's field extended smoothly, so the method
+keeps its order. After an accepted step the dense output is searched for the
+first crossing of a switching surface; the step is then taken again exactly
+up to that time and the region switched. The vector field is continuous
+across the surfaces, so the saltation matrix is the identity and Phi simply
+carries on: the monodromy is exact, with no finite differences.
+"""
+
+import math
+
+import numpy as np
+
+from geardyn.kernel.dop853 import (
+    A, B, C, GLW, GLX, MAX_FACTOR, MIN_FACTOR, NDENSE, NS, NSUB, ROOT_TOL, SAFETY, D, dense,
+    error_norm, extreme, first_crossing, illinois_rate_zero, region_of,
+)
+from geardyn.kernel._cache import jit
+from geardyn.kernel.layout import (
+    MAX_STEPS, NOT_FINITE, OK, STEP_TOO_SMALL, ST_APART, ST_BACK, ST_DRIVE, ST_EXTREMA,
+    ST_FORCE_MAX, ST_FORCE_MIN, ST_INT, ST_INT_SQ, ST_TIME,
+)
+
+
+@jit
+def active_surfaces(p):
+    """The clearance-activity rule: a surface with zero clearance is linear and not watched.
+
+    The contact surface is watched even at zero clearance, so that its
+    back-side region (x < 0) is still timed.
+    """
+    active = np.empty(Q, dtype=np.bool_)
+    for q in range(Q):
+        active[q] = p[SURF_SLOT[q]] > 0.0 or q == CONTACT
+    return active
+
+
+@jit
+def regions(y, p):
+    """Regions of state y; an unwatched surface stays in region +1 (its linear branch)."""
+    active = active_surfaces(p)
+    reg = np.empty(Q, dtype=np.int64)
+    for q in range(Q):
+        reg[q] = region_of(y[SURF_COMP[q]], y[SURF_RATE[q]], p[SURF_SLOT[q]]) if active[q] else 1
+    return reg, active
+
+
+@jit
+def linear_field(t, p, reg):
+    """A(t, r) and c(t, r) of the region in force, with x' = A x + c (for Python callers)."""
+    y = np.zeros(N * (N + 1))
+    for j in range(N):
+        y[N + (N + 1) * j] = 1.0        # columns 1..N: the identity
+    out = np.empty(N * (N + 1))
+    field(t, y, N + 1, p, reg, out)     # column 0 is the zero state: it returns c
+    Amat = np.empty((N, N))
+    for j in range(N):
+        for i in range(N):
+            Amat[i, j] = out[N + N * j + i]
+    return Amat, out[:N].copy()
+
+
+@jit
+def evaluate(t, tg0, y, ncol, p, reg, dpar, out):
+    """The field, plus the sensitivity source in the last column when dpar >= 0."""
+    field(t, y, ncol, p, reg, out)
+    if dpar >= 0:
+        add_source(t, tg0, y, ncol, p, reg, dpar, out)
+
+
+@jit
+def step(t, tg0, y, f0, h, ncol, p, reg, dpar, K, ytmp, ynew):
+    """One DOP853 step of size h; K[0..12] receive the stages (K[12] = f(t+h, ynew))."""
+    n = y.size
+    K[0, :n] = f0
+    for s in range(1, NS):
+        for i in range(n):
+            ytmp[i] = y[i]
+        for q in range(s):
+            a = A[s, q]
+            if a != 0.0:
+                ha = h * a
+                for i in range(n):
+                    ytmp[i] += ha * K[q, i]
+        # the hot path calls the field directly: a wrapper here costs ~2x (call overhead)
+        field(t + C[s] * h, ytmp, ncol, p, reg, K[s])
+        if dpar >= 0:
+            add_source(t + C[s] * h, tg0, ytmp, ncol, p, reg, dpar, K[s])
+    for i in range(n):
+        ynew[i] = y[i]
+    for q in range(NS):
+        hb = h * B[q]
+        if hb != 0.0:
+            for i in range(n):
+                ynew[i] += hb * K[q, i]
+    field(t + h, ynew, ncol, p, reg, K[NS])
+    if dpar >= 0:
+        add_source(t + h, tg0, ynew, ncol, p, reg, dpar, K[NS])
+
+
+@jit
+def dense_coefficients(t, y, ynew, h, p, reg, K, ytmp, F):
+    """Interpolant of the state column (first N components) over the last step."""
+    for s in range(NS + 1, NS + 4):
+        for i in range(N):
+            acc = 0.0
+            for q in range(s):
+                acc += A[s, q] * K[q, i]
+            ytmp[i] = y[i] + h * acc
+        field(t + C[s] * h, ytmp, 1, p, reg, K[s])
+    for i in range(N):
+        dy = ynew[i] - y[i]
+        F[0, i] = dy
+        F[1, i] = h * K[0, i] - dy
+        F[2, i] = 2.0 * dy - h * (K[NS, i] + K[0, i])
+        for m in range(4):
+            acc = 0.0
+            for q in range(NS + 4):
+                acc += D[m, q] * K[q, i]
+            F[3 + m, i] = h * acc
+
+
+@jit
+def may_cross(K, y, ynew, h, p, reg, active):
+    """False when no switching surface can be reached within the step.
+
+    |x_c(t) - x_c(t0)| <= h max|x_c'| over the step; the stages sample the
+    rate and its derivative, and the bound takes twice the sampled rate plus
+    h^2 times the sampled acceleration, which covers what falls between.
+    """
+    for q in range(Q):
+        if not active[q]:
+            continue
+        c = SURF_COMP[q]
+        vmax = 0.0
+        amax = 0.0
+        for s in range(NS + 1):
+            vmax = max(vmax, abs(K[s, c]))
+            amax = max(amax, abs(K[s, SURF_RATE[q]]))
+        reach = 2.0 * abs(h) * vmax + h * h * amax
+        b = p[SURF_SLOT[q]]
+        d = min(abs(abs(y[c]) - b), abs(abs(ynew[c]) - b))
+        if reg[q] == 0 or d <= reach:
+            return True
+    return False
+
+
+@jit
+def find_event(F, y, h, p, reg, active):
+    """First crossing in the step: (fraction, surface index, new region); q = -1 if none."""
+    best = 2.0
+    best_q = -1
+    best_to = 0
+    for q in range(Q):
+        if not active[q]:
+            continue
+        b = p[SURF_SLOT[q]]
+        c, rate = SURF_COMP[q], SURF_RATE[q]
+        r = reg[q]
+        if r == 1:
+            x = first_crossing(F, y, c, rate, b, -1.0, h, best)
+            if x < best:
+                best, best_q, best_to = x, q, (0 if b > 0.0 else -1)
+        elif r == -1:
+            x = first_crossing(F, y, c, rate, -b, 1.0, h, best)
+            if x < best:
+                best, best_q, best_to = x, q, (0 if b > 0.0 else 1)
+        else:
+            x = first_crossing(F, y, c, rate, b, 1.0, h, best)
+            if x < best:
+                best, best_q, best_to = x, q, 1
+            x = first_crossing(F, y, c, rate, -b, -1.0, h, best)
+            if x < best:
+                best, best_q, best_to = x, q, -1
+    return best, best_q, best_to
+
+
+@jit
+def force_at(F, y, x, t0, h, p, r):
+    """Contact force and its time rate at fraction x of the step."""
+    u = dense(F, y, SURF_COMP[CONTACT], x) - r * p[SURF_SLOT[CONTACT]]
+    return contact_force(t0 + x * h, u, dense(F, y, SURF_RATE[CONTACT], x), r, p)
+
+
+@jit
+def extreme_force(stats, force):
+    a = abs(force)
+    if a > stats[ST_FORCE_MAX]:
+        stats[ST_FORCE_MAX] = a
+    if a < stats[ST_FORCE_MIN]:
+        stats[ST_FORCE_MIN] = a
+
+
+@jit
+def force_extremum(F, y, lo, hi, dlo, t0, h, p, r, tol):
+    """Bisection for the zero of the force rate between lo and hi."""
+    up = dlo > 0.0
+    for _ in range(100):
+        if hi - lo <= tol:
+            break
+        m = 0.5 * (lo + hi)
+        if (force_at(F, y, m, t0, h, p, r)[1] > 0.0) == up:
+            lo = m
+        else:
+            hi = m
+    return 0.5 * (lo + hi)
+
+
+@jit
+def accumulate(stats, F, y, xe, t0, h, p, reg):
+    """Add the part [0, xe] of the step to the trajectory statistics."""
+    dt = xe * h
+    r = reg[CONTACT]
+    stats[ST_TIME] += dt
+    if r == -1:
+        stats[ST_BACK] += dt
+    elif r == 0:
+        stats[ST_APART] += dt
+    else:
+        stats[ST_DRIVE] += dt
+    s1 = 0.0
+    s2 = 0.0
+    for i in range(GLX.size):
+        u = dense(F, y, SURF_COMP[CONTACT], xe * GLX[i])
+        s1 += GLW[i] * u
+        s2 += GLW[i] * u * u
+    stats[ST_INT] += dt * s1
+    stats[ST_INT_SQ] += dt * s2
+    # Extrema of every switching coordinate (where its rate changes sign)
+    # and of the contact force (where its rate changes sign), located on the
+    # interpolant.
+    tol = ROOT_TOL / abs(h)
+    for q in range(Q):
+        c, rate, slot = SURF_COMP[q], SURF_RATE[q], ST_EXTREMA + 2 * q
+        x_prev = 0.0
+        v_prev = dense(F, y, rate, 0.0)
+        extreme(stats, slot, dense(F, y, c, 0.0))
+        for k in range(1, NSUB + 1):
+            x = xe * k / NSUB
+            v = dense(F, y, rate, x)
+            extreme(stats, slot, dense(F, y, c, x))
+            if (v_prev > 0.0) != (v > 0.0):
+                sg = 1.0 if v_prev > 0.0 else -1.0
+                xm = illinois_rate_zero(F, y, rate, sg, x_prev, x, sg * v_prev, sg * v, tol)
+                extreme(stats, slot, dense(F, y, c, xm))
+            x_prev, v_prev = x, v
+    if r != 0:
+        x_prev = 0.0
+        fr, dfr_prev = force_at(F, y, 0.0, t0, h, p, r)
+        extreme_force(stats, fr)
+        for k in range(1, NSUB + 1):
+            x = xe * k / NSUB
+            fr, dfr = force_at(F, y, x, t0, h, p, r)
+            extreme_force(stats, fr)
+            if (dfr_prev > 0.0) != (dfr > 0.0):
+                xm = force_extremum(F, y, x_prev, x, dfr_prev, t0, h, p, r, tol)
+                extreme_force(stats, force_at(F, y, xm, t0, h, p, r)[0])
+            x_prev, dfr_prev = x, dfr
+
+
+@jit
+def advance(t, tg0, T, h_prop, Y, f, ncol, p, reg, opts, K, ytmp, ynew):
+    """Try steps from t until one is accepted; (status, h, err, clipped, rejected).
+
+    The step is clipped to end exactly on the section t = T.
+    """
+    h = min(h_prop, opts.h_max)
+    clipped = False
+    if t + h >= T * (1.0 - 1e-14):
+        h = T - t
+        clipped = True
+    rejected = False
+    nerr = Y.size if opts.err_all else N
+    while True:
+        if h < 1e-14 * T:
+            return STEP_TOO_SMALL, h, 0.0, clipped, rejected
+        step(t, tg0, Y, f, h, ncol, p, reg, opts.dpar, K, ytmp, ynew)
+        err = error_norm(K, h, Y, ynew, nerr, opts.rtol, opts.atol)
+        if not math.isfinite(err):
+            return NOT_FINITE, h, err, clipped, rejected
+        if err <= 1.0:
+            return OK, h, err, clipped, rejected
+        h *= max(MIN_FACTOR, SAFETY * err ** (-1.0 / 8.0))
+        clipped = False
+        rejected = True
+
+
+@jit
+def switch(t, tg0, T, hs, q, r_to, nev, Y, f, ncol, p, reg, dpar, K, ytmp, ynew, out):
+    """Take the step again exactly up to the crossing (hs), record it, switch the region.
+
+    Returns the new time and whether the re-take moved the state.
+    """
+    moved = hs > 1e-15 * T
+    if moved:
+        step(t, tg0, Y, f, hs, ncol, p, reg, dpar, K, ytmp, ynew)
+        Y[:] = ynew
+        t += hs
+    if nev < out.ev_t.size:
+        out.ev_t[nev] = tg0 + t
+        out.ev_info[nev, 0] = q
+        out.ev_info[nev, 1] = reg[q]
+        out.ev_info[nev, 2] = r_to
+        out.ev_x[nev, :] = Y[:N]
+    reg[q] = r_to
+    evaluate(t, tg0, Y, ncol, p, reg, dpar, f)
+    return t, moved
+
+
+@jit
+def close_period(iper, Y, f, ncol, p, reg, opts, out):
+    """Record the section point; renormalise a single tangent vector (Lyapunov) and log its growth."""
+    out.strobe[iper + 1, :] = Y[:N]
+    if ncol == 2 and opts.dpar < 0:
+        nv = 0.0
+        for i in range(N, 2 * N):
+            nv += Y[i] * Y[i]
+        nv = math.sqrt(nv)
+        out.growth[iper] = math.log(nv)
+        for i in range(N, 2 * N):
+            Y[i] /= nv
+        evaluate(0.0, 0.0, Y, ncol, p, reg, opts.dpar, f)
+
+
+@jit
+def integrate(y0, V0, p, nper, opts, t_out, out):
+    """Integrate nper forcing periods from the stroboscopic section tau = 0.
+
+    Parameters
+    ----------
+    y0 : (N,) initial state.
+    V0 : (N*m,) initial variational columns, column j at V0[N j: N j + N]; m
+        = 0 for the state alone, N for the monodromy (V0 = I), 1 for one
+        tangent vector renormalised every period (out.growth[k] receives the
+        log of its growth over period k).
+    p : the model's flat parameter array.
+    nper : number of periods.
+    opts : `geardyn.kernel.layout.Settings`. With dpar >= 0 the last column
+        is the sensitivity to p[dpar], and out.V_end's last column is
+        d strobe[-1] / d p[dpar] (for the frequency including the change of
+        the end time nper T). err_all: control the error of the variational
+        columns too.
+    t_out : sorted times (from tau = 0) at which the state is written to out.y_out.
+    out : `geardyn.kernel.layout.Outputs`; ev_* receive the first ev_t.size
+        crossings: time, (surface index, region before, region after), state.
+
+    Returns
+    -------
+    status, accepted steps, crossings (all of them, also beyond ev_t.size).
+    out.strobe[k] is the state after k periods; out.V_end the final columns.
+    """
+    ncol = 1 + V0.size // N
+    n = N * ncol
+    T = 2.0 * math.pi / p[OMEGA]
+    dpar = opts.dpar
+    Y = np.empty(n)
+    Y[:N] = y0
+    Y[N:] = V0
+    reg, active = regions(y0, p)
+    K = np.empty((NS + 4, n))
+    ytmp = np.empty(n)
+    ynew = np.empty(n)
+    f = np.empty(n)
+    Fd = np.empty((NDENSE, N))
+    evaluate(0.0, 0.0, Y, ncol, p, reg, dpar, f)
+    out.strobe[0, :] = Y[:N]
+    h_prop = T / 64.0
+    steps = 0
+    nev = 0
+    io = 0
+    zero_switches = 0
+    while io < t_out.size and t_out[io] < 0.0:
+        io += 1
+    for iper in range(nper):
+        t = 0.0
+        tg0 = iper * T
+        while t < T:
+            status, h, err, clipped, rejected = advance(t, tg0, T, h_prop, Y, f, ncol, p, reg, opts,
+                                                        K, ytmp, ynew)
+            if status != OK:
+                return status, steps, nev
+            steps += 1
+            if steps > opts.max_steps:
+                return MAX_STEPS, steps, nev
+            factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** (-1.0 / 8.0))
+            if rejected:
+                factor = min(1.0, factor)
+            h_next = h * factor
+            search = zero_switches < 4 and may_cross(K, Y, ynew, h, p, reg, active)
+            sample = io < t_out.size and t_out[io] <= tg0 + t + h
+            if search or opts.want_stats or sample:
+                dense_coefficients(t, Y, ynew, h, p, reg, K, ytmp, Fd)
+            if search:
+                xe, q, r_to = find_event(Fd, Y, h, p, reg, active)
+            else:
+                xe, q, r_to = 2.0, -1, 0
+            if q < 0:
+                xe = 1.0
+            if opts.want_stats:
+                accumulate(out.stats, Fd, Y, xe, t, h, p, reg)
+            while io < t_out.size and t_out[io] <= tg0 + t + xe * h:
+                x = (t_out[io] - tg0 - t) / h
+                for i in range(N):
+                    out.y_out[io, i] = dense(Fd, Y, i, max(x, 0.0))
+                io += 1
+            if q < 0:
+                t = T if clipped else t + h
+                Y[:] = ynew
+                f[:] = K[NS, :n]
+                h_prop = h_prop if clipped else h_next
+                zero_switches = 0
+            else:
+                t, moved = switch(t, tg0, T, xe * h, q, r_to, nev, Y, f, ncol, p, reg, dpar,
+                                  K, ytmp, ynew, out)
+                zero_switches = 0 if moved else zero_switches + 1
+                nev += 1
+                h_prop = h_next
+            for i in range(N):
+                if not math.isfinite(Y[i]):
+                    return NOT_FINITE, steps, nev
+        close_period(iper, Y, f, ncol, p, reg, opts, out)
+    while io < t_out.size and t_out[io] <= nper * T * (1.0 + 1e-12):
+        out.y_out[io, :] = Y[:N]       # an output time at the very end, lost to rounding
+        io += 1
+    out.V_end[:] = Y[N:]
+    if dpar == OMEGA:  # P^n is taken at tau = n T(Omega): add x'(nT) dT_n/dOmega
+        o = N * (ncol - 2)
+        field(T, Y, 1, p, reg, f)
+        for i in range(N):
+            out.V_end[o + i] -= f[i] * nper * T / p[OMEGA]
+    return OK, steps, nev

@@ -1,0 +1,61 @@
+"""The 6-state spur gear pair with backlash and bearing clearances (docs/model.md).
+
+x1'' + 2 z11 x1' + k11 f(x1, b1) + 2 z13 x5' + k13 k(tau) f(x5, b) = -fb1
+x3'' + 2 z22 x3' + k22 f(x3, b2) - 2 z23 x5' - k23 k(tau) f(x5, b) = fb2
+x5'' + 2 z33 x5' + k(tau) f(x5, b) - x1'' + x3'' = fm + F_e(tau)
+
+with the dead-zone function f(x, b) (zero for |x| < b). States (x1, x1',
+x3, x3', x5, x5'). Three switching surfaces: the clearances of the two
+bearings (linear when zero) and the mesh backlash, the contact surface of
+the metrics (region +1 drive side, -1 back side). Parameters: `GearParams`
+(kept in `geardyn.params`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from geardyn import _layout
+from geardyn.models import Model, Surface
+from geardyn.models import _gear6_field
+from geardyn.params import GearParams
+
+
+def static_equilibrium(p: GearParams) -> np.ndarray:
+    """Static equilibrium under the mean load with the teeth in drive-side contact.
+
+    With x2 = x4 = x6 = 0, k = 1 and no error excitation: f(x5, b) = fm, and
+    each bearing balances its preload plus its share of the mesh force.
+    """
+    x5 = p.b + p.fm
+    f1 = -(p.fb1 + p.k13 * p.fm) / p.k11 if p.k11 > 0 else 0.0
+    f3 = (p.fb2 + p.k23 * p.fm) / p.k22 if p.k22 > 0 else 0.0
+    x1 = f1 + math.copysign(p.b1, f1)
+    x3 = f3 + math.copysign(p.b2, f3)
+    return np.array([x1, 0.0, x3, 0.0, x5, 0.0])
+
+
+def liouville_rate(p: GearParams) -> float:
+    """Trace of the Jacobian, the same in every region: det M = exp(rate * time)."""
+    return -2.0 * (p.z11 + p.z22 + p.z33 + p.z13 + p.z23)
+
+
+MODEL = Model(
+    name="gear6",
+    description="6-state gear pair: mesh backlash b, bearing clearances b1, b2",
+    state_names=("x1", "x2", "x3", "x4", "x5", "x6"),
+    params_class=GearParams,
+    slots=dict(_layout.SCALARS),
+    surfaces=(Surface("x1", 0, 1, "b1", "bearing 1"),
+              Surface("x3", 2, 3, "b2", "bearing 2"),
+              Surface("x5", 4, 5, "b", "mesh")),
+    contact=2,
+    load="fm",
+    exact_sensitivity=("b", "omega"),
+    static_equilibrium=static_equilibrium,
+    liouville_rate=liouville_rate,
+    tangent_seed=(0.3, -0.2, 0.25, 0.1, 0.8, -0.35),
+    compiled=_gear6_field,
+)
