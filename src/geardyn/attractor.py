@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from geardyn import models
 from geardyn.errors import ConvergenceError, GeardynError
 from geardyn.floquet import Floquet
 from geardyn.integrate import DEFAULT_TOL, Tolerances, flow, tangent_growth
@@ -90,18 +91,8 @@ class Attractor:
 
 
 def static_equilibrium(params: GearParams) -> np.ndarray:
-    """Static equilibrium under the mean load with the teeth in drive-side contact.
-
-    With x2 = x4 = x6 = 0, k = 1 and no error excitation: f(x5, b) = fm, and
-    each bearing balances its preload plus its share of the mesh force.
-    """
-    p = params
-    x5 = p.b + p.fm
-    f1 = -(p.fb1 + p.k13 * p.fm) / p.k11 if p.k11 > 0 else 0.0
-    f3 = (p.fb2 + p.k23 * p.fm) / p.k22 if p.k22 > 0 else 0.0
-    x1 = f1 + math.copysign(p.b1, f1)
-    x3 = f3 + math.copysign(p.b2, f3)
-    return np.array([x1, 0.0, x3, 0.0, x5, 0.0])
+    """The model's static equilibrium under the mean load (teeth in drive-side contact)."""
+    return models.of(params).static_equilibrium(params)
 
 
 def detect_period(strobe: np.ndarray, max_period: int, tol: float) -> int | None:
@@ -205,7 +196,7 @@ def lyapunov_exponent(params: GearParams, x0, periods: int, blocks: int = 10,
 
 def _lyapunov_window(params, x0, periods, blocks, tol, stats=True):
     """(exponent, standard error, section points, statistics) from one pass."""
-    v0 = np.array([0.3, -0.2, 0.25, 0.1, 0.8, -0.35])   # fixed, so results repeat
+    v0 = np.array(models.of(params).tangent_seed)   # fixed, so results repeat
     settle = max(periods // 10, 1)
     status, strobe, growth, st = tangent_growth(params, x0, v0, settle + periods, tol, stats=stats)
     if status != 0:

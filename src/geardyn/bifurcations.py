@@ -20,32 +20,40 @@ parameter bracket is below ``locate_tol``.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq
 
-from geardyn import _layout as L
+from geardyn import models
+from geardyn.kernel import layout as L
 from geardyn.continuation import ContinuationOptions, Evaluation, OrbitProblem, correct
 from geardyn.floquet import Floquet, floquet
 from geardyn.integrate import flow
 from geardyn.metrics import OrbitMetrics, metrics_from_stats
 
-# (name, stats slot, sign of the clearance, clearance index, description)
-_GRAZING = (
-    ("x5min-b", L.ST_X5_MIN, -1, 2, "contact-loss grazing: min x5 = b"),
-    ("x5max-b", L.ST_X5_MAX, -1, 2, "re-contact grazing: max x5 = b"),
-    ("x5min+b", L.ST_X5_MIN, +1, 2, "back-side grazing: min x5 = -b"),
-    ("x5max+b", L.ST_X5_MAX, +1, 2, "back-side grazing: max x5 = -b"),
-    ("x1min-b1", L.ST_X1_MIN, -1, 0, "bearing 1 grazing: min x1 = b1"),
-    ("x1max-b1", L.ST_X1_MAX, -1, 0, "bearing 1 grazing: max x1 = b1"),
-    ("x1min+b1", L.ST_X1_MIN, +1, 0, "bearing 1 grazing: min x1 = -b1"),
-    ("x1max+b1", L.ST_X1_MAX, +1, 0, "bearing 1 grazing: max x1 = -b1"),
-    ("x3min-b2", L.ST_X3_MIN, -1, 1, "bearing 2 grazing: min x3 = b2"),
-    ("x3max-b2", L.ST_X3_MAX, -1, 1, "bearing 2 grazing: max x3 = b2"),
-    ("x3min+b2", L.ST_X3_MIN, +1, 1, "bearing 2 grazing: min x3 = -b2"),
-    ("x3max+b2", L.ST_X3_MAX, +1, 1, "bearing 2 grazing: max x3 = -b2"),
-)
+_CONTACT_GRAZING = {("min", -1): "contact-loss grazing", ("max", -1): "re-contact grazing",
+                    ("min", +1): "back-side grazing", ("max", +1): "back-side grazing"}
+
+
+@functools.cache
+def grazing_table(model) -> tuple[tuple[str, int, int, int, str], ...]:
+    """(name, stats slot, sign of the clearance, surface index, description) of each grazing.
+
+    Four per switching surface: its minimum and maximum touching +clearance
+    (sign -1) or -clearance (sign +1), e.g. "x5min-b": min x5 = b.
+    """
+    out = []
+    for q, s in enumerate(model.surfaces):
+        for sign in (-1, +1):
+            for ext in ("min", "max"):
+                kind = (_CONTACT_GRAZING[ext, sign] if q == model.contact
+                        else f"{s.description} grazing")
+                level = f"{'-' if sign > 0 else ''}{s.clearance}"
+                out.append((f"{s.name}{ext}{'-' if sign < 0 else '+'}{s.clearance}",
+                            L.extremum_slot(q, ext), sign, q, f"{kind}: {ext} {s.name} = {level}"))
+    return tuple(out)
 
 
 @dataclass(frozen=True, slots=True)
@@ -56,9 +64,10 @@ class BranchPoint:
     x: np.ndarray
     floquet: Floquet
     metrics: OrbitMetrics
-    section: np.ndarray      # (n, 6) the orbit's section points
+    section: np.ndarray      # (period, dimension) the orbit's section points
     tests: dict              # test-function values by name
     unstable_complex: int    # complex multipliers outside the unit circle
+    contact: int             # the state component of the model's contact surface
 
 
 @dataclass(frozen=True, slots=True)
@@ -87,18 +96,18 @@ def point(problem: OrbitProblem, ev: Evaluation) -> BranchPoint:
     fq = floquet(ev.M)
     mu = fq.multipliers
     tests = {"PD": float(np.prod(1.0 + mu).real), "SN": float(np.prod(mu - 1.0).real)}
-    iu = np.triu_indices(6, 1)
+    iu = np.triu_indices(mu.size, 1)
     tests["NS"] = float(np.prod(mu[iu[0]] * mu[iu[1]] - 1.0).real)
-    clearances = (p.b1, p.b2, p.b)
-    for name, slot, sign, q, _ in _GRAZING:
-        if q < 2 and clearances[q] == 0:
-            continue
-        if q == 2 and clearances[q] == 0 and sign > 0:
-            continue   # b = 0: x = b and x = -b are the same surface
-        tests[name] = float(fl.stats[slot] + sign * clearances[q])
+    model = models.of(p)
+    active = model.active_surfaces(p)
+    for name, slot, sign, q, _ in grazing_table(model):
+        clearance = getattr(p, model.surfaces[q].clearance)
+        if not active[q] or (clearance == 0 and sign > 0):
+            continue   # not watched, or x = b and x = -b are the same surface
+        tests[name] = float(fl.stats[slot] + sign * clearance)
     unstable_complex = int(np.sum((np.abs(mu.imag) > 1e-9) & (np.abs(mu) > 1.0)))
     return BranchPoint(ev.lam, ev.x, fq, metrics_from_stats(p, fl.stats), fl.strobe[:-1],
-                       tests, unstable_complex)
+                       tests, unstable_complex, model.contact_component)
 
 
 def changes(a: BranchPoint, b: BranchPoint) -> list[str]:
@@ -179,7 +188,7 @@ def make_bifurcation(problem: OrbitProblem, name: str, pt: BranchPoint, ev: Eval
         return Bifurcation("NS", problem.name, pt.lam, problem.period, mu, pt.x,
                            f"complex pair |mu| = {abs(mu[k]):.8f}, arg = {abs(np.angle(mu[k])):.4f}",
                            branch)
-    detail = next(d for n, *_, d in _GRAZING if n == name)
+    detail = next(d for n, *_, d in grazing_table(models.of(problem.params)) if n == name)
     return Bifurcation("grazing", problem.name, pt.lam, problem.period, mu, pt.x, detail, branch)
 
 

@@ -11,17 +11,14 @@ the Newton count. That passes folds and follows unstable orbits alike.
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
 from geardyn.errors import GeardynError
-from geardyn.integrate import DEFAULT_TOL, EXACT_SENSITIVITY, Tolerances, flow
-from geardyn.params import HARMONIC_FIELDS, GearParams
-
-_SCALAR_PARAMS = tuple(f.name for f in dataclasses.fields(GearParams)
-                       if f.name not in HARMONIC_FIELDS and f.name != "_array")
+from geardyn import models
+from geardyn.integrate import DEFAULT_TOL, Tolerances, flow
+from geardyn.params import GearParams
 
 
 @dataclass(frozen=True, slots=True)
@@ -65,16 +62,17 @@ class Evaluation:
         return float(np.max(np.abs(self.G)))
 
     def jacobian(self) -> np.ndarray:
-        """(6, 7): [M - I, G_lam]."""
-        return np.column_stack([self.M - np.eye(6), self.G_lam])
+        """(n, n + 1): [M - I, G_lam]."""
+        return np.column_stack([self.M - np.eye(len(self.x)), self.G_lam])
 
 
 class OrbitProblem:
     """Period-``period`` orbits of the model as the scalar parameter ``name`` varies."""
 
     def __init__(self, params: GearParams, name: str, period: int, tol: Tolerances = DEFAULT_TOL):
-        if name not in _SCALAR_PARAMS:
-            raise GeardynError(f"cannot continue in {name!r}: choose one of {', '.join(_SCALAR_PARAMS)}")
+        scalars = models.of(params).scalar_parameters()
+        if name not in scalars:
+            raise GeardynError(f"cannot continue in {name!r}: choose one of {', '.join(scalars)}")
         if int(period) != period or period < 1:
             raise GeardynError(f"period must be a whole number >= 1, got {period!r}")
         self.params, self.name, self.period, self.tol = params, name, int(period), tol
@@ -88,7 +86,7 @@ class OrbitProblem:
             p = self.at(lam)
         except GeardynError:
             return None
-        exact = self.name in EXACT_SENSITIVITY
+        exact = self.name in models.of(p).exact_sensitivity
         fl = flow(p, x, self.period, monodromy=True, sensitivity=self.name if exact else None,
                   tol=self.tol)
         if not fl.success:
@@ -108,7 +106,7 @@ class OrbitProblem:
 def tangent(ev: Evaluation, previous: np.ndarray) -> np.ndarray:
     """Unit null vector of [M - I, G_lam], oriented along ``previous``."""
     A = np.vstack([ev.jacobian(), previous])
-    rhs = np.zeros(7)
+    rhs = np.zeros(len(previous))
     rhs[-1] = 1.0
     try:
         t = np.linalg.solve(A, rhs)
@@ -126,7 +124,7 @@ def correct(problem: OrbitProblem, u_pred: np.ndarray, t: np.ndarray,
     """
     u = u_pred.copy()
     for it in range(1, options.max_newton + 1):
-        ev = problem.evaluate(u[:6], u[6])
+        ev = problem.evaluate(u[:-1], u[-1])
         if ev is None or not np.all(np.isfinite(ev.G)):
             return None, it
         F = np.append(ev.G, t @ (u - u_pred))
@@ -141,7 +139,7 @@ def correct(problem: OrbitProblem, u_pred: np.ndarray, t: np.ndarray,
             return None, it
         u = u + du
         if np.max(np.abs(du)) < 1e-13:
-            ev = problem.evaluate(u[:6], u[6])
+            ev = problem.evaluate(u[:-1], u[-1])
             return (ev if ev is not None and ev.residual <= 10 * options.residual else None), it
     return None, options.max_newton
 

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from geardyn import models
 from geardyn.attractor import PERIODIC, detect_period, find_attractor, static_equilibrium
 from geardyn.bifurcations import Bifurcation, BranchPoint, changes, locate, make_bifurcation, point
 from geardyn.continuation import ContinuationOptions, OrbitProblem, pseudo_arclength
@@ -53,7 +54,7 @@ class Branch:
         if name == "multipliers":
             return np.array([p.floquet.multipliers for p in pts])
         if name == "section_x5":
-            return np.array([p.section[:, 4] for p in pts])
+            return np.array([p.section[:, p.contact] for p in pts])
         if name == "states":
             return np.array([p.x for p in pts])
         return np.array([getattr(p.metrics, name) for p in pts])
@@ -176,8 +177,8 @@ def continue_orbits(params: GearParams, name: str, lo: float, hi: float, *,
         x = shot.state
     diagram = Diagram(params, name, lo, hi)
     problem = OrbitProblem(params, name, period, tol)
-    t0 = np.zeros(7)
-    t0[6] = 1.0
+    t0 = np.zeros(len(x) + 1)
+    t0[-1] = 1.0
     queue = deque([(problem, problem.evaluate(x, lo), t0, None, False)])
     switches: list[dict] = []          # PD points queued for branch switching
     while queue:
@@ -240,7 +241,7 @@ def brute_force(params: GearParams, name: str, values, *, x0=None, transient: in
             x = static_equilibrium(p)
             continue
         x = fr.end
-        sec[i] = fr.strobe[1:, 4]
+        sec[i] = fr.strobe[1:, models.of(p).contact_component]
         scale = 1.0 + float(np.max(np.abs(fr.strobe[-1])))
         per[i] = detect_period(fr.strobe, max_period, 1e-6 * scale) or 0
         met = metrics_from_stats(p, fr.stats)

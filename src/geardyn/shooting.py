@@ -80,7 +80,7 @@ def shoot(params: GearParams, guess, period: int = 1, *,
                         M, floquet(M))
         if it == options.max_iter:
             break
-        dx = np.linalg.lstsq(M - np.eye(6), -G, rcond=None)[0]
+        dx = np.linalg.lstsq(M - np.eye(x.size), -G, rcond=None)[0]
         lam = 1.0
         for _ in range(options.max_backtracks + 1):
             x_try = x + lam * dx
