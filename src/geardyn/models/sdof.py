@@ -1,0 +1,116 @@
+"""The single-degree-of-freedom gear pair with backlash (rigid bearings; docs/models.md).
+
+x'' + 2 z33 x' + k(tau) f(x, b) = fm + sum_j fah_j (j Omega)^2 cos(j Omega tau + psi_j),
+k(tau) = 1 + sum_j alpha_j cos(j Omega tau + phi_j),
+
+the classical torsional model: the mesh equation of the 6-state model with
+the bearings held rigid (x1 = x3 = 0). States (x, x'); one switching surface
+pair, x = +-b, the contact surface of the metrics. Its natural frequency is 1
+(k = 1), so its primary resonance lies near Omega = 1.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from geardyn.errors import ParameterError
+from geardyn.models import Model, Surface, _excitation, _sdof_field
+from geardyn.params import GearParams, _as_float, _as_tuple, _check_finite
+
+_SLOTS = {"z33": _sdof_field.Z33, "fm": _sdof_field.FM, "b": _sdof_field.B,
+          "omega": _sdof_field.OMEGA}
+_HARMONIC_FIELDS = ("alpha", "phi", "fah", "psi")
+
+
+@dataclass(frozen=True, slots=True)
+class SdofParams:
+    """Dimensionless parameters of the SDOF model; defaults those of the 6-state model.
+
+    ``z33`` mesh damping ratio, ``fm`` mean load, ``b`` half backlash,
+    ``omega`` mesh frequency; ``alpha``/``phi`` the mesh-stiffness harmonics
+    and ``fah``/``psi`` the transmission-error harmonics (entry j-1 of each
+    tuple is harmonic j), as in `GearParams`.
+    """
+
+    z33: float = 0.05
+    fm: float = 0.20
+    b: float = 0.1
+    omega: float = 1.5275
+    alpha: tuple[float, ...] = (0.20,)
+    phi: tuple[float, ...] = (0.0,)
+    fah: tuple[float, ...] = (0.05,)
+    psi: tuple[float, ...] = (math.pi,)
+    _array: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        for name in _SLOTS:
+            object.__setattr__(self, name, _as_float(name, getattr(self, name)))
+        for name in _HARMONIC_FIELDS:
+            value = _as_tuple(name, getattr(self, name))
+            for v in value:
+                _check_finite(name, v)
+            object.__setattr__(self, name, value)
+        for name in ("z33", "b"):
+            if getattr(self, name) < 0:
+                raise ParameterError(f"{name} must be >= 0, got {getattr(self, name)!r}")
+        if self.omega <= 0:
+            raise ParameterError(f"omega must be > 0, got {self.omega!r}")
+        for amp, phase in (("alpha", "phi"), ("fah", "psi")):
+            if len(getattr(self, amp)) != len(getattr(self, phase)):
+                raise ParameterError(
+                    f"{amp} and {phase} need one entry per harmonic, got "
+                    f"{amp}={getattr(self, amp)!r}, {phase}={getattr(self, phase)!r}")
+        if sum(abs(a) for a in self.alpha) >= 1:
+            raise ParameterError(
+                f"alpha: sum of |alpha_j| must be < 1 so the mesh stiffness stays positive, "
+                f"got alpha={self.alpha!r}")
+        p = np.concatenate([[getattr(self, name) for name in _SLOTS],
+                            _excitation.pack(self.alpha, self.phi, self.fah, self.psi)])
+        p.setflags(write=False)
+        object.__setattr__(self, "_array", p)
+
+    @property
+    def period(self) -> float:
+        """Forcing period T = 2 pi / Omega."""
+        return 2.0 * math.pi / self.omega
+
+    @property
+    def trace(self) -> float:
+        """Trace of the Jacobian, the same in every region."""
+        return -2.0 * self.z33
+
+    def to_array(self) -> np.ndarray:
+        """The flat float64 array the kernels read (read-only)."""
+        return self._array
+
+    # The same as the 6-state model's: they only use the dataclass fields.
+    replace = GearParams.replace
+    as_dict = GearParams.as_dict
+    from_mapping = classmethod(GearParams.from_mapping.__func__)
+    from_toml = classmethod(GearParams.from_toml.__func__)
+
+
+def static_equilibrium(p: SdofParams) -> np.ndarray:
+    """Rest under the mean load in drive-side contact: k = 1, f(x, b) = fm."""
+    return np.array([p.b + p.fm, 0.0])
+
+
+MODEL = Model(
+    name="sdof",
+    description="single-degree-of-freedom gear pair with backlash b (rigid bearings)",
+    state_names=("x", "v"),
+    params_class=SdofParams,
+    slots=_SLOTS,
+    surfaces=(Surface("x", 0, 1, "b", "mesh"),),
+    contact=0,
+    load="fm",
+    exact_sensitivity=("b", "omega"),
+    static_equilibrium=static_equilibrium,
+    liouville_rate=lambda p: p.trace,
+    tangent_seed=(0.6, -0.8),
+    compiled=_sdof_field,
+)
