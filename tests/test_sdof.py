@@ -99,3 +99,26 @@ def test_map_line_structure_impacts_only_near_resonance():
     near = imp[(omegas > 0.85) & (omegas < 1.25)]
     assert (near >= 1).all() and (near == 2).any()
     assert (line["status"] == "ok").all()
+
+
+def test_cli_model_sdof_point_and_map(tmp_path, capsys):
+    import json
+
+    from geardyn.cli import main
+    assert main(["point", "--model", "sdof", "--omega", "1.0", "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["label"] == "1/1" and len(rec["state"]) == 2 and "k11" not in rec["params"]
+    assert main(["map", "--model", "sdof", "--omega", "0.5:2:7", "--b", "0:0.2:2", "--workers", "1",
+                 "--out", str(tmp_path / "m.zarr"), "--no-plot"]) == 0
+    import xarray as xr
+    ds = xr.open_zarr(tmp_path / "m.zarr", consolidated=False)
+    assert ds.attrs["model"] == "sdof"
+    imp = ds["impact"].sel(sweep="up").values
+    om = ds["omega"].values
+    assert (imp[:, om >= 1.5] == 0).all() and (imp[:, om == 1.0] >= 1).all()
+
+
+def test_cli_refuses_a_parameter_the_model_does_not_have(capsys):
+    from geardyn.cli import main
+    assert main(["point", "--model", "sdof", "--k11", "2"]) == 2
+    assert capsys.readouterr().err.strip() == "geardyn: error: --k11: not a parameter of --model sdof"

@@ -159,7 +159,7 @@ def locate(problem: OrbitProblem, fn, a: BranchPoint, ta: np.ndarray, b: BranchP
         corrected[s] = (abs(value), pt, ev)
         return value
 
-    xtol = 1e-2 * options.locate_tol / max(abs(ta[6]), 1e-3)
+    xtol = 1e-2 * options.locate_tol / max(abs(ta[-1]), 1e-3)
     try:
         s = brentq(f, 0.0, hi, xtol=xtol, maxiter=60)
     except (_CorrectionFailed, ValueError, RuntimeError):

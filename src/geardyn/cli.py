@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from geardyn import __version__
+from geardyn import __version__, models
 from geardyn.attractor import (AttractorOptions, PERIODIC, find_attractor, periodic_attractor,
                                static_equilibrium)
 from geardyn.errors import GeardynError
@@ -48,6 +48,9 @@ def _add_param_options(cmd, ranges: bool = False):
             helptext += "; START:STOP makes it the diagram's parameter"
         group.add_argument(f"--{name}", metavar="X", help=helptext)
     cmd.add_argument("--params", metavar="FILE", help="TOML file of parameters (options override it)")
+    cmd.add_argument("--model", choices=models.NAMES, default="gear6",
+                     help="gear6: the 6-state pair with bearings (default); sdof: the "
+                          "single-degree-of-freedom pair, parameters z33, fm, b, omega, alpha, phi, fah, psi")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -143,12 +146,15 @@ def parse_range(name: str, text: str, count: bool = False):
 
 def params_from_args(args, ranges: dict | None = None) -> GearParams:
     """Parameters from --params and the options; options given as ranges go into ``ranges``."""
-    base = GearParams.from_toml(args.params) if args.params else GearParams()
+    cls = models.get(args.model).params_class
+    base = cls.from_toml(args.params) if args.params else cls()
     given = {}
     for name in _param_fields():
         value = getattr(args, name)
         if value is None:
             continue
+        if not hasattr(base, name):
+            raise GeardynError(f"--{name}: not a parameter of --model {args.model}")
         if ranges is not None and isinstance(value, str) and ":" in value:
             ranges[name] = value
             continue
@@ -162,13 +168,13 @@ def params_from_args(args, ranges: dict | None = None) -> GearParams:
     return params
 
 
-def _parse_state(text: str) -> np.ndarray:
+def _parse_state(text: str, n: int) -> np.ndarray:
     try:
         x = np.array([float(v) for v in text.split(",")])
     except ValueError:
-        raise GeardynError(f"--guess: expected 6 comma-separated numbers, got {text!r}") from None
-    if x.shape != (6,) or not np.all(np.isfinite(x)):
-        raise GeardynError(f"--guess: expected 6 finite comma-separated numbers, got {text!r}")
+        raise GeardynError(f"--guess: expected {n} comma-separated numbers, got {text!r}") from None
+    if x.shape != (n,) or not np.all(np.isfinite(x)):
+        raise GeardynError(f"--guess: expected {n} finite comma-separated numbers, got {text!r}")
     return x
 
 
@@ -178,7 +184,7 @@ def _cmd_point(args) -> int:
         raise GeardynError(f"--max-period must be >= 1, got {args.max_period}")
     if args.period is not None and args.period < 1:
         raise GeardynError(f"--period must be >= 1, got {args.period}")
-    guess = _parse_state(args.guess) if args.guess else None
+    guess = _parse_state(args.guess, models.of(params).dimension) if args.guess else None
     if args.period is not None:
         if guess is None:  # a point of the attractor's basin after a short transient
             guess = flow(params, static_equilibrium(params), 100).raise_on_failure().end
@@ -272,7 +278,7 @@ def _cmd_diagram(args) -> int:
             raise GeardynError(f"--out: use a .nc (NetCDF) or .csv file, got {args.out!r}")
     options = ContinuationOptions(locate_tol=args.locate_tol, ds_max=args.ds_max,
                                   ds=min(0.01, args.ds_max))
-    guess = _parse_state(args.guess) if args.guess else None
+    guess = _parse_state(args.guess, models.of(params).dimension) if args.guess else None
     with tqdm(desc="continuation", unit=" orbits", disable=None, leave=False) as bar:
         def progress(branch, pt):
             bar.set_postfix_str(f"P{branch.period} {name}={pt.lam:.5f}", refresh=False)

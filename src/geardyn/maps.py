@@ -24,6 +24,7 @@ import numpy as np
 
 from geardyn import __version__
 from geardyn.errors import GeardynError
+from geardyn import models
 from geardyn.params import GearParams
 from geardyn.sweep import FIELDS, MapOptions, brute_line, cpnf_line
 
@@ -62,7 +63,9 @@ class Interrupted(GeardynError):
 def _line_task(params: dict, b: float, omegas: np.ndarray, direction: str, method: str,
                options: dict):
     """One line (picklable, for worker processes and Dask)."""
-    base = GearParams.from_mapping({k: v for k, v in params.items() if k not in ("b", "omega")})
+    model = models.get(params.get("model", "gear6"))
+    base = model.params_class.from_mapping(
+        {k: v for k, v in params.items() if k not in ("b", "omega", "model")})
     order = omegas if direction == "up" else omegas[::-1]
     line = [base.replace(b=float(b), omega=float(w)) for w in order]
     out = METHODS[method](line, MapOptions(**options))
@@ -73,7 +76,7 @@ def _line_task(params: dict, b: float, omegas: np.ndarray, direction: str, metho
 
 def _attrs(params, omega, b, method, sweep, options) -> dict:
     fixed = {k: v for k, v in params.as_dict().items() if k not in ("b", "omega")}  # the axes
-    return {"params": json.dumps(fixed, sort_keys=True),
+    return {"model": models.of(params).name, "params": json.dumps(fixed, sort_keys=True),
             "omega_grid": omega.text(), "b_grid": b.text(), "method": method, "sweep": sweep,
             "options": json.dumps(dataclasses.asdict(options), sort_keys=True)}
 
@@ -174,7 +177,8 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
         done = np.zeros((len(sweeps), b.count), dtype=bool)
     results = {}
     todo = [(k, j) for k in range(len(sweeps)) for j in range(b.count) if not done[k, j]]
-    pdict, odict, om = params.as_dict(), dataclasses.asdict(options), omega.values
+    pdict = {**params.as_dict(), "model": models.of(params).name}
+    odict, om = dataclasses.asdict(options), omega.values
 
     def task(k, j):
         return pdict, float(b.values[j]), om, sweeps[k], method, odict

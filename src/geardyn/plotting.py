@@ -10,6 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from geardyn import models  # noqa: E402
 from geardyn.attractor import Attractor  # noqa: E402
 from geardyn.integrate import flow  # noqa: E402
 from geardyn.params import GearParams  # noqa: E402
@@ -32,7 +33,10 @@ def point_figure(params: GearParams, att: Attractor, path: str | Path, periods_s
     samples = 400 * n
     t = np.linspace(0.0, n * params.period, samples + 1)
     fl = flow(params, att.state, n, t_eval=t, max_events=10_000).raise_on_failure()
-    x5, x6 = fl.x[:, 4], fl.x[:, 5]
+    model = models.of(params)
+    surf = model.surfaces[model.contact]
+    c, v = surf.component, surf.rate     # x5, x6 of the 6-state model
+    x5, x6 = fl.x[:, c], fl.x[:, v]
     pad = 0.08 * (x5.max() - x5.min() + 1e-9)
     ylim = (min(x5.min(), -params.b) - pad, max(x5.max(), params.b) + pad)
 
@@ -42,8 +46,8 @@ def point_figure(params: GearParams, att: Attractor, path: str | Path, periods_s
         _shade_backlash(ax, params.b)
         ax.plot(t, x5, color="k", lw=1.0)
         ev = fl.crossings
-        mesh = ev.clearance == 2
-        ax.plot(ev.time[mesh], ev.state[mesh, 4], "o", ms=3, color="tab:blue", label="located crossings")
+        mesh = ev.clearance == model.contact
+        ax.plot(ev.time[mesh], ev.state[mesh, c], "o", ms=3, color="tab:blue", label="located crossings")
         ax.set(xlim=(t[0], t[-1]), ylim=ylim, xlabel=r"$\tau$", ylabel=r"$x_5$ (DTE)",
                title=f"time history over {n} period{'s' if n > 1 else ''}")
         ax.legend(loc="best", framealpha=0.9)
@@ -51,12 +55,12 @@ def point_figure(params: GearParams, att: Attractor, path: str | Path, periods_s
         ax = axes[0, 1]
         _shade_backlash(ax, params.b, horizontal=False)
         ax.plot(x5, x6, color="k", lw=0.9)
-        ax.plot(att.strobe[:, 4], att.strobe[:, 5], "o", ms=4, color="tab:red", label=r"section $\tau = 0$")
+        ax.plot(att.strobe[:, c], att.strobe[:, v], "o", ms=4, color="tab:red", label=r"section $\tau = 0$")
         ax.set(xlim=ylim, xlabel=r"$x_5$", ylabel=r"$x_6 = x_5'$", title="phase portrait")
         ax.legend(loc="best", framealpha=0.9)
 
         ax = axes[1, 0]
-        ax.plot(att.strobe[:, 4], att.strobe[:, 5], ".", ms=3 if len(att.strobe) > 50 else 8,
+        ax.plot(att.strobe[:, c], att.strobe[:, v], ".", ms=3 if len(att.strobe) > 50 else 8,
                 color="tab:red")
         ax.set(xlabel=r"$x_5$", ylabel=r"$x_6$",
                title=f"Poincare section ({len(att.strobe)} points)")
@@ -138,7 +142,7 @@ def diagram_figure(d, path):
         kinds_seen = set()
         for bif in d.bifurcations:
             marker, colour = _BIF_STYLE[bif.type]
-            pt_x5 = bif.state[4]
+            pt_x5 = bif.state[models.of(d.params).contact_component]
             ax.plot(bif.value, pt_x5, marker, ms=6, mfc="none" if bif.type == "grazing" else colour,
                     mec=colour, mew=1.3, zorder=5)
             kinds_seen.add(bif.type)

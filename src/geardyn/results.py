@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from geardyn import __version__
+from geardyn import __version__, models
 from geardyn.diagram import Diagram
 from geardyn.errors import GeardynError
 
@@ -46,7 +46,8 @@ def diagram_dataset(d: Diagram):
         states.append(b.column("states"))
         mult.append(b.column("multipliers"))
     cat = lambda xs, shape: np.concatenate(xs) if xs else np.empty(shape)  # noqa: E731
-    mu = cat(mult, (0, 6))
+    n = models.of(d.params).dimension
+    mu = cat(mult, (0, n))
     data = {
         "branch": (("point",), np.array(branch_ids, dtype=int)),
         "period": (("point",), np.array(rows, dtype=int)),
@@ -54,7 +55,7 @@ def diagram_dataset(d: Diagram):
         "stable": (("point",), cat(cols["stable"], (0,)).astype(bool)),
         "max_multiplier": (("point",), cat(cols["max_multiplier"], (0,))),
         "section_x5": (("point", "section"), cat(sec, (0, longest))),
-        "state": (("point", "component"), cat(states, (0, 6))),
+        "state": (("point", "component"), cat(states, (0, n))),
         "multiplier_re": (("point", "multiplier"), mu.real),
         "multiplier_im": (("point", "multiplier"), mu.imag),
     }
