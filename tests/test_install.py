@@ -1,0 +1,73 @@
+"""A read-only install run by another user imports and computes (issue: no numba cache locator)."""
+
+import os
+import shutil
+import stat
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pytest
+
+import geardyn
+
+NOBODY = 65534
+
+
+def _read_only_copy() -> Path:
+    """The package copied to a directory nobody may write, but everybody may read."""
+    root = Path(tempfile.mkdtemp(prefix="geardyn-ro-"))
+    shutil.copytree(Path(geardyn.__file__).parent, root / "geardyn",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    for path in [root, *root.rglob("*")]:
+        mode = stat.S_IRUSR | stat.S_IRGRP | stat.S_IROTH
+        if path.is_dir():
+            mode |= stat.S_IXUSR | stat.S_IXGRP | stat.S_IXOTH
+        path.chmod(mode)
+    return root
+
+
+def _as_nobody(root: Path, code: str) -> subprocess.CompletedProcess:
+    env = {"PATH": "/usr/bin:/bin", "HOME": "/nonexistent", "PYTHONPATH": str(root),
+           "PYTHONDONTWRITEBYTECODE": "1"}
+    return subprocess.run(["setpriv", f"--reuid={NOBODY}", f"--regid={NOBODY}", "--clear-groups",
+                           sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                          timeout=900)
+
+
+pytestmark = pytest.mark.skipif(os.geteuid() != 0 or shutil.which("setpriv") is None,
+                                reason="needs root and setpriv to run as another user")
+
+
+@pytest.fixture(scope="module")
+def read_only_root():
+    root = _read_only_copy()
+    yield root
+    for path in [root, *root.rglob("*")]:
+        path.chmod(0o700)
+    shutil.rmtree(root)
+
+
+def test_read_only_install_caches_in_a_temporary_directory(read_only_root):
+    code = ("import geardyn, tempfile; from geardyn.kernel import _cache; "
+            "from geardyn.models.sdof import SdofParams; from geardyn.integrate import flow; "
+            "fl = flow(SdofParams(omega=1.0), [0.3, 0.0], 2, monodromy=True); "
+            "print(fl.status, _cache.CACHE_DIR, tempfile.gettempdir())")
+    run = _as_nobody(read_only_root, code)
+    assert run.returncode == 0, run.stderr
+    status, cache_dir, tmp = run.stdout.split()
+    assert status == "0" and cache_dir == f"{tmp}/geardyn-{NOBODY}"
+    assert "Warning" not in run.stderr
+    assert any(Path(cache_dir).rglob("*.nbi")), "the kernels should have been cached there"
+    shutil.rmtree(cache_dir)
+
+
+def test_no_writable_directory_at_all_warns_once_and_runs_uncached(read_only_root):
+    code = ("import tempfile; tempfile.tempdir = '/nonexistent'; import geardyn; "
+            "from geardyn.kernel import _cache; print(_cache.CACHE_DIR)")
+    run = _as_nobody(read_only_root, code)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.split() == ["None"]
+    warning = [line for line in run.stderr.splitlines() if "RuntimeWarning" in line]
+    assert len(warning) == 1 and "no writable cache directory" in warning[0]
