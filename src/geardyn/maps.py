@@ -177,6 +177,9 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
         done = np.zeros((len(sweeps), b.count), dtype=bool)
     results = {}
     todo = [(k, j) for k in range(len(sweeps)) for j in range(b.count) if not done[k, j]]
+    # Compile (or load) the model's kernel here, once: forked workers inherit
+    # it and spawned ones load it from the cache instead of compiling it each.
+    models.of(params).warm_up()
     pdict = {**params.as_dict(), "model": models.of(params).name}
     odict, om = dataclasses.asdict(options), omega.values
 

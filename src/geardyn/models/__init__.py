@@ -78,6 +78,16 @@ class Model:
         from geardyn.kernel import compiled
         return compiled(self)
 
+    def warm_up(self) -> None:
+        """Compile (or load from the cache) every kernel of this model now."""
+        kernel = self.kernel()
+        p = self.params_class()
+        x = np.asarray(self.static_equilibrium(p), dtype=np.float64)
+        reg, _ = kernel.regions(x, p.to_array())
+        kernel.linear_field(0.0, p.to_array(), reg)
+        from geardyn.integrate import flow
+        flow(p, x, 0)
+
     def scalar_parameters(self) -> tuple[str, ...]:
         """Parameters that hold one number (those a diagram or continuation can vary)."""
         return tuple(self.slots)
