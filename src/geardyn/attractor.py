@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from geardyn import models
+from geardyn.kernel import layout as L
 from geardyn.errors import ConvergenceError, GeardynError
 from geardyn.floquet import Floquet
 from geardyn.integrate import DEFAULT_TOL, Tolerances, flow, tangent_growth
@@ -167,7 +168,8 @@ def find_attractor(params: GearParams, x0=None, *, options: AttractorOptions = A
 
 
 def _non_periodic(params, x, options, tol) -> Attractor:
-    lam, se, strobe, stats = _lyapunov_window(params, x, options.window, options.lyapunov_blocks, tol)
+    lam, se, strobe, stats = _lyapunov_window(params, x, options.window, options.lyapunov_blocks, tol,
+                                              threshold=options.chaos_threshold)
     if stats is None:
         raise ConvergenceError("integration failed in the statistics window")
     metrics = metrics_from_stats(params, stats)
@@ -194,15 +196,47 @@ def lyapunov_exponent(params: GearParams, x0, periods: int, blocks: int = 10,
     return lam, se
 
 
-def _lyapunov_window(params, x0, periods, blocks, tol, stats=True):
-    """(exponent, standard error, section points, statistics) from one pass."""
-    v0 = np.array(models.of(params).tangent_seed)   # fixed, so results repeat
+def _lyapunov_window(params, x0, periods, blocks, tol, stats=True, threshold=None):
+    """(exponent, standard error, section points, statistics) of one window.
+
+    With a ``threshold`` the window stops early, after at least half of its
+    blocks, as soon as the exponent's 3-standard-error interval lies above
+    the threshold (CH), within it (QP) or below minus it (unresolved): the
+    class `classify_non_periodic` gives the full window then cannot differ
+    but by a 3-sigma event. The decision depends on the computed numbers
+    only, so it is as deterministic as the full window.
+    """
+    v = np.array(models.of(params).tangent_seed)   # fixed, so results repeat
     settle = max(periods // 10, 1)
-    status, strobe, growth, st = tangent_growth(params, x0, v0, settle + periods, tol, stats=stats)
-    if status != 0:
-        return math.nan, math.nan, strobe, None
-    g = growth[settle:]
+    per_block = periods // blocks
+    if threshold is None:
+        status, strobe, growth, st, _ = tangent_growth(params, x0, v, settle + periods, tol, stats)
+        if status != 0:
+            return math.nan, math.nan, strobe, None
+        lam, se = _block_estimate(growth[settle:], blocks, params.period)
+        return lam, se, strobe[settle:], st
+    first = settle + per_block * max(blocks // 2, 2)
+    status, strobe, growth, st, v = tangent_growth(params, x0, v, first, tol, stats)
+    n = len(growth) - settle
+    while status == 0:
+        lam, se = _block_estimate(growth[settle:], n // per_block, params.period)
+        if n >= per_block * blocks or _decided(lam, se, threshold):
+            return lam, se, strobe[settle:], st
+        status, more, g, st_more, v = tangent_growth(params, strobe[-1], v, per_block, tol, stats)
+        strobe, growth = np.concatenate([strobe, more[1:]]), np.concatenate([growth, g])
+        st = L.merge_stats(st, st_more) if stats and status == 0 else st
+        n += per_block
+    return math.nan, math.nan, strobe, None
+
+
+def _block_estimate(g, blocks, period):
+    """Exponent of the log growths g and its standard error from ``blocks`` equal blocks."""
     per_block = len(g) // blocks
-    est = g[: per_block * blocks].reshape(blocks, per_block).sum(axis=1) / (per_block * params.period)
-    lam = float(g.sum() / (len(g) * params.period))
-    return lam, float(est.std(ddof=1) / math.sqrt(blocks)), strobe[settle:], st
+    est = g[: per_block * blocks].reshape(blocks, per_block).sum(axis=1) / (per_block * period)
+    lam = float(g.sum() / (len(g) * period))
+    return lam, float(est.std(ddof=1) / math.sqrt(blocks))
+
+
+def _decided(lam, se, threshold) -> bool:
+    """The class is decided: the 3-sigma interval of lam is above, inside or below +-threshold."""
+    return lam - 3 * se > threshold or abs(lam) + 3 * se < threshold or lam + 3 * se < -threshold

@@ -11,6 +11,7 @@ compiled for the model of the parameters (`geardyn.models`).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -107,6 +108,25 @@ def _as_state(x0, n: int) -> np.ndarray:
 _NO_TIMES = np.empty(0)
 
 
+@functools.cache
+def _stats_start(surfaces: int) -> np.ndarray:
+    """The statistics vector before the first step: zeros, running minima +inf, maxima -inf."""
+    st = np.zeros(KL.stats_size(surfaces))
+    st[KL.ST_FORCE_MIN] = np.inf
+    st[KL.ST_EXTREMA::2] = np.inf
+    st[KL.ST_EXTREMA + 1::2] = -np.inf
+    st.setflags(write=False)
+    return st
+
+
+@functools.cache
+def _identity(n: int) -> np.ndarray:
+    """Columns of I, contiguous: the initial variational columns of the monodromy."""
+    v = np.eye(n).ravel()
+    v.setflags(write=False)
+    return v
+
+
 def _run(params, x0, periods, V0, stats, t_eval, max_events, tol, dpar=-1):
     if int(periods) != periods or periods < 0:
         raise GeardynError(f"periods must be a whole number >= 0, got {periods!r}")
@@ -117,21 +137,19 @@ def _run(params, x0, periods, V0, stats, t_eval, max_events, tol, dpar=-1):
     t_out = _NO_TIMES if t_eval is None else np.ascontiguousarray(t_eval, dtype=np.float64)
     if t_eval is not None and (t_out.ndim != 1 or np.any(np.diff(t_out) < 0)):
         raise GeardynError("t_eval must be a sorted one-dimensional array")
-    st = np.zeros(KL.stats_size(len(model.surfaces)))
-    st[KL.ST_FORCE_MIN] = np.inf
-    st[KL.ST_EXTREMA::2] = np.inf
-    st[KL.ST_EXTREMA + 1::2] = -np.inf
     out = KL.Outputs(strobe=np.empty((periods + 1, n)), V_end=np.empty(V0.size),
-                     growth=np.zeros(periods), stats=st, y_out=np.full((t_out.size, n), np.nan),
-                     ev_t=np.empty(max_events), ev_info=np.empty((max_events, 3), dtype=np.int64),
-                     ev_x=np.empty((max_events, n)))
-    opts = KL.Settings(rtol=tol.rtol, atol=tol.atol, h_max=tol.max_step, max_steps=tol.max_steps,
-                       err_all=tol.variational, want_stats=bool(stats), dpar=dpar)
-    status, steps, nev = model.kernel().integrate(x0, V0, params.to_array(), periods, opts, t_out, out)
+                     growth=np.zeros(periods), stats=_stats_start(len(model.surfaces)).copy(),
+                     y_out=np.full((t_out.size, n), np.nan), ev_t=np.empty(max_events),
+                     ev_info=np.empty((max_events, 3), dtype=np.int64), ev_x=np.empty((max_events, n)))
+    settings = np.array(KL.Settings(rtol=tol.rtol, atol=tol.atol, h_max=tol.max_step,
+                                    max_steps=tol.max_steps, err_all=tol.variational,
+                                    want_stats=bool(stats), dpar=dpar), dtype=np.float64)
+    status, steps, nev = model.kernel().integrate(x0, V0, params.to_array(), periods, settings,
+                                                  t_out, *out)
     kept = min(nev, max_events)
     crossings = Crossings(out.ev_t[:kept], out.ev_info[:kept, 0], out.ev_info[:kept, 1],
                           out.ev_info[:kept, 2], out.ev_x[:kept], nev) if max_events else None
-    return status, out, (st if stats else None), crossings, t_out, steps
+    return status, out, (out.stats if stats else None), crossings, t_out, steps
 
 
 def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
@@ -160,7 +178,7 @@ def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
     """
     model = models.of(params)
     n = model.dimension
-    V0 = np.eye(n).ravel() if monodromy else _NO_TIMES   # columns of I, contiguous
+    V0 = _identity(n) if monodromy else _NO_TIMES
     dpar = -1
     if sensitivity is not None:
         if sensitivity not in model.exact_sensitivity:
@@ -179,18 +197,20 @@ def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
 
 
 def tangent_growth(params: GearParams, x0, v0, periods: int, tol: Tolerances = DEFAULT_TOL,
-                   stats: bool = False) -> tuple[int, np.ndarray, np.ndarray, np.ndarray | None]:
+                   stats: bool = False):
     """Follow tangent vector v0 along the orbit of x0, renormalising every period.
 
     Returns (status, strobe points, log growth per period, statistics or
-    None); the largest Lyapunov exponent of the flow is sum(growth) /
-    (periods T). With ``stats`` the same pass accumulates the trajectory
-    statistics, so a non-periodic window costs one integration, not two.
+    None, the unit tangent vector at the end); the largest Lyapunov
+    exponent of the flow is sum(growth) / (periods T). With ``stats`` the
+    same pass accumulates the trajectory statistics, so a non-periodic
+    window costs one integration, not two. The end vector continues the
+    pass: a second call from (strobe[-1], vector) extends it.
     """
     v = np.asarray(v0, dtype=np.float64)
     v = v / np.linalg.norm(v)
     status, out, st, *_ = _run(params, x0, periods, v.copy(), stats, None, 0, tol)
-    return status, out.strobe, out.growth, st
+    return status, out.strobe, out.growth, st, out.V_end
 
 
 def regions(params: GearParams, x) -> tuple[int, ...]:

@@ -22,6 +22,16 @@ def stats_size(surfaces: int) -> int:
     return ST_EXTREMA + 2 * surfaces
 
 
+def merge_stats(a, b):
+    """The statistics of two consecutive pieces of a trajectory, from those of each."""
+    out = a + b                                   # times and integrals add up
+    for slots, pick in ((slice(ST_FORCE_MAX, ST_FORCE_MAX + 1), max),
+                        (slice(ST_FORCE_MIN, ST_FORCE_MIN + 1), min),
+                        (slice(ST_EXTREMA, None, 2), min), (slice(ST_EXTREMA + 1, None, 2), max)):
+        out[slots] = [pick(u, v) for u, v in zip(a[slots], b[slots])]
+    return out
+
+
 def extremum_slot(q: int, which: str) -> int:
     """Slot of the "min" or "max" of switching coordinate q."""
     return ST_EXTREMA + 2 * q + (which == "max")
@@ -39,8 +49,8 @@ STATUS_MESSAGES = {
     NOT_FINITE: "the state became NaN or infinite; check the parameters",
 }
 
-#: Integration settings, one argument of the kernel. dpar >= 0: the last
-#: variational column is the sensitivity to p[dpar].
+#: Integration settings (crossing the boundary as one float64 array, in this
+#: order). dpar >= 0: the last variational column is the sensitivity to p[dpar].
 Settings = namedtuple("Settings", "rtol atol h_max max_steps err_all want_stats dpar")
 #: The arrays the kernel writes (see `geardyn.integrate` for their shapes).
 Outputs = namedtuple("Outputs", "strobe V_end growth stats y_out ev_t ev_info ev_x")

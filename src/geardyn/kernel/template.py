@@ -39,7 +39,7 @@ from geardyn.kernel.dop853 import (
 from geardyn.kernel._cache import jit
 from geardyn.kernel.layout import (
     MAX_STEPS, NOT_FINITE, OK, STEP_TOO_SMALL, ST_APART, ST_BACK, ST_DRIVE, ST_EXTREMA,
-    ST_FORCE_MAX, ST_FORCE_MIN, ST_INT, ST_INT_SQ, ST_TIME,
+    ST_FORCE_MAX, ST_FORCE_MIN, ST_INT, ST_INT_SQ, ST_TIME, Outputs, Settings,
 )
 
 
@@ -344,7 +344,21 @@ def close_period(iper, Y, f, ncol, p, reg, opts, out):
 
 
 @jit
-def integrate(y0, V0, p, nper, opts, t_out, out):
+def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_out, ev_t, ev_info,
+              ev_x):
+    """`run` with plain array arguments: numba's dispatcher types arrays fastest.
+
+    ``settings``: the fields of `Settings` in order, as float64; the output
+    arrays are the fields of `Outputs`.
+    """
+    opts = Settings(settings[0], settings[1], settings[2], int(settings[3]), settings[4] != 0.0,
+                    settings[5] != 0.0, int(settings[6]))
+    out = Outputs(strobe, V_end, growth, stats, y_out, ev_t, ev_info, ev_x)
+    return run(y0, V0, p, nper, opts, t_out, out)
+
+
+@jit
+def run(y0, V0, p, nper, opts, t_out, out):
     """Integrate nper forcing periods from the stroboscopic section tau = 0.
 
     Parameters
