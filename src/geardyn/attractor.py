@@ -118,7 +118,9 @@ def minimal_period(orbit_strobe: np.ndarray, tol: float = 1e-7) -> int:
 def at_minimal_period(params: GearParams, shot: Shot, shooting: ShootingOptions = ShootingOptions(),
                       tol: Tolerances = DEFAULT_TOL) -> Shot:
     """The same orbit shot at its minimal period (a period-2n orbit may have shrunk onto period n)."""
-    d = minimal_period(flow(params, shot.state, shot.period, tol=tol).strobe)
+    strobe = shot.strobe if shot.strobe is not None else flow(params, shot.state, shot.period,
+                                                              tol=tol).strobe
+    d = minimal_period(strobe)
     return shot if d == shot.period else shoot(params, shot.state, d, options=shooting, tol=tol)
 
 

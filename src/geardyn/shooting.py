@@ -50,6 +50,7 @@ class Shot:
     iterations: int
     monodromy: np.ndarray | None
     floquet: Floquet | None
+    strobe: np.ndarray | None = None    # the n + 1 section points from ``state``, when computed
 
     @property
     def success(self) -> bool:
@@ -59,8 +60,8 @@ class Shot:
 def _residual(params, x, n, tol):
     fl = flow(params, x, n, monodromy=True, tol=tol)
     if not fl.success:
-        return None, None, fl.message
-    return fl.end - x, fl.monodromy, ""
+        return None, None, fl.message, None
+    return fl.end - x, fl.monodromy, "", fl.strobe
 
 
 def shoot(params: GearParams, guess, period: int = 1, *,
@@ -70,28 +71,28 @@ def shoot(params: GearParams, guess, period: int = 1, *,
         raise GeardynError(f"period must be a whole number >= 1, got {period!r}")
     n = int(period)
     x = np.array(guess, dtype=float)
-    G, M, msg = _residual(params, x, n, tol)
+    G, M, msg, strobe = _residual(params, x, n, tol)
     if G is None:
         return Shot(INTEGRATION_FAILED, msg, x, n, np.inf, 0, None, None)
     res = float(np.max(np.abs(G)))
     for it in range(options.max_iter + 1):
         if res <= options.residual:
             return Shot(CONVERGED, f"residual {res:.1e} after {it} Newton steps", x, n, res, it,
-                        M, floquet(M))
+                        M, floquet(M), strobe)
         if it == options.max_iter:
             break
         dx = np.linalg.lstsq(M - np.eye(x.size), -G, rcond=None)[0]
         lam = 1.0
         for _ in range(options.max_backtracks + 1):
             x_try = x + lam * dx
-            G_try, M_try, msg = _residual(params, x_try, n, tol)
+            G_try, M_try, msg, strobe_try = _residual(params, x_try, n, tol)
             if G_try is not None and np.max(np.abs(G_try)) < max(res, 10 * options.residual):
                 break
             lam *= 0.5
         else:
             return Shot(NOT_CONVERGED, f"line search failed at residual {res:.1e}; "
                         "try a better guess or another period", x, n, res, it, M, floquet(M))
-        x, G, M = x_try, G_try, M_try
+        x, G, M, strobe = x_try, G_try, M_try, strobe_try
         res = float(np.max(np.abs(G)))
     return Shot(NOT_CONVERGED, f"no convergence in {options.max_iter} Newton steps "
                 f"(residual {res:.1e}); try a better guess or another period", x, n, res,
