@@ -1,3 +1,5 @@
+import math
+
 import numpy as np
 import pytest
 
@@ -29,3 +31,16 @@ def model_matrices(p: GearParams):
     c = np.array([0, -p.fb1, 0, p.fb2, 0, p.fm - p.fb1 - p.fb2])
     d = np.array([0, 0, 0, 0, 0, 1.0])
     return A, c, d
+
+
+def impact_oscillator_crossings(b: float, A: float, period: float) -> list[float]:
+    """Crossing times of x'' = -f(x, b) from x = b + A at rest, solved by hand, up to ``period``.
+
+    x - b = A cos t in contact; free flight at speed A across the gap 2b; a
+    half oscillation of duration pi in back contact; flight back; ...
+    """
+    flight = 2 * b / A
+    times = [math.pi / 2]
+    while times[-1] < period:
+        times.append(times[-1] + (flight if len(times) % 2 else math.pi))
+    return times[:-1]

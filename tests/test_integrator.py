@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import impact_oscillator_crossings
 
 from geardyn.integrate import Tolerances, flow
 from geardyn.kernel.layout import ST_BACK
@@ -29,11 +30,7 @@ def test_crossing_times_of_an_impact_oscillator_solved_by_hand():
     # 1e-12 to which each crossing is located on the dense output.
     fl = flow(p, bearing_rest(p) + [b + A, 0.0], 1, max_events=20,
               tol=Tolerances(rtol=1e-14, atol=1e-15))
-    flight = 2 * b / A
-    expected = [math.pi / 2]
-    while expected[-1] < p.period:
-        expected.append(expected[-1] + (flight if len(expected) % 2 else math.pi))
-    expected = expected[:-1]
+    expected = impact_oscillator_crossings(b, A, p.period)
     ev = fl.crossings
     assert ev.total == len(expected) == 14
     np.testing.assert_allclose(ev.time, expected, atol=1e-12, rtol=0)

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import impact_oscillator_crossings
 
 from geardyn import models
 from geardyn.attractor import find_attractor
@@ -64,11 +65,7 @@ def test_crossing_times_of_an_impact_oscillator_solved_by_hand():
     b, A = 0.1, 0.5
     p = SdofParams(z33=0.0, fm=0.0, b=b, omega=0.25, alpha=0.0, fah=0.0)
     fl = flow(p, [b + A, 0.0], 1, max_events=20, tol=Tolerances(rtol=1e-14, atol=1e-15))
-    flight = 2 * b / A
-    expected = [math.pi / 2]
-    while expected[-1] < p.period:
-        expected.append(expected[-1] + (flight if len(expected) % 2 else math.pi))
-    expected = expected[:-1]
+    expected = impact_oscillator_crossings(b, A, p.period)
     ev = fl.crossings
     assert ev.total == len(expected) == 14
     np.testing.assert_allclose(ev.time, expected, atol=1e-12, rtol=0)
@@ -122,3 +119,13 @@ def test_cli_refuses_a_parameter_the_model_does_not_have(capsys):
     from geardyn.cli import main
     assert main(["point", "--model", "sdof", "--k11", "2"]) == 2
     assert capsys.readouterr().err.strip() == "geardyn: error: --k11: not a parameter of --model sdof"
+
+
+@pytest.mark.parametrize("bad, message", [
+    (dict(z33=-0.1), "z33 must be >= 0"), (dict(b=-0.1), "b must be >= 0"),
+    (dict(omega=0.0), "omega must be > 0"), (dict(alpha=(0.6, 0.5), phi=(0.0, 0.0)), "sum of"),
+    (dict(fah=(0.1, 0.1)), "fah and psi need one entry per harmonic"), (dict(fm="x"), "fm must be a number")])
+def test_parameters_check_themselves(bad, message):
+    from geardyn.errors import ParameterError
+    with pytest.raises(ParameterError, match=message):
+        SdofParams(**bad)

@@ -17,6 +17,7 @@ import numpy as np
 
 from geardyn import _layout as L
 from geardyn.errors import ParameterError
+from geardyn.models._excitation import pack as pack_harmonics
 
 #: Fields that hold one value per harmonic (comma lists on the command line).
 HARMONIC_FIELDS = ("alpha", "phi", "fah", "psi")
@@ -60,32 +61,7 @@ class GearParams:
     _array: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            if f.name == "_array":
-                continue
-            value = getattr(self, f.name)
-            if f.name in HARMONIC_FIELDS:
-                value = _as_tuple(f.name, value)
-                object.__setattr__(self, f.name, value)
-                for v in value:
-                    _check_finite(f.name, v)
-            else:
-                value = _as_float(f.name, value)
-                object.__setattr__(self, f.name, value)
-        for name in _NON_NEGATIVE:
-            if getattr(self, name) < 0:
-                raise ParameterError(f"{name} must be >= 0, got {getattr(self, name)!r}")
-        if self.omega <= 0:
-            raise ParameterError(f"omega must be > 0, got {self.omega!r}")
-        for amp, phase in (("alpha", "phi"), ("fah", "psi")):
-            if len(getattr(self, amp)) != len(getattr(self, phase)):
-                raise ParameterError(
-                    f"{amp} and {phase} need one entry per harmonic, got "
-                    f"{amp}={getattr(self, amp)!r}, {phase}={getattr(self, phase)!r}")
-        if sum(abs(a) for a in self.alpha) >= 1:
-            raise ParameterError(
-                f"alpha: sum of |alpha_j| must be < 1 so the mesh stiffness stays positive, "
-                f"got alpha={self.alpha!r}")
+        check_fields(self, _NON_NEGATIVE)
         object.__setattr__(self, "_array", self._pack())
 
     # -- derived quantities -------------------------------------------------
@@ -117,19 +93,10 @@ class GearParams:
         return self._array
 
     def _pack(self) -> np.ndarray:
-        nk, ne = len(self.alpha), len(self.fah)
-        p = np.zeros(L.HARMONICS + 2 + 2 * (nk + ne))
+        p = np.zeros(L.HARMONICS)
         for name, idx in L.SCALARS.items():
             p[idx] = getattr(self, name)
-        # Harmonic j as (amplitude cos phase, amplitude sin phase): the kernel
-        # then needs one sine and one cosine per evaluation for all harmonics.
-        p[L.HARMONICS] = nk
-        p[L.HARMONICS + 1: L.HARMONICS + 1 + 2 * nk: 2] = np.multiply(self.alpha, np.cos(self.phi))
-        p[L.HARMONICS + 2: L.HARMONICS + 2 + 2 * nk: 2] = np.multiply(self.alpha, np.sin(self.phi))
-        e0 = L.HARMONICS + 1 + 2 * nk
-        p[e0] = ne
-        p[e0 + 1: e0 + 1 + 2 * ne: 2] = np.multiply(self.fah, np.cos(self.psi))
-        p[e0 + 2: e0 + 2 + 2 * ne: 2] = np.multiply(self.fah, np.sin(self.psi))
+        p = np.concatenate([p, pack_harmonics(self.alpha, self.phi, self.fah, self.psi)])
         p.setflags(write=False)
         return p
 
@@ -157,6 +124,40 @@ class GearParams:
         if isinstance(data.get("params"), dict):
             data = data["params"]
         return cls.from_mapping(data, base)
+
+
+def check_fields(params, non_negative) -> None:
+    """Coerce and check the fields of a parameter dataclass in place (shared by every model).
+
+    Numbers become floats, harmonic fields tuples of floats, all finite;
+    ``non_negative`` fields must be >= 0, omega > 0, each harmonic needs its
+    phase, and sum |alpha_j| < 1 keeps the mesh stiffness positive.
+    """
+    for f in dataclasses.fields(params):
+        if f.name == "_array":
+            continue
+        value = getattr(params, f.name)
+        if f.name in HARMONIC_FIELDS:
+            value = _as_tuple(f.name, value)
+            for v in value:
+                _check_finite(f.name, v)
+        else:
+            value = _as_float(f.name, value)
+        object.__setattr__(params, f.name, value)
+    for name in non_negative:
+        if getattr(params, name) < 0:
+            raise ParameterError(f"{name} must be >= 0, got {getattr(params, name)!r}")
+    if params.omega <= 0:
+        raise ParameterError(f"omega must be > 0, got {params.omega!r}")
+    for amp, phase in (("alpha", "phi"), ("fah", "psi")):
+        if len(getattr(params, amp)) != len(getattr(params, phase)):
+            raise ParameterError(
+                f"{amp} and {phase} need one entry per harmonic, got "
+                f"{amp}={getattr(params, amp)!r}, {phase}={getattr(params, phase)!r}")
+    if sum(abs(a) for a in params.alpha) >= 1:
+        raise ParameterError(
+            f"alpha: sum of |alpha_j| must be < 1 so the mesh stiffness stays positive, "
+            f"got alpha={params.alpha!r}")
 
 
 def _as_float(name: str, value) -> float:

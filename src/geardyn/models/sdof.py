@@ -11,19 +11,16 @@ pair, x = +-b, the contact surface of the metrics. Its natural frequency is 1
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from geardyn.errors import ParameterError
 from geardyn.models import Model, Surface, _excitation, _sdof_field
-from geardyn.params import GearParams, _as_float, _as_tuple, _check_finite
+from geardyn.params import GearParams, check_fields
 
 _SLOTS = {"z33": _sdof_field.Z33, "fm": _sdof_field.FM, "b": _sdof_field.B,
           "omega": _sdof_field.OMEGA}
-_HARMONIC_FIELDS = ("alpha", "phi", "fah", "psi")
 
 
 @dataclass(frozen=True, slots=True)
@@ -47,27 +44,7 @@ class SdofParams:
     _array: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        for name in _SLOTS:
-            object.__setattr__(self, name, _as_float(name, getattr(self, name)))
-        for name in _HARMONIC_FIELDS:
-            value = _as_tuple(name, getattr(self, name))
-            for v in value:
-                _check_finite(name, v)
-            object.__setattr__(self, name, value)
-        for name in ("z33", "b"):
-            if getattr(self, name) < 0:
-                raise ParameterError(f"{name} must be >= 0, got {getattr(self, name)!r}")
-        if self.omega <= 0:
-            raise ParameterError(f"omega must be > 0, got {self.omega!r}")
-        for amp, phase in (("alpha", "phi"), ("fah", "psi")):
-            if len(getattr(self, amp)) != len(getattr(self, phase)):
-                raise ParameterError(
-                    f"{amp} and {phase} need one entry per harmonic, got "
-                    f"{amp}={getattr(self, amp)!r}, {phase}={getattr(self, phase)!r}")
-        if sum(abs(a) for a in self.alpha) >= 1:
-            raise ParameterError(
-                f"alpha: sum of |alpha_j| must be < 1 so the mesh stiffness stays positive, "
-                f"got alpha={self.alpha!r}")
+        check_fields(self, ("z33", "b"))
         p = np.concatenate([[getattr(self, name) for name in _SLOTS],
                             _excitation.pack(self.alpha, self.phi, self.fah, self.psi)])
         p.setflags(write=False)
