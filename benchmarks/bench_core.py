@@ -110,7 +110,7 @@ def main():
     header = (f"{'point':40s} {'geardyn 1 period+M':>19s} {'scipy 1 period+M':>17s} {'ratio':>7s}"
               f" {'geardyn 1000 P':>15s} {'scipy /period':>14s} {'ratio':>7s}  {'|dM|':>8s}")
     print(header)
-    worst_ratio, worst_period = math.inf, 0.0
+    worst_ratio, worst_transient, worst_period = math.inf, math.inf, 0.0
     for name, (b, om) in POINTS.items():
         p = GearParams(b=b, omega=om)
         x = flow(p, np.array([-0.07, -0.07, 0.07, 0.07, 0.5, -0.27]), 300).end
@@ -126,14 +126,16 @@ def main():
         dM = np.max(np.abs(ours.monodromy - ref_M))
         r1, rT = s1 / g1, sT / (gT / args.transient)
         worst_ratio = min(worst_ratio, r1, rT)
+        worst_transient = min(worst_transient, rT)
         worst_period = max(worst_period, g1)
         print(f"{name:40s} {g1 * 1e3:16.3f} ms {s1 * 1e3:14.1f} ms {r1:6.0f}x"
               f" {gT * 1e3:12.1f} ms {sT * 1e3:11.2f} ms {rT:6.0f}x  {dM:8.1e}")
     print()
     print(f"slowest shooting iteration (one period with monodromy): {worst_period * 1e3:.3f} ms"
-          f"  [target < 0.2 ms: {'met' if worst_period < 2e-4 else 'MISSED'}]")
-    print(f"smallest speed-up over solve_ivp: {worst_ratio:.0f}x"
-          f"  [target >= 100x: {'met' if worst_ratio >= 100 else 'MISSED'}]")
+          f"  [target <= 0.05 ms: {'met' if worst_period <= 5e-5 else 'MISSED'}]")
+    print(f"smallest speed-up of the {args.transient}-period transient over solve_ivp: "
+          f"{worst_transient:.0f}x  [target >= 200x: {'met' if worst_transient >= 200 else 'MISSED'}]")
+    print(f"smallest speed-up overall: {worst_ratio:.0f}x")
 
 
 if __name__ == "__main__":

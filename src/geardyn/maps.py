@@ -22,9 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from geardyn import __version__
+from geardyn import __version__, models
 from geardyn.errors import GeardynError
-from geardyn import models
 from geardyn.params import GearParams
 from geardyn.sweep import FIELDS, MapOptions, brute_line, cpnf_line
 
