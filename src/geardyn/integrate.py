@@ -121,10 +121,12 @@ def _stats_start(surfaces: int) -> np.ndarray:
 
 @functools.cache
 def _identity(n: int) -> np.ndarray:
-    """Columns of I, contiguous: the initial variational columns of the monodromy."""
-    v = np.eye(n).ravel()
-    v.setflags(write=False)
-    return v
+    """Columns of I, contiguous: the initial variational columns of the monodromy.
+
+    Left writable (the kernel only reads it): numba types a read-only array
+    differently, and a second type would compile the whole kernel twice.
+    """
+    return np.eye(n).ravel()
 
 
 def _run(params, x0, periods, V0, stats, t_eval, max_events, tol, dpar=-1):

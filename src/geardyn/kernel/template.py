@@ -28,6 +28,8 @@ across the surfaces, so the saltation matrix is the identity and Phi simply
 carries on: the monodromy is exact, with no finite differences.
 """
 
+# ruff: noqa: F821  (N, Q, SURF_*, CONTACT, OMEGA and the field functions are the model's)
+
 import math
 
 import numpy as np
@@ -346,19 +348,6 @@ def close_period(iper, Y, f, ncol, p, reg, opts, out):
 @jit
 def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_out, ev_t, ev_info,
               ev_x):
-    """`run` with plain array arguments: numba's dispatcher types arrays fastest.
-
-    ``settings``: the fields of `Settings` in order, as float64; the output
-    arrays are the fields of `Outputs`.
-    """
-    opts = Settings(settings[0], settings[1], settings[2], int(settings[3]), settings[4] != 0.0,
-                    settings[5] != 0.0, int(settings[6]))
-    out = Outputs(strobe, V_end, growth, stats, y_out, ev_t, ev_info, ev_x)
-    return run(y0, V0, p, nper, opts, t_out, out)
-
-
-@jit
-def run(y0, V0, p, nper, opts, t_out, out):
     """Integrate nper forcing periods from the stroboscopic section tau = 0.
 
     Parameters
@@ -366,24 +355,29 @@ def run(y0, V0, p, nper, opts, t_out, out):
     y0 : (N,) initial state.
     V0 : (N*m,) initial variational columns, column j at V0[N j: N j + N]; m
         = 0 for the state alone, N for the monodromy (V0 = I), 1 for one
-        tangent vector renormalised every period (out.growth[k] receives the
+        tangent vector renormalised every period (growth[k] receives the
         log of its growth over period k).
     p : the model's flat parameter array.
     nper : number of periods.
-    opts : `geardyn.kernel.layout.Settings`. With dpar >= 0 the last column
-        is the sensitivity to p[dpar], and out.V_end's last column is
+    settings : the fields of `geardyn.kernel.layout.Settings` in order, as
+        float64 (numba's dispatcher types plain arrays fastest). With dpar >=
+        0 the last column is the sensitivity to p[dpar], and V_end's last column is
         d strobe[-1] / d p[dpar] (for the frequency including the change of
         the end time nper T). err_all: control the error of the variational
         columns too.
-    t_out : sorted times (from tau = 0) at which the state is written to out.y_out.
-    out : `geardyn.kernel.layout.Outputs`; ev_* receive the first ev_t.size
-        crossings: time, (surface index, region before, region after), state.
+    t_out : sorted times (from tau = 0) at which the state is written to y_out.
+    strobe ... ev_x : the arrays of `geardyn.kernel.layout.Outputs`; ev_*
+        receive the first ev_t.size crossings: time, (surface index, region
+        before, region after), state.
 
     Returns
     -------
     status, accepted steps, crossings (all of them, also beyond ev_t.size).
-    out.strobe[k] is the state after k periods; out.V_end the final columns.
+    strobe[k] is the state after k periods; V_end the final columns.
     """
+    opts = Settings(settings[0], settings[1], settings[2], int(settings[3]), settings[4] != 0.0,
+                    settings[5] != 0.0, int(settings[6]))
+    out = Outputs(strobe, V_end, growth, stats, y_out, ev_t, ev_info, ev_x)
     ncol = 1 + V0.size // N
     n = N * ncol
     T = 2.0 * math.pi / p[OMEGA]
