@@ -19,6 +19,8 @@ import numpy as np
 from geardyn.models import Model, Surface, _excitation, _sdof_field
 from geardyn.params import GearParams, check_fields
 
+#: The 6-state model's defaults, which are this model's for the symbols they share.
+_SHARED = GearParams()
 _SLOTS = {"z33": _sdof_field.Z33, "fm": _sdof_field.FM, "b": _sdof_field.B,
           "omega": _sdof_field.OMEGA}
 
@@ -33,14 +35,14 @@ class SdofParams:
     tuple is harmonic j), as in `GearParams`.
     """
 
-    z33: float = 0.05
-    fm: float = 0.20
-    b: float = 0.1
-    omega: float = 1.5275
-    alpha: tuple[float, ...] = (0.20,)
-    phi: tuple[float, ...] = (0.0,)
-    fah: tuple[float, ...] = (0.05,)
-    psi: tuple[float, ...] = (math.pi,)
+    z33: float = _SHARED.z33
+    fm: float = _SHARED.fm
+    b: float = _SHARED.b
+    omega: float = _SHARED.omega
+    alpha: tuple[float, ...] = _SHARED.alpha
+    phi: tuple[float, ...] = _SHARED.phi
+    fah: tuple[float, ...] = _SHARED.fah
+    psi: tuple[float, ...] = _SHARED.psi
     _array: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
