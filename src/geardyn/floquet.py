@@ -57,7 +57,7 @@ def multiplier_kind(mu: complex) -> str:
 
 
 def floquet(monodromy: np.ndarray) -> Floquet:
-    """Floquet multipliers of a (6, 6) monodromy matrix, by decreasing modulus.
+    """Floquet multipliers of an (n, n) monodromy matrix, by decreasing modulus.
 
     Ties in modulus (a complex pair) put the positive imaginary part first, so
     the order is reproducible.
