@@ -28,10 +28,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from geardyn import models
-from geardyn.kernel import layout as L
 from geardyn.errors import ConvergenceError, GeardynError
 from geardyn.floquet import Floquet
 from geardyn.integrate import DEFAULT_TOL, Tolerances, flow, tangent_growth
+from geardyn.kernel import layout as L
 from geardyn.metrics import OrbitMetrics, label, metrics_from_stats
 from geardyn.params import GearParams
 from geardyn.shooting import Shot, ShootingOptions, shoot

@@ -27,10 +27,10 @@ import numpy as np
 from scipy.optimize import brentq
 
 from geardyn import models
-from geardyn.kernel import layout as L
 from geardyn.continuation import ContinuationOptions, Evaluation, OrbitProblem, correct
 from geardyn.floquet import Floquet, floquet
 from geardyn.integrate import flow
+from geardyn.kernel import layout as L
 from geardyn.metrics import OrbitMetrics, metrics_from_stats
 
 _CONTACT_GRAZING = {("min", -1): "contact-loss grazing", ("max", -1): "re-contact grazing",

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geardyn.errors import GeardynError
 from geardyn import models
+from geardyn.errors import GeardynError
 from geardyn.integrate import DEFAULT_TOL, Tolerances, flow
 from geardyn.params import GearParams
 

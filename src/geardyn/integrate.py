@@ -16,9 +16,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geardyn import _layout as L, models
-from geardyn.kernel import layout as KL
+from geardyn import _layout as L
+from geardyn import models
 from geardyn.errors import ConvergenceError, GeardynError
+from geardyn.kernel import layout as KL
 from geardyn.params import GearParams
 
 

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from geardyn import models
-from geardyn.kernel import layout as L
 from geardyn.integrate import DEFAULT_TOL, Tolerances, flow
+from geardyn.kernel import layout as L
 from geardyn.params import GearParams
 
 

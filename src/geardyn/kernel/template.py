@@ -34,11 +34,11 @@ import math
 
 import numpy as np
 
+from geardyn.kernel._cache import jit
 from geardyn.kernel.dop853 import (
     A, B, C, GLW, GLX, MAX_FACTOR, MIN_FACTOR, NDENSE, NS, NSUB, ROOT_TOL, SAFETY, D, dense,
     error_norm, extreme, first_crossing, illinois_rate_zero, region_of,
 )
-from geardyn.kernel._cache import jit
 from geardyn.kernel.layout import (
     MAX_STEPS, NOT_FINITE, OK, STEP_TOO_SMALL, ST_APART, ST_BACK, ST_DRIVE, ST_EXTREMA,
     ST_FORCE_MAX, ST_FORCE_MIN, ST_INT, ST_INT_SQ, ST_TIME, Outputs, Settings,

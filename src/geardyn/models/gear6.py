@@ -18,8 +18,7 @@ import math
 import numpy as np
 
 from geardyn import _layout
-from geardyn.models import Model, Surface
-from geardyn.models import _gear6_field
+from geardyn.models import Model, Surface, _gear6_field
 from geardyn.params import GearParams
 
 
