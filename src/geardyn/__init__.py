@@ -5,7 +5,8 @@ Which module owns what (each calls only the ones above it):
 ================ ============================================================
 ``params``       `GearParams`, the frozen, self-checking model parameters
 ``status``       `Status`, the one status type of flows, shots, attractors, map points
-``_kernels``     compiled numba code: the field, DOP853, crossing location
+``models``       the model descriptions (state, parameters, field, surfaces)
+``kernel``       compiled numba code, generic: DOP853, crossing location, statistics
 ``integrate``    `flow`: periods of the model, monodromy, crossings, statistics
 ``floquet``      multipliers, stability, critical kind
 ``shooting``     Poincare-Newton shooting for period-n orbits (`shoot`)

@@ -29,9 +29,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from geardyn import models
 from geardyn.errors import ConvergenceError, GeardynError
 from geardyn.floquet import Floquet
 from geardyn.integrate import DEFAULT_TOL, Tolerances, flow, tangent_growth
+from geardyn.kernel import layout as L
 from geardyn.metrics import OrbitMetrics, label, metrics_from_stats
 from geardyn.params import GearParams
 from geardyn.shooting import Shot, ShootingOptions, shoot
@@ -95,18 +97,8 @@ class Attractor:
 
 
 def static_equilibrium(params: GearParams) -> np.ndarray:
-    """Static equilibrium under the mean load with the teeth in drive-side contact.
-
-    With x2 = x4 = x6 = 0, k = 1 and no error excitation: f(x5, b) = fm, and
-    each bearing balances its preload plus its share of the mesh force.
-    """
-    p = params
-    x5 = p.b + p.fm
-    f1 = -(p.fb1 + p.k13 * p.fm) / p.k11 if p.k11 > 0 else 0.0
-    f3 = (p.fb2 + p.k23 * p.fm) / p.k22 if p.k22 > 0 else 0.0
-    x1 = f1 + math.copysign(p.b1, f1)
-    x3 = f3 + math.copysign(p.b2, f3)
-    return np.array([x1, 0.0, x3, 0.0, x5, 0.0])
+    """The model's static equilibrium under the mean load (teeth in drive-side contact)."""
+    return models.of(params).static_equilibrium(params)
 
 
 def detect_period(strobe: np.ndarray, max_period: int, tol: float) -> int | None:
@@ -131,7 +123,9 @@ def minimal_period(orbit_strobe: np.ndarray, tol: float = 1e-7) -> int:
 def at_minimal_period(params: GearParams, shot: Shot, shooting: ShootingOptions = ShootingOptions(),
                       tol: Tolerances = DEFAULT_TOL) -> Shot:
     """The same orbit shot at its minimal period (a period-2n orbit may have shrunk onto period n)."""
-    d = minimal_period(flow(params, shot.state, shot.period, tol=tol).raise_on_failure().strobe)
+    strobe = shot.strobe if shot.strobe is not None else flow(
+        params, shot.state, shot.period, tol=tol).raise_on_failure().strobe
+    d = minimal_period(strobe)
     return shot if d == shot.period else shoot(params, shot.state, d, options=shooting, tol=tol)
 
 
@@ -195,7 +189,8 @@ def find_attractor(params: GearParams, x0=None, *, options: AttractorOptions = A
 
 
 def _non_periodic(params, x, options, tol) -> Attractor:
-    lam, se, strobe, stats = _lyapunov_window(params, x, options.window, options.lyapunov_blocks, tol)
+    lam, se, strobe, stats = _lyapunov_window(params, x, options.window, options.lyapunov_blocks, tol,
+                                              threshold=options.chaos_threshold)
     metrics = metrics_from_stats(params, stats)
     kind, msg = classify_non_periodic(
         lam, se, options.chaos_threshold,
@@ -219,19 +214,57 @@ def lyapunov_exponent(params: GearParams, x0, periods: int, blocks: int = 10,
     return lam, se
 
 
-def _lyapunov_window(params, x0, periods, blocks, tol, stats=True):
-    """(exponent, standard error, section points, statistics) from one pass."""
-    v0 = np.array([0.3, -0.2, 0.25, 0.1, 0.8, -0.35])   # fixed, so results repeat
+def _lyapunov_window(params, x0, periods, blocks, tol, stats=True, threshold=None):
+    """(exponent, standard error, section points, statistics) of one window.
+
+    With a ``threshold`` the window stops early, after at least half of its
+    blocks, as soon as the exponent's 3-standard-error interval lies above
+    the threshold (CH), within it (QP) or below minus it (unresolved): the
+    class `classify_non_periodic` gives the full window then cannot differ
+    but by a 3-sigma event. The decision depends on the computed numbers
+    only, so it is as deterministic as the full window.
+    """
+    v = np.array(models.of(params).tangent_seed)   # fixed, so results repeat
     settle = max(periods // 10, 1)
-    status, strobe, growth, st = tangent_growth(params, x0, v0, settle + periods, tol, stats=stats)
+    per_block = periods // blocks
+    if threshold is None:
+        status, strobe, growth, st, _ = tangent_growth(params, x0, v, settle + periods, tol, stats)
+        _check_growth(status, growth[settle:])
+        lam, se = _block_estimate(growth[settle:], blocks, params.period)
+        return lam, se, strobe[settle:], st
+    first = settle + per_block * max(blocks // 2, 2)
+    status, strobe, growth, st, v = tangent_growth(params, x0, v, first, tol, stats)
+    _check_growth(status, growth[settle:])
+    n = len(growth) - settle
+    while True:
+        lam, se = _block_estimate(growth[settle:], n // per_block, params.period)
+        if n >= per_block * blocks or _decided(lam, se, threshold):
+            return lam, se, strobe[settle:], st
+        status, more, g, st_more, v = tangent_growth(params, strobe[-1], v, per_block, tol, stats)
+        _check_growth(status, g)
+        strobe, growth = np.concatenate([strobe, more[1:]]), np.concatenate([growth, g])
+        st = L.merge_stats(st, st_more) if stats else st
+        n += per_block
+
+
+def _check_growth(status, growth):
+    """Raise when the tangent growth cannot give an exponent (a failed flow, a non-finite growth)."""
     if not status.success:
         raise ConvergenceError(f"the Lyapunov exponent could not be computed: integration failed: "
                                f"{MESSAGES[status]}")
-    g = growth[settle:]
-    if not np.all(np.isfinite(g)):
+    if not np.all(np.isfinite(growth)):
         raise ConvergenceError("the Lyapunov exponent could not be computed: the tangent growth "
                                "is not finite")
+
+
+def _block_estimate(g, blocks, period):
+    """Exponent of the log growths g and its standard error from ``blocks`` equal blocks."""
     per_block = len(g) // blocks
-    est = g[: per_block * blocks].reshape(blocks, per_block).sum(axis=1) / (per_block * params.period)
-    lam = float(g.sum() / (len(g) * params.period))
-    return lam, float(est.std(ddof=1) / math.sqrt(blocks)), strobe[settle:], st
+    est = g[: per_block * blocks].reshape(blocks, per_block).sum(axis=1) / (per_block * period)
+    lam = float(g.sum() / (len(g) * period))
+    return lam, float(est.std(ddof=1) / math.sqrt(blocks))
+
+
+def _decided(lam, se, threshold) -> bool:
+    """The class is decided: the 3-sigma interval of lam is above, inside or below +-threshold."""
+    return lam - 3 * se > threshold or abs(lam) + 3 * se < threshold or lam + 3 * se < -threshold

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from geardyn import __version__
+from geardyn import __version__, models
 from geardyn.errors import GeardynError
 from geardyn.params import GearParams
 from geardyn.status import flag_attrs
@@ -112,7 +112,9 @@ class Interrupted(GeardynError):
 def _line_task(params: dict, b: float, omegas: np.ndarray, direction: str, method: str,
                options: dict):
     """One line (picklable, for worker processes and Dask)."""
-    base = GearParams.from_mapping({k: v for k, v in params.items() if k not in ("b", "omega")})
+    model = models.get(params.get("model", "gear6"))
+    base = model.params_class.from_mapping(
+        {k: v for k, v in params.items() if k not in ("b", "omega", "model")})
     order = omegas if direction == "up" else omegas[::-1]
     line = [base.replace(b=float(b), omega=float(w)) for w in order]
     out = METHODS[method](line, MapOptions(**options))
@@ -123,7 +125,7 @@ def _line_task(params: dict, b: float, omegas: np.ndarray, direction: str, metho
 
 def _attrs(params, omega, b, method, sweep, options) -> dict:
     fixed = {k: v for k, v in params.as_dict().items() if k not in ("b", "omega")}  # the axes
-    return {"params": json.dumps(fixed, sort_keys=True),
+    return {"model": models.of(params).name, "params": json.dumps(fixed, sort_keys=True),
             "omega_grid": omega.text(), "b_grid": b.text(), "method": method, "sweep": sweep,
             "options": json.dumps(dataclasses.asdict(options), sort_keys=True)}
 
@@ -133,14 +135,15 @@ def _empty_dataset(omega, b, sweeps, attrs):
 
     shape = (len(sweeps), b.count, omega.count)
     dims = ("sweep", "b", "omega")
+    components = models.get(attrs["model"]).state_names
     data = {}
     for f, (dtype, fill) in FIELDS.items():
         extra = VECTOR_FIELDS.get(f)
-        data[f] = ((*dims, extra[0]) if extra else dims,
-                   np.full((*shape, extra[1]) if extra else shape, fill, dtype=dtype))
+        data[f] = ((*dims, extra) if extra else dims,
+                   np.full((*shape, len(components)) if extra else shape, fill, dtype=dtype))
     data["done"] = (("sweep", "b"), np.zeros(shape[:2], dtype=bool))
     ds = xr.Dataset(data, coords={"sweep": list(sweeps), "b": b.values, "omega": omega.values,
-                                  "component": [f"x{c}" for c in range(1, 7)]},
+                                  "component": list(components)},
                     attrs={**attrs, "geardyn_version": __version__})
     for name in ds.variables:
         ds[name].attrs.update(long_name=_LONG_NAMES[name], units="1")
@@ -199,7 +202,8 @@ def read_settings(store: str | Path) -> dict:
         raise GeardynError(f"{str(store)!r} is not a geardyn map store")
     attrs = json.loads((store / ".zattrs").read_text())
     try:
-        return {"params": GearParams.from_mapping(json.loads(attrs["params"])),
+        cls = models.get(attrs.get("model", "gear6")).params_class
+        return {"params": cls.from_mapping(json.loads(attrs["params"])),
                 "omega": Axis.parse("omega", attrs["omega_grid"]),
                 "b": Axis.parse("b", attrs["b_grid"]), "method": attrs["method"],
                 "sweep": attrs["sweep"], "options": MapOptions(**json.loads(attrs["options"]))}
@@ -263,8 +267,8 @@ def _open_or_create(store: Path, omega, b, sweeps, attrs, resume: bool, overwrit
         shutil.rmtree(store)
     ds = _empty_dataset(omega, b, sweeps, attrs)
     encoding = {v: {"chunks": (1, 1, omega.count)} for v in FIELDS}
-    for f, (_, length) in VECTOR_FIELDS.items():
-        encoding[f] = {"chunks": (1, 1, omega.count, length)}
+    for f in VECTOR_FIELDS:
+        encoding[f] = {"chunks": (1, 1, omega.count, ds.sizes["component"])}
     encoding["done"] = {"chunks": (1, 1)}
     # Zarr format 2: fixed-width strings (motion, label, status) have a
     # specification there, so other Zarr readers can open the store. The
@@ -279,7 +283,7 @@ def _write_line(store: Path, k: int, j: int, line: dict, omega_count: int):
 
     dims = ("sweep", "b", "omega")
     region = {"sweep": slice(k, k + 1), "b": slice(j, j + 1), "omega": slice(0, omega_count)}
-    part = xr.Dataset({f: (dims + ((VECTOR_FIELDS[f][0],) if f in VECTOR_FIELDS else ()),
+    part = xr.Dataset({f: (dims + ((VECTOR_FIELDS[f],) if f in VECTOR_FIELDS else ()),
                            np.asarray(line[f], dtype=dtype)[None, None, :])
                        for f, (dtype, _) in FIELDS.items()})
     part.to_zarr(store, region=region, consolidated=False)
@@ -333,7 +337,11 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
             ds = _empty_dataset(omega, b, sweeps, attrs)
             done = np.zeros((len(sweeps), b.count), dtype=bool)
         todo = [(k, j) for k in range(len(sweeps)) for j in range(b.count) if not done[k, j]]
-        pdict, odict, om = params.as_dict(), dataclasses.asdict(options), omega.values
+        # Compile (or load) the model's kernel here, once: forked workers inherit
+        # it and spawned ones load it from the cache instead of compiling it each.
+        models.of(params).warm_up()
+        pdict = {**params.as_dict(), "model": models.of(params).name}
+        odict, om = dataclasses.asdict(options), omega.values
 
         def task(k, j):
             return pdict, float(b.values[j]), om, sweeps[k], method, odict

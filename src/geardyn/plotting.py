@@ -19,6 +19,7 @@ from matplotlib.patches import Patch, PathPatch
 from matplotlib.path import Path as MplPath
 from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter, NullLocator
 
+from geardyn import models
 from geardyn.attractor import Attractor
 from geardyn.integrate import flow
 from geardyn.params import GearParams
@@ -77,7 +78,10 @@ def draw_point(params: GearParams, att: Attractor, periods_shown: int | None = N
     n = att.period if isinstance(att.period, int) else (periods_shown or 12)
     t = np.linspace(0.0, n * params.period, _SAMPLES * n + 1)
     fl = flow(params, att.state, n, t_eval=t, max_events=10_000).raise_on_failure()
-    x5, x6 = fl.x[:, 4], fl.x[:, 5]
+    model = models.of(params)
+    surf = model.surfaces[model.contact]
+    c, v = surf.component, surf.rate     # x5, x6 of the 6-state model
+    x5, x6 = fl.x[:, c], fl.x[:, v]
     pad = 0.08 * (x5.max() - x5.min() + 1e-9)
     x5_range = (min(x5.min(), -params.b) - pad, max(x5.max(), params.b) + pad)
 
@@ -85,8 +89,8 @@ def draw_point(params: GearParams, att: Attractor, periods_shown: int | None = N
     ax = axes[0, 0]
     _shade_backlash(ax, params.b)
     ax.plot(t, x5, color="k", lw=1.0)
-    mesh = fl.crossings.clearance == 2
-    ax.plot(fl.crossings.time[mesh], fl.crossings.state[mesh, 4], "o", ms=3, color="tab:blue")
+    mesh = fl.crossings.clearance == model.contact
+    ax.plot(fl.crossings.time[mesh], fl.crossings.state[mesh, c], "o", ms=3, color="tab:blue")
     ax.set(xlim=(t[0], t[-1]), ylim=x5_range, xlabel=r"$\tau$", ylabel=r"$x_5$ (dynamic transmission error)",
            title=f"time history over {n} forcing period{'s' if n > 1 else ''}")
 
@@ -94,11 +98,11 @@ def draw_point(params: GearParams, att: Attractor, periods_shown: int | None = N
     _shade_backlash(ax, params.b, horizontal=False)
     ax.plot(x5, x6, color="k", lw=0.9)
     shown = fl.x[::_SAMPLES]   # the section points of the stretch drawn (samples at tau = k T)
-    ax.plot(shown[:, 4], shown[:, 5], "o", ms=4, color="tab:red", zorder=3)
+    ax.plot(shown[:, c], shown[:, v], "o", ms=4, color="tab:red", zorder=3)
     ax.set(xlim=x5_range, xlabel=r"$x_5$", ylabel=r"$x_6 = x_5'$", title="phase portrait")
 
     ax = axes[1, 0]
-    ax.plot(att.strobe[:, 4], att.strobe[:, 5], ".", ms=3 if len(att.strobe) > 50 else 8, color="tab:red")
+    ax.plot(att.strobe[:, c], att.strobe[:, v], ".", ms=3 if len(att.strobe) > 50 else 8, color="tab:red")
     ax.set(xlabel=r"$x_5$", ylabel=r"$x_6$",
            title=rf"Poincare section $\tau = 0$ mod $T$ ({len(att.strobe)} point"
                  f"{'s' if len(att.strobe) > 1 else ''})")
@@ -237,7 +241,8 @@ def draw_diagram(d):
     kinds = set()
     for bif in d.bifurcations:
         marker, colour, _ = BIFURCATION_STYLE[bif.type]
-        ax.plot(bif.value, bif.state[4], marker, ms=6, mfc="none" if bif.type == "grazing" else colour,
+        x5 = bif.state[models.of(d.params).contact_component]
+        ax.plot(bif.value, x5, marker, ms=6, mfc="none" if bif.type == "grazing" else colour,
                 mec=colour, mew=1.3, zorder=5)
         kinds.add(bif.type)
         for axk in axes[1:]:

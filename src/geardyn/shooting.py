@@ -51,6 +51,7 @@ class Shot:
     iterations: int
     monodromy: np.ndarray | None
     floquet: Floquet | None
+    strobe: np.ndarray | None = None    # the n + 1 section points from ``state``, when computed
 
     @property
     def success(self) -> bool:
@@ -72,27 +73,28 @@ def shoot(params: GearParams, guess, period: int = 1, *,
     n = int(period)
     x = np.array(guess, dtype=float)
     G, M, fl = _residual(params, x, n, tol)
+    strobe = fl.strobe
     if G is None:
         return Shot(fl.status, f"integration failed: {fl.message}", x, n, np.inf, 0, None, None)
     res = float(np.max(np.abs(G)))
     for it in range(options.max_iter + 1):
         if res <= options.residual:
             return Shot(Status.OK, f"residual {res:.1e} after {it} Newton steps", x, n, res, it,
-                        M, floquet(M))
+                        M, floquet(M), strobe)
         if it == options.max_iter:
             break
-        dx = np.linalg.lstsq(M - np.eye(6), -G, rcond=None)[0]
+        dx = np.linalg.lstsq(M - np.eye(x.size), -G, rcond=None)[0]
         lam = 1.0
         for _ in range(options.max_backtracks + 1):
             x_try = x + lam * dx
-            G_try, M_try, _ = _residual(params, x_try, n, tol)
+            G_try, M_try, fl_try = _residual(params, x_try, n, tol)
             if G_try is not None and np.max(np.abs(G_try)) < max(res, 10 * options.residual):
                 break
             lam *= 0.5
         else:
             return Shot(Status.LINE_SEARCH_FAILED, f"line search failed at residual {res:.1e}; "
                         "try a better guess or another period", x, n, res, it, M, floquet(M))
-        x, G, M = x_try, G_try, M_try
+        x, G, M, strobe = x_try, G_try, M_try, fl_try.strobe
         res = float(np.max(np.abs(G)))
     return Shot(Status.NOT_CONVERGED, f"no convergence in {options.max_iter} Newton steps "
                 f"(residual {res:.1e}); try a better guess or another period", x, n, res,
