@@ -21,6 +21,7 @@ from geardyn.attractor import (AttractorOptions, PERIODIC, find_attractor, perio
 from geardyn.errors import GeardynError
 from geardyn.integrate import flow
 from geardyn.params import HARMONIC_FIELDS, GearParams
+from geardyn.physical import add_convert_command, add_gear_options, gear_base
 from geardyn.shooting import shoot_or_raise
 
 _IMPACT_WORDS = {0: "no impact", 1: "single-sided impact", 2: "double-sided impact"}
@@ -62,6 +63,7 @@ def build_parser() -> argparse.ArgumentParser:
     point.add_argument("--max-period", type=int, default=32, metavar="N", help="largest period detected (32)")
     point.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     point.add_argument("--plot", metavar="FILE", help="write the figure (.png, .pdf or .svg)")
+    add_gear_options(point)
     point.set_defaults(run=_cmd_point)
 
     diag = sub.add_parser("diagram", help="bifurcation diagram along one parameter (continuation + brute force)")
@@ -81,6 +83,7 @@ def build_parser() -> argparse.ArgumentParser:
                       help="figure file (figures/diagram.png; .pdf/.svg for vector)")
     diag.add_argument("--out", metavar="FILE", help="save branches and sweeps (.nc NetCDF or .csv)")
     diag.add_argument("--json", action="store_true", help="print branches and bifurcations as JSON")
+    add_gear_options(diag, speed_range=True)
     diag.set_defaults(run=_cmd_diagram)
 
     mp_ = sub.add_parser("map", help="(Omega, b) map of motion, impact, DC1, DC2, DLC, RMS (the main job)")
@@ -114,6 +117,7 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("store", help="Zarr store written by geardyn map")
     ex.add_argument("out", help="NetCDF file (.nc)")
     ex.set_defaults(run=_cmd_export)
+    add_convert_command(sub)
     return parser
 
 
@@ -143,7 +147,7 @@ def parse_range(name: str, text: str, count: bool = False):
 
 def params_from_args(args, ranges: dict | None = None) -> GearParams:
     """Parameters from --params and the options; options given as ranges go into ``ranges``."""
-    base = GearParams.from_toml(args.params) if args.params else GearParams()
+    base = gear_base(args) or (GearParams.from_toml(args.params) if args.params else GearParams())
     given = {}
     for name in _param_fields():
         value = getattr(args, name)
@@ -188,10 +192,17 @@ def _cmd_point(args) -> int:
     if args.plot:
         from geardyn.plotting import point_figure
         point_figure(params, att, args.plot)
+    physical = None
+    if getattr(args, "gear_pair", None) is not None:
+        from geardyn.physical import physical_record
+        physical = physical_record(args.gear_pair.scales(), params, att.metrics)
     if args.json:
-        print(json.dumps(point_record(params, att)))
+        print(json.dumps(point_record(params, att) | ({"physical": physical} if physical else {})))
     else:
         print(point_table(params, att))
+        if physical:
+            from geardyn.physical import physical_table
+            print(physical_table(physical))
         if args.plot:
             print(f"figure written to {args.plot}")
     return 0
@@ -289,7 +300,9 @@ def _cmd_diagram(args) -> int:
     if args.out:
         save_diagram(d, args.out)
     if args.json:
-        print(json.dumps(diagram_record(d)))
+        from geardyn.physical import diagram_physical
+        physical = diagram_physical(args, d)
+        print(json.dumps(diagram_record(d) | ({"physical": physical} if physical else {})))
     else:
         print(diagram_table(d))
         print(f"figure written to {path}" + (f"; branches saved to {args.out}" if args.out else ""))

@@ -1,0 +1,134 @@
+"""Physical units on the command line: ``--gear FILE``, ``--speed-rpm``, ``geardyn convert``.
+
+The glue between `geardyn.cli` and `geardyn.gearpair`: options, the base
+parameters of a gear-pair file, and the ``physical`` part of the results
+(DTE in metres, mesh force in newtons, speed in rpm, mesh frequency in Hz).
+Nothing here is imported (and pint is not loaded) unless ``--gear`` is used.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+from geardyn.errors import GeardynError
+
+
+def add_gear_options(cmd, speed_range: bool = False) -> None:
+    """--gear FILE and --speed-rpm (a value, or START:STOP with ``speed_range``)."""
+    group = cmd.add_argument_group("physical units (docs/physical.md)")
+    group.add_argument("--gear", metavar="FILE", help="gear-pair TOML file in physical units "
+                       "(instead of --params; dimensionless options still override it)")
+    group.add_argument("--speed-rpm", metavar="N" + (" or START:STOP" if speed_range else ""),
+                       help="pinion speed in rpm (needs --gear; sets Omega)"
+                       + ("; START:STOP makes it the diagram's parameter" if speed_range else ""))
+
+
+def gear_base(args):
+    """The base `GearParams` of ``--gear`` (None without it); --speed-rpm becomes Omega.
+
+    A speed range START:STOP turns into the range of --omega. The pair is
+    kept on ``args.gear_pair`` for the physical results.
+    """
+    gear, speed = getattr(args, "gear", None), getattr(args, "speed_rpm", None)
+    if gear is None:
+        if speed is not None:
+            raise GeardynError("--speed-rpm needs --gear FILE (the pair's teeth and natural frequency)")
+        return None
+    if getattr(args, "params", None):
+        raise GeardynError("--gear and --params exclude each other (give the pair in one file)")
+    if speed is not None and getattr(args, "omega", None) is not None:
+        raise GeardynError("--speed-rpm and --omega exclude each other (both set the speed)")
+    from geardyn.gearpair import GearPair
+
+    pair = GearPair.from_toml(gear)
+    args.gear_pair = pair
+    if speed is None:
+        return pair.params()
+    if ":" in speed:
+        from geardyn.cli import parse_range
+        lo, hi = parse_range("speed-rpm", speed)
+        args.speed_range = (lo, hi)
+        params = pair.params(lo)      # both ends checked for absurd values
+        args.omega = f"{params.omega!r}:{pair.params(hi).omega!r}"
+        return params
+    return pair.params(_number("--speed-rpm", speed))
+
+
+def _number(name: str, text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise GeardynError(f"{name}: expected a number, got {text!r}") from None
+
+
+def physical_record(scales, params, metrics) -> dict:
+    """The ``physical`` key of ``geardyn point --json``: the attractor in SI units.
+
+    DTE = L x5; the mesh force is the elastic force k_m k(t) f(y3, b_h) (the
+    one the DLC measures), its maximum = DLC fm k_m L; the static mesh force
+    is F_m = fm k_m L.
+    """
+    static = params.fm * scales.force
+    peak = metrics.dlc * static if math.isfinite(metrics.dlc) else None
+    return {"speed_rpm": scales.speed_rpm(params.omega),
+            "mesh_frequency_hz": scales.mesh_frequency_hz(params.omega),
+            "dte_rms_m": metrics.rms * scales.length, "dte_min_m": metrics.x5_min * scales.length,
+            "dte_max_m": metrics.x5_max * scales.length,
+            "max_mesh_force_n": peak, "static_mesh_force_n": static, "scales": scales.as_dict()}
+
+
+def physical_table(rec: dict) -> str:
+    """The physical lines of the ``geardyn point`` table."""
+    um = 1e6
+    peak = "n/a" if rec["max_mesh_force_n"] is None else f"{rec['max_mesh_force_n']:.6g} N"
+    return "\n".join([
+        f"  speed           {rec['speed_rpm']:.6g} rpm   (mesh frequency {rec['mesh_frequency_hz']:.6g} Hz)",
+        f"  DTE             RMS {rec['dte_rms_m'] * um:.6g} um   in [{rec['dte_min_m'] * um:.6g}, "
+        f"{rec['dte_max_m'] * um:.6g}] um",
+        f"  mesh force      max {peak}   (static {rec['static_mesh_force_n']:.6g} N)"])
+
+
+def diagram_physical(args, d) -> dict | None:
+    """The ``physical`` key of ``geardyn diagram --json`` with --gear: the Omega values in rpm."""
+    pair = getattr(args, "gear_pair", None)
+    if pair is None:
+        return None
+    s = pair.scales()
+    out = {"scales": s.as_dict(), "pair": pair.as_dict()}
+    if d.parameter == "omega":
+        out["speed_rpm"] = {
+            "range": [s.speed_rpm(d.lo), s.speed_rpm(d.hi)],
+            "branches": [[s.speed_rpm(w) for w in b.column("values")] for b in d.branches],
+            "bifurcations": [s.speed_rpm(b.value) for b in d.bifurcations]}
+    return out
+
+
+# -- geardyn convert -----------------------------------------------------------------
+def add_convert_command(sub) -> None:
+    cmd = sub.add_parser("convert", help="a gear-pair file in physical units -> dimensionless parameters")
+    add_gear_options(cmd)
+    cmd.add_argument("--json", action="store_true", help="print one JSON object {params, scales}")
+    cmd.set_defaults(run=_cmd_convert, params=None)
+
+
+def _cmd_convert(args) -> int:
+    if args.gear is None:
+        raise GeardynError("convert: --gear FILE is required")
+    params = gear_base(args)
+    pair, scales = args.gear_pair, args.gear_pair.scales()
+    speed = scales.speed_rpm(params.omega) if args.speed_rpm is not None or pair.speed is not None else None
+    if args.json:
+        print(json.dumps({"params": params.as_dict(), "scales": scales.as_dict(), "speed_rpm": speed}))
+        return 0
+    lines = [f"geardyn convert   {args.gear}", "", "  scales"]
+    lines += [f"    {k:24s} {v:.9g}" for k, v in zip(
+        ("omega_n (rad/s)", "length (m)", "time (s)", "force (N)", "mesh freq. (rad/s per rpm)"),
+        scales.as_dict().values())]
+    lines.append(f"    natural frequency        {scales.omega_n / (2 * math.pi):.6g} Hz; Omega = 1 at "
+                 f"{scales.speed_rpm(1.0):.6g} rpm")
+    lines += ["", "  dimensionless parameters" + ("" if speed is not None else
+                                                   "   (no speed given: omega is the default)")]
+    lines += [f"    {k:6s} {v}" for k, v in params.as_dict().items()]
+    print("\n".join(lines))
+    return 0
