@@ -13,7 +13,7 @@ import math
 
 from geardyn import geometry
 from geardyn.errors import ParameterError
-from geardyn.gearpair import Gear, GearPair, Mesh
+from geardyn.gearpair import Gear, GearPair, Mesh, _check
 from geardyn.units import si
 
 #: The keys of each table and the kind of value each takes (`geardyn.units.KINDS`).
@@ -124,7 +124,7 @@ def _body(name: str, gear: dict, mesh: dict, alpha: float) -> dict:
         out["base_radius"] = geometry.base_radius(mesh["module"], z, alpha)
     if "mass" in gear and "inertia" in gear:
         out.update(mass=gear["mass"], inertia=gear["inertia"])
-        return out
+        return _positive(name, out)
     what = f"{name}.{'inertia' if 'mass' in gear else 'mass'}"
     _need(mesh, "module", what)
     _need(mesh, "face_width", what)
@@ -134,13 +134,21 @@ def _body(name: str, gear: dict, mesh: dict, alpha: float) -> dict:
         raise ParameterError(f"{name}.bore = {bore!r} m: must be below the reference diameter {diameter!r} m")
     mass, inertia = geometry.disc(diameter, bore, mesh["face_width"], gear.get("density", geometry.STEEL_DENSITY))
     out.update(mass=gear.get("mass", mass), inertia=gear.get("inertia", inertia))
-    return out
+    return _positive(name, out)
+
+
+def _positive(name: str, body: dict) -> dict:
+    """The values that w_n is computed from must be checked before it is."""
+    for key in ("mass", "inertia", "base_radius"):
+        _check(f"{name}.{key}", body[key], positive=True)
+    return body
 
 
 def _mesh_stiffness(mesh: dict, z1: int, z2: int, alpha: float) -> float:
     if "stiffness" in mesh:
         if "stiffness_per_width" in mesh:
             raise ParameterError("mesh.stiffness: give stiffness or stiffness_per_width, not both")
+        _check("mesh.stiffness", mesh["stiffness"], positive=True)
         return mesh["stiffness"]
     _need(mesh, "face_width", "mesh.stiffness")
     if "stiffness_per_width" in mesh:

@@ -294,5 +294,5 @@ def _refuse_absurd(values: dict, speed_key: str, scales: Scales) -> None:
     for name, v, key in checks:
         if abs(v) > RATIO_MAX:
             raise ParameterError(
-                f"{key}: gives {name} = {v:.6g}, more than {RATIO_MAX:g} times the length scale "
-                f"L = {scales.length:.6g} m (a units slip? or set [scale] length)")
+                f"{key}: gives {name} = {v:.6g} > {RATIO_MAX:g}, in units of the length scale "
+                f"L = {scales.length:.6g} m (a units slip? else set a larger [scale] length)")
