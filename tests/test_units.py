@@ -10,11 +10,13 @@ import pytest
 from scipy.integrate import quad
 
 from geardyn import geometry
+from geardyn.attractor import find_attractor
 from geardyn.cli import main
 from geardyn.errors import ParameterError
 from geardyn.gearfile import pair_from_mapping
 from geardyn.gearpair import Gear, GearPair, Mesh
 from geardyn.params import GearParams
+from geardyn.physical import physical_record
 from geardyn.units import si
 
 PAIR = Path(__file__).parents[1] / "examples" / "pair.toml"
@@ -28,8 +30,8 @@ def article_pair() -> GearPair:
     c_m = 2 z33 m_e w_n = 0.1 (z13 = 0.1 / 8 = 0.0125); F_m = fm k_m L = 0.2 N = T1 / r1;
     F_b = fb m1 L w_n^2 = 0.4 N; b_h = 0.1 m; e_1 = 0.05 m.
     """
-    body = dict(mass=4.0, inertia=2.0, base_radius=1.0, bearing_stiffness=5.0, bearing_damping=0.16,
-                bearing_preload=0.4)
+    body = {"mass": 4.0, "inertia": 2.0, "base_radius": 1.0, "bearing_stiffness": 5.0,
+            "bearing_damping": 0.16, "bearing_preload": 0.4}
     mesh = Mesh(stiffness=1.0, damping=0.1, backlash=0.1, stiffness_variation=(0.2,), stiffness_phase=(0.0,),
                 error_amplitude=(0.05,), error_phase=(math.pi,))
     # Omega = z1 n 2 pi / 60 / w_n = 1.5275
@@ -65,7 +67,7 @@ def _flat(d, prefix=""):
     return out
 
 
-@pytest.mark.parametrize("speed_rpm", [2700.0, 4624.4, 6600.0])
+@pytest.mark.parametrize("speed_rpm", [2400.0, 3439.0, 6000.0])
 def test_round_trip_physical_dimensionless_physical(speed_rpm):
     pair = GearPair.from_toml(PAIR).replace(speed=speed_rpm * 2 * math.pi / 60)
     pair = pair.replace(pinion=dataclasses.replace(pair.pinion, bearing_clearance=3e-6),
@@ -73,9 +75,9 @@ def test_round_trip_physical_dimensionless_physical(speed_rpm):
     params, scales = pair.params(), pair.scales()
     # the inverse reads only the bodies and L: give it a pair whose every other value is wrong
     bodies_only = pair.replace(mesh=Mesh(stiffness=1.0), torque=1.0, speed=None,
-                               pinion=Gear("pinion", 30, pair.pinion.mass, pair.pinion.inertia,
+                               pinion=Gear("pinion", 60, pair.pinion.mass, pair.pinion.inertia,
                                            pair.pinion.base_radius, 7.0),
-                               gear=Gear("gear", 60, pair.gear.mass, pair.gear.inertia,
+                               gear=Gear("gear", 120, pair.gear.mass, pair.gear.inertia,
                                          pair.gear.base_radius, 7.0))
     back = bodies_only.with_params(params, omega_n=scales.omega_n)
     want, got = _flat(pair.as_dict()), _flat(back.as_dict())
@@ -85,7 +87,7 @@ def test_round_trip_physical_dimensionless_physical(speed_rpm):
     # results: speed <-> Omega, and the scales of lengths, forces, times
     assert scales.speed_rpm(scales.omega(speed_rpm)) == pytest.approx(speed_rpm, rel=1e-14)
     assert scales.omega(speed_rpm) == pytest.approx(params.omega, rel=1e-14)
-    assert scales.mesh_frequency_hz(params.omega) == pytest.approx(30 * speed_rpm / 60, rel=1e-13)
+    assert scales.mesh_frequency_hz(params.omega) == pytest.approx(60 * speed_rpm / 60, rel=1e-13)
     assert scales.force == pytest.approx(pair.mesh.stiffness * pair.length, rel=1e-15)
     assert scales.time * scales.omega_n == pytest.approx(1.0, rel=1e-15)
 
@@ -159,12 +161,12 @@ def test_bad_files_are_refused_naming_the_key(changes, message):
 
 
 @pytest.mark.parametrize("changes, speed, message", [
-    ({}, 40000.0, r"--speed-rpm: the speed gives Omega = 12.1"),
+    ({}, 40000.0, r"--speed-rpm: the speed gives Omega = 13.37"),
     ({"load.speed": "40000 rpm"}, None, r"load.speed: the speed gives Omega"),
-    ({"mesh.backlash": "10 mm"}, None, r"mesh.backlash: gives b = 200"),
-    ({"pinion.bearing_clearance": "6 mm"}, None, r"pinion.bearing_clearance: gives b1 = 120"),
-    ({"mesh.error_amplitude": ["2 um", "1 cm"]}, None, r"mesh.error_amplitude: gives fah = 200"),
-    ({"load.torque": "300 kN m"}, None, r"load.torque: gives fm = 125.66"),
+    ({"mesh.backlash": "10 mm"}, None, r"mesh.backlash: gives b = 285.7"),
+    ({"pinion.bearing_clearance": "6 mm"}, None, r"pinion.bearing_clearance: gives b1 = 171.4"),
+    ({"mesh.error_amplitude": ["2 um", "1 cm"]}, None, r"mesh.error_amplitude: gives fah = 285.7"),
+    ({"load.torque": "300 kN m"}, None, r"load.torque: gives fm = 156.2"),
 ])
 def test_absurd_dimensionless_values_name_the_physical_input(changes, speed, message):
     pair = pair_from_mapping(gear_file(**changes))
@@ -204,8 +206,8 @@ def test_iso_mesh_stiffness_is_in_isos_range_for_standard_pairs():
 
 def test_example_pair_resolves_its_helpers():
     pair = GearPair.from_toml(PAIR)
-    assert pair.pinion.base_radius == pytest.approx(geometry.base_radius(4e-3, 30, math.radians(20)))
-    assert pair.mesh.stiffness == pytest.approx(geometry.iso_mesh_stiffness(30, 60, math.radians(20), 0.04))
+    assert pair.pinion.base_radius == pytest.approx(geometry.base_radius(2e-3, 60, math.radians(20)))
+    assert pair.mesh.stiffness == pytest.approx(geometry.iso_mesh_stiffness(60, 120, math.radians(20), 0.04))
     # damping ratios are those of the model: z11 = c_b1 / (2 m1 w_n), z33 = c_m / (2 m_e w_n)
     params = pair.params()
     assert (params.z11, params.z22, params.z33) == pytest.approx((0.02, 0.02, 0.05), rel=1e-14)
@@ -220,7 +222,7 @@ def test_convert_json(capsys):
     pair = GearPair.from_toml(PAIR)
     assert set(out) >= {"params", "scales"}
     assert set(out["params"]) == set(GearParams().as_dict())
-    assert out["params"]["omega"] == pytest.approx(30 * 4000 * 2 * math.pi / 60 / pair.omega_n, rel=1e-14)
+    assert out["params"]["omega"] == pytest.approx(60 * 4000 * 2 * math.pi / 60 / pair.omega_n, rel=1e-14)
     assert out["scales"] == pytest.approx(pair.scales().as_dict(), rel=1e-15)
     assert set(out["scales"]) == {"omega_n", "length", "time", "force", "mesh_frequency_per_rpm"}
     assert main(["convert", "--gear", str(PAIR)]) == 0
@@ -228,17 +230,17 @@ def test_convert_json(capsys):
 
 
 def test_point_physical_key(capsys):
-    assert main(["point", "--gear", str(PAIR), "--speed-rpm", "4624.4", "--b", "0.1", "--json"]) == 0
+    assert main(["point", "--gear", str(PAIR), "--speed-rpm", "3439", "--b", "0.1", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     ph, sc = out["physical"], GearPair.from_toml(PAIR).scales()
     assert out["label"] == "2/1"
-    assert ph["speed_rpm"] == pytest.approx(4624.4, rel=1e-14)
-    assert ph["mesh_frequency_hz"] == pytest.approx(30 * 4624.4 / 60, rel=1e-13)
+    assert ph["speed_rpm"] == pytest.approx(3439.0, rel=1e-14)
+    assert ph["mesh_frequency_hz"] == pytest.approx(60 * 3439.0 / 60, rel=1e-13)
     assert ph["dte_max_m"] == pytest.approx(out["x5_max"] * sc.length, rel=1e-15)
     assert ph["dte_min_m"] == pytest.approx(out["x5_min"] * sc.length, rel=1e-15)
     assert ph["dte_rms_m"] == pytest.approx(out["rms"] * sc.length, rel=1e-15)
     assert ph["max_mesh_force_n"] == pytest.approx(out["dlc"] * ph["static_mesh_force_n"], rel=1e-15)
-    assert ph["static_mesh_force_n"] == pytest.approx(450 / GearPair.from_toml(PAIR).pinion.base_radius)
+    assert ph["static_mesh_force_n"] == pytest.approx(400 / GearPair.from_toml(PAIR).pinion.base_radius)
 
 
 @pytest.mark.parametrize("argv, message", [
@@ -255,3 +257,31 @@ def test_cli_mistakes_are_one_line(capsys, argv, message):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.startswith("geardyn: error: ") and message in err and err.count("\n") == 1
+
+
+def test_diagram_speed_range_in_rpm(capsys, tmp_path):
+    argv = ["diagram", "--gear", str(PAIR), "--speed-rpm", "2500:2900", "--b", "0.1", "--brute", "0",
+            "--json", "--plot", str(tmp_path / "d.png")]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    sc = GearPair.from_toml(PAIR).scales()
+    assert out["parameter"] == "omega"
+    assert out["range"] == pytest.approx([sc.omega(2500), sc.omega(2900)], rel=1e-15)
+    rpm = out["physical"]["speed_rpm"]
+    assert rpm["range"] == pytest.approx([2500, 2900], rel=1e-14)
+    for branch, speeds in zip(out["branches"], rpm["branches"]):
+        assert speeds == pytest.approx([sc.speed_rpm(w) for w in branch["values"]], rel=1e-15)
+    assert out["physical"]["scales"] == pytest.approx(sc.as_dict(), rel=1e-15)
+
+
+def test_physical_results_do_not_depend_on_the_length_scale(capsys):
+    """L is a choice of units: the DTE in metres and the force in newtons must not change with it."""
+    records = []
+    for length in ("35 um", None, "1 mm"):
+        pair = pair_from_mapping(gear_file(**{"scale.length": length}))
+        params = pair.params(4186.0)
+        records.append(physical_record(pair.scales(), params, find_attractor(params).metrics))
+    for rec in records[1:]:
+        for key in ("speed_rpm", "mesh_frequency_hz", "dte_rms_m", "dte_min_m", "dte_max_m",
+                    "max_mesh_force_n", "static_mesh_force_n"):
+            assert rec[key] == pytest.approx(records[0][key], rel=1e-8), key

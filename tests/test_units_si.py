@@ -71,6 +71,14 @@ class SIModel:
         a3 = (self.Fm - Fh) / self.me - self.e_dd(t) + a1 - a2
         return [y[1], a1, y[3], a2, y[5], a3, y[4] ** 2]
 
+    @staticmethod
+    def _level(level):
+        """A terminal event at y3 = level: leaving the contact region ends the segment."""
+        def event(t, y):
+            return y[4] - level
+        event.terminal = True
+        return event
+
     def run(self, y0, t0, t1, scale):
         """Integrate [t0, t1]; return the end state and the located DTE and force extrema."""
         b = self.m.backlash
@@ -79,17 +87,8 @@ class SIModel:
         dte, force = [y[4]], [abs(self.elastic_force(t, y[4]))]
         while t < t1:
             side = 1 if y[4] > b else (-1 if y[4] < -b else 0)
-
-            def crossing(tt, yy, level):
-                return yy[4] - level
-            events = []
-            for level in (b, -b):   # leaving the present region ends the segment
-                ev = (lambda tt, yy, c=level: crossing(tt, yy, c))
-                ev.terminal = True
-                events.append(ev)
-            rate = lambda tt, yy: yy[5]  # noqa: E731   DTE extrema
-            events.append(rate)
-            if side:   # extrema of the elastic force k(t) (y3 -+ b) in contact
+            events = [self._level(b), self._level(-b), lambda tt, yy: yy[5]]   # DTE extrema
+            if side:   # extrema of the elastic force k(t) (y3 -+ b) while in contact
                 events.append(lambda tt, yy, s=side: self.dk(tt) * (yy[4] - s * b) + self.k(tt) * yy[5])
             sol = solve_ivp(self.rhs, (t, t1), y, method="DOP853", rtol=1e-13, atol=atol,
                             events=events)
@@ -107,9 +106,9 @@ class SIModel:
 
 
 @pytest.mark.parametrize("speed_rpm, b_um, impact", [
-    (3303.11, 5.0, 0),     # Omega ~ 1.0: teeth always in contact
-    (5285.0, 5.0, 1),      # Omega ~ 1.6: single-sided impact
-    (4624.4, 5.0, 2),      # Omega ~ 1.4: back-flank hits
+    (2990.0, 3.5, 0),      # Omega ~ 1.0, b = 0.1: teeth always in contact
+    (4186.0, 3.5, 1),      # Omega ~ 1.4: single-sided impact
+    (3439.0, 3.5, 2),      # Omega ~ 1.15: back-flank hits
 ])
 def test_si_integration_matches_dimensionless_run(speed_rpm, b_um, impact):
     pair = GearPair.from_toml(PAIR)

@@ -22,10 +22,8 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from geardyn import geometry
 from geardyn.errors import ParameterError
 from geardyn.params import GearParams
-from geardyn.units import si
 
 #: Dimensionless values beyond these are refused as a units slip (docs/physical.md).
 OMEGA_MAX = 10.0
@@ -181,7 +179,7 @@ class GearPair:
         return Scales(omega_n=self.omega_n, length=self.length, force=self.mesh.stiffness * self.length,
                       mesh_frequency_per_rpm=self.pinion.teeth * RPM)
 
-    def replace(self, **changes) -> "GearPair":
+    def replace(self, **changes) -> GearPair:
         return dataclasses.replace(self, **changes)
 
     def as_dict(self) -> dict:
@@ -193,7 +191,7 @@ class GearPair:
         return out
 
     # -- the map onto the dimensionless model -----------------------------------
-    def params(self, speed_rpm: float | None = None, base: GearParams = GearParams()) -> GearParams:
+    def params(self, speed_rpm: float | None = None, base: GearParams | None = None) -> GearParams:
         """The dimensionless parameters at ``speed_rpm`` (default: ``speed``; else base's omega).
 
         Absurd values (Omega outside (0, 10), a length over 100 L, a force
@@ -219,9 +217,9 @@ class GearPair:
         elif self.speed is not None:
             values["omega"] = self.scales().omega(self.speed / RPM)
         _refuse_absurd(values, speed_key, self.scales())
-        return base.replace(**values)
+        return (base or GearParams()).replace(**values)
 
-    def with_params(self, params: GearParams, omega_n: float | None = None) -> "GearPair":
+    def with_params(self, params: GearParams, omega_n: float | None = None) -> GearPair:
         """The pair whose `params` are ``params``: the inverse map.
 
         Keeps this pair's bodies (teeth, masses, inertias, base radii) and
@@ -254,7 +252,7 @@ class GearPair:
 
     # -- files ------------------------------------------------------------------
     @classmethod
-    def from_toml(cls, path: str | Path) -> "GearPair":
+    def from_toml(cls, path: str | Path) -> GearPair:
         """Read a gear-pair file (docs/physical.md); mistakes name the key and the value."""
         path = Path(path)
         try:

@@ -84,8 +84,8 @@ def physical_table(rec: dict) -> str:
     peak = "n/a" if rec["max_mesh_force_n"] is None else f"{rec['max_mesh_force_n']:.6g} N"
     return "\n".join([
         f"  speed           {rec['speed_rpm']:.6g} rpm   (mesh frequency {rec['mesh_frequency_hz']:.6g} Hz)",
-        f"  DTE             RMS {rec['dte_rms_m'] * um:.6g} um   in [{rec['dte_min_m'] * um:.6g}, "
-        f"{rec['dte_max_m'] * um:.6g}] um",
+        (f"  DTE             RMS {rec['dte_rms_m'] * um:.6g} um   in [{rec['dte_min_m'] * um:.6g}, "
+         f"{rec['dte_max_m'] * um:.6g}] um"),
         f"  mesh force      max {peak}   (static {rec['static_mesh_force_n']:.6g} N)"])
 
 
