@@ -305,6 +305,9 @@ def _cmd_diagram(args) -> int:
         print(json.dumps(diagram_record(d) | ({"physical": physical} if physical else {})))
     else:
         print(diagram_table(d))
+        if getattr(args, "gear_pair", None) is not None:
+            from geardyn.physical import diagram_physical_table
+            print(diagram_physical_table(args, d) or "")
         print(f"figure written to {path}" + (f"; branches saved to {args.out}" if args.out else ""))
     return 0
 

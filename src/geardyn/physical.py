@@ -104,6 +104,18 @@ def diagram_physical(args, d) -> dict | None:
     return out
 
 
+def diagram_physical_table(args, d) -> str | None:
+    """The bifurcations of ``geardyn diagram`` in rpm, with --gear and an Omega diagram."""
+    rec = diagram_physical(args, d)
+    if rec is None or "speed_rpm" not in rec:
+        return None
+    lo, hi = rec["speed_rpm"]["range"]
+    lines = ["", f"  in physical units: pinion speed {lo:.6g} .. {hi:.6g} rpm"]
+    for bif, rpm in sorted(zip(d.bifurcations, rec["speed_rpm"]["bifurcations"]), key=lambda t: t[1]):
+        lines.append(f"    {bif.type:8s} at {rpm:10.2f} rpm   P{bif.period:<3d} {bif.detail}")
+    return "\n".join(lines)
+
+
 # -- geardyn convert -----------------------------------------------------------------
 def add_convert_command(sub) -> None:
     cmd = sub.add_parser("convert", help="a gear-pair file in physical units -> dimensionless parameters")
