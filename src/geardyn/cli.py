@@ -21,7 +21,8 @@ from geardyn.attractor import (AttractorOptions, PERIODIC, find_attractor, perio
 from geardyn.errors import GeardynError
 from geardyn.integrate import flow
 from geardyn.params import HARMONIC_FIELDS, GearParams
-from geardyn.physical import add_convert_command, add_gear_options, gear_base
+from geardyn.physical import (add_convert_command, add_gear_options, add_map_gear_options,
+                              add_summary_command, gear_base)
 from geardyn.shooting import shoot_or_raise
 
 _IMPACT_WORDS = {0: "no impact", 1: "single-sided impact", 2: "double-sided impact"}
@@ -106,6 +107,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="periods of the statistics window of non-periodic motion (300)")
     mp_.add_argument("--no-plot", action="store_true", help="do not write the figures")
     _add_figure_options(mp_)
+    add_map_gear_options(mp_)
     mp_.set_defaults(run=_cmd_map)
 
     pl = sub.add_parser("plot", help="figures of a map store")
@@ -118,6 +120,7 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("out", help="NetCDF file (.nc)")
     ex.set_defaults(run=_cmd_export)
     add_convert_command(sub)
+    add_summary_command(sub)
     return parser
 
 
@@ -316,6 +319,8 @@ def _cmd_map(args) -> int:
     from geardyn.maps import Axis, compute_map
     from geardyn.sweep import MapOptions
 
+    from geardyn.physical import annotate_map, gear_map_grid
+    gear_map_grid(args)
     ranges: dict = {}
     params = params_from_args(args, ranges)
     if set(ranges) != {"omega", "b"} or len(ranges) != 2:
@@ -330,6 +335,7 @@ def _cmd_map(args) -> int:
     ds = compute_map(params, omega, b, method=args.method, sweep=args.sweep, options=options,
                      store=args.out, resume=args.resume and Path(args.out).exists(),
                      overwrite=args.overwrite, workers=args.workers, scheduler=args.scheduler)
+    ds = annotate_map(ds, args, args.out)
     print(map_summary(ds, args.out))
     if not args.no_plot:
         from geardyn.plotting import map_figures

@@ -1,0 +1,104 @@
+"""What a map says, in sentences: ``geardyn summary STORE``.
+
+Along each axis of a map, the ranges over which each impact state occurs
+(contiguous runs of grid values at which some point of the other axis has
+that state), the extent of the other axis inside each run, and the worst
+DLC there; then the ranges where the dynamic load exceeds 2 and 3 times the
+static load. A store made with ``--gear`` is read in its physical
+coordinates (rpm, um); any other in Omega and b. Every number printed is
+read from the map: the README's engineering sentences are this output.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+IMPACT_WORDS = {0: "the teeth stay in contact (no impact)",
+                1: "the teeth separate (single-sided impact)",
+                2: "the back flank is hit (double-sided impact)"}
+DLC_LEVELS = (2.0, 3.0)
+
+
+def axes(ds) -> list[tuple[str, str, np.ndarray, str]]:
+    """(dimension, name, values, unit) of the x (omega) and y (b) axes, physical when stored."""
+    physical = json.loads(ds.attrs.get("physical_axes", "{}"))
+    out = []
+    for dim in ("omega", "b"):
+        name, unit = physical.get(dim, (dim, ""))
+        values = ds[name].values if name in ds.coords else ds[dim].values
+        known = name in ds.coords
+        out.append((dim, WORDS.get(name if known else dim, dim), values, unit if known else ""))
+    return out
+
+
+def runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """(first, last) indices of the runs of True in a 1-d boolean array."""
+    edges = np.diff(np.r_[0, mask.astype(int), 0])
+    return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1))
+
+
+#: How the axes are named in sentences.
+WORDS = {"speed_rpm": "speed", "backlash_um": "backlash", "omega": "Omega", "b": "b"}
+
+
+def _fmt(v: float, unit: str = "") -> str:
+    return f"{v:,.4g} {unit}".strip()
+
+
+def _span(values, a, b, unit) -> str:
+    return _fmt(values[a], unit) if a == b else f"{_fmt(values[a])} .. {_fmt(values[b], unit)}"
+
+
+def summarise(ds, sweep: int = 0) -> list[str]:
+    """The summary lines of one sweep of a map Dataset (dims sweep, b, omega)."""
+    (xd, xn, xv, xu), (yd, yn, yv, yu) = axes(ds)
+    impact = ds["impact"].values[sweep]            # (b, omega)
+    dlc = ds["dlc"].values[sweep]
+    done = ds["done"].values[sweep] if "done" in ds else np.ones(impact.shape[0], bool)
+    valid = (impact >= 0) & done[:, None]
+    lines = []
+    for axis, (name, values, unit, other_name, other_values, other_unit) in enumerate(
+            ((xn, xv, xu, yn, yv, yu), (yn, yv, yu, xn, xv, xu))):
+        lines.append(f"  along {name}:")
+        for state, words in IMPACT_WORDS.items():
+            mask = valid & (impact == state)
+            along = mask.any(axis=0) if axis == 0 else mask.any(axis=1)
+            parts = []
+            for a, b in runs(along):
+                sub = mask[:, a:b + 1] if axis == 0 else mask[a:b + 1, :]
+                rows = np.flatnonzero(sub.any(axis=1 if axis == 0 else 0))
+                worst = np.where(sub, dlc[:, a:b + 1] if axis == 0 else dlc[a:b + 1, :], -np.inf)
+                i, j = np.unravel_index(np.argmax(worst), worst.shape)
+                at_x = xv[a + j] if axis == 0 else xv[j]
+                at_y = yv[i] if axis == 0 else yv[a + i]
+                parts.append(f"{_span(values, a, b, unit)} ({other_name} {_span(other_values, rows[0], rows[-1], other_unit)};"
+                             f" worst DLC {worst[i, j]:.3g} at {_fmt(at_x, xu)}, {_fmt(at_y, yu)})")
+            if parts:
+                lines.append(f"    {words}: " + "; ".join(parts))
+    for level in DLC_LEVELS:
+        over = valid & (dlc > level)
+        if over.any():
+            spans = [_span(xv, a, b, xu) for a, b in runs(over.any(axis=0))]
+            rows = np.flatnonzero(over.any(axis=1))
+            lines.append(f"  the dynamic load exceeds {level:g}x static at {xn} " + ", ".join(spans)
+                         + f" ({yn} {_span(yv, rows[0], rows[-1], yu)})")
+        else:
+            lines.append(f"  the dynamic load stays below {level:g}x static everywhere")
+    return lines
+
+
+def summary_text(ds, store: str) -> str:
+    (_, xn, xv, xu), (_, yn, yv, yu) = axes(ds)
+    head = (f"geardyn summary   {store}: {xn} {_span(xv, 0, len(xv) - 1, xu)} ({len(xv)} points) x "
+            f"{yn} {_span(yv, 0, len(yv) - 1, yu)} ({len(yv)} points)")
+    out = [head]
+    for k, sweep in enumerate(ds["sweep"].values):
+        if len(ds["sweep"]) > 1:
+            out.append(f" sweep {sweep}:")
+        out += summarise(ds, k)
+    missing = int((~ds["done"].values).sum()) if "done" in ds else 0
+    if missing:
+        out.append(f"  ({missing} lines not computed yet: finish them with geardyn map --resume)")
+    return "\n".join(out)

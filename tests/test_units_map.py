@@ -1,0 +1,130 @@
+"""Maps of a gear pair over speed (rpm) and backlash (um), and `geardyn summary`."""
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from geardyn.attractor import find_attractor
+from geardyn.cli import main
+from geardyn.gearpair import GearPair
+from geardyn.maps import load_map
+from geardyn.summary import runs, summary_text
+
+PAIR = Path(__file__).parents[1] / "examples" / "pair.toml"
+
+
+@pytest.fixture(scope="module")
+def physical_map(tmp_path_factory):
+    store = tmp_path_factory.mktemp("map") / "pair.zarr"
+    argv = ["map", "--gear", str(PAIR), "--speed-rpm", "3000:4500:4", "--backlash", "0:17.5um:3",
+            "--out", str(store), "--workers", "1", "--no-plot"]
+    assert main(argv) == 0
+    return store
+
+
+def test_physical_map_coordinates_and_attributes(physical_map, capsys):
+    ds = load_map(physical_map)
+    pair = GearPair.from_toml(PAIR)
+    sc = pair.scales()
+    np.testing.assert_allclose(ds["speed_rpm"].values, [3000, 3500, 4000, 4500], rtol=1e-14)
+    np.testing.assert_allclose(ds["backlash_um"].values, [0, 8.75, 17.5], rtol=1e-14, atol=1e-13)
+    np.testing.assert_allclose(ds["omega"].values, ds["speed_rpm"].values * sc.mesh_frequency_per_rpm / sc.omega_n,
+                               rtol=1e-14)
+    np.testing.assert_allclose(ds["b"].values * sc.length * 1e6, ds["backlash_um"].values, rtol=1e-14)
+    assert json.loads(ds.attrs["scales"]) == pytest.approx(sc.as_dict(), rel=1e-15)
+    assert json.loads(ds.attrs["gear"])["mesh"]["stiffness"] == pytest.approx(pair.mesh.stiffness, rel=1e-15)
+    assert "params" in ds.attrs and "omega_grid" in ds.attrs     # the map's own attributes are kept
+    # resume on the finished store: nothing to do, and the store still knows its units
+    argv = ["map", "--gear", str(PAIR), "--speed-rpm", "3000:4500:4", "--backlash", "0:17.5um:3",
+            "--out", str(physical_map), "--workers", "1", "--no-plot", "--resume"]
+    assert main(argv) == 0
+    assert "speed_rpm" in load_map(physical_map).coords
+    capsys.readouterr()
+
+
+@pytest.mark.parametrize("j, i", [(0, 0), (1, 2), (2, 1)])
+def test_physical_map_pixels_match_single_points(physical_map, j, i):
+    """Three pixels against the same gear pair computed point by point in physical units."""
+    ds = load_map(physical_map)
+    pair = GearPair.from_toml(PAIR)
+    backlash = float(ds["backlash_um"].values[j]) * 1e-6
+    params = pair.replace(mesh=dataclasses.replace(pair.mesh, backlash=backlash)).params(
+        float(ds["speed_rpm"].values[i]))
+    att = find_attractor(params)
+    px = ds.isel(sweep=0, b=j, omega=i)
+    assert str(px["label"].values) == att.label
+    assert float(px["dlc"]) == pytest.approx(att.metrics.dlc, rel=1e-6)
+    assert float(px["rms"]) == pytest.approx(att.metrics.rms, rel=1e-6)
+
+
+def test_runs():
+    assert runs(np.array([0, 1, 1, 0, 1, 0, 0, 1], bool)) == [(1, 2), (4, 4), (7, 7)]
+    assert runs(np.zeros(3, bool)) == []
+    assert runs(np.ones(3, bool)) == [(0, 2)]
+
+
+def synthetic_map():
+    """A 3 x 5 map whose impact states and DLC are known by construction."""
+    impact = np.array([[0, 2, 2, 0, 0],
+                       [0, 1, 2, 1, 0],
+                       [0, 1, 1, 1, 0]])
+    dlc = np.array([[1.1, 3.5, 2.5, 1.2, 1.0],
+                    [1.1, 2.2, 3.9, 2.1, 1.0],
+                    [1.1, 1.5, 2.4, 1.9, 1.0]])
+    ds = xr.Dataset({"impact": (("sweep", "b", "omega"), impact[None]),
+                     "dlc": (("sweep", "b", "omega"), dlc[None]),
+                     "done": (("sweep", "b"), np.ones((1, 3), bool))},
+                    coords={"sweep": ["up"], "b": [0.0, 0.1, 0.2], "omega": [1.0, 1.1, 1.2, 1.3, 1.4],
+                            "speed_rpm": ("omega", [1000.0, 1100, 1200, 1300, 1400]),
+                            "backlash_um": ("b", [0.0, 5.0, 10.0])},
+                    attrs={"physical_axes": json.dumps({"omega": ["speed_rpm", "rpm"],
+                                                        "b": ["backlash_um", "um"]})})
+    return ds
+
+
+def test_summary_sentences_from_a_known_map():
+    text = summary_text(synthetic_map(), "x.zarr")
+    lines = text.splitlines()
+    assert lines[0] == "geardyn summary   x.zarr: speed 1,000 .. 1,400 rpm (5 points) x backlash 0 .. 10 um (3 points)"
+    assert ("    the teeth separate (single-sided impact): 1,100 .. 1,300 rpm (backlash 5 .. 10 um; "
+            "worst DLC 2.4 at 1,200 rpm, 10 um)") in lines
+    assert ("    the back flank is hit (double-sided impact): 1,100 .. 1,200 rpm (backlash 0 .. 5 um; "
+            "worst DLC 3.9 at 1,200 rpm, 5 um)") in lines
+    assert ("    the teeth stay in contact (no impact): 1,000 rpm (backlash 0 .. 10 um; worst DLC 1.1 at "
+            "1,000 rpm, 0 um); 1,300 .. 1,400 rpm (backlash 0 .. 10 um; worst DLC 1.2 at 1,300 rpm, 0 um)"
+            ) in lines
+    assert ("    the back flank is hit (double-sided impact): 0 .. 5 um (speed 1,100 .. 1,200 rpm; "
+            "worst DLC 3.9 at 1,200 rpm, 5 um)") in lines
+    assert "  the dynamic load exceeds 2x static at speed 1,100 .. 1,300 rpm (backlash 0 .. 10 um)" in lines
+    assert "  the dynamic load exceeds 3x static at speed 1,100 .. 1,200 rpm (backlash 0 .. 5 um)" in lines
+
+
+def test_summary_of_a_dimensionless_map_uses_omega_and_b():
+    ds = synthetic_map().drop_vars(["speed_rpm", "backlash_um"])
+    text = summary_text(ds, "y.zarr")
+    assert "Omega 1 .. 1.4 (5 points) x b 0 .. 0.2 (3 points)" in text
+    assert "the teeth separate (single-sided impact): 1.1 .. 1.3 (b 0.1 .. 0.2; worst DLC 2.4 at 1.2, 0.2)" in text
+
+
+def test_summary_command(physical_map, capsys):
+    assert main(["summary", str(physical_map)]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith(f"geardyn summary   {physical_map}: speed 3,000 .. 4,500 rpm (4 points)")
+    assert "along backlash:" in out
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["map", "--speed-rpm", "1:2:3"], "--speed-rpm and --backlash need --gear FILE"),
+    (["map", "--gear", "PAIR", "--backlash", "0:17.5um"], "--backlash: expected START:STOP:COUNT"),
+    (["map", "--gear", "PAIR", "--backlash", "0:17.5kg:3"], "--backlash = '0 kg': expected a length, got a mass"),
+    (["summary", "nowhere.zarr"], "no such map store 'nowhere.zarr'"),
+])
+def test_map_mistakes_are_one_line(capsys, argv, message):
+    argv = [str(PAIR) if a == "PAIR" else a for a in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("geardyn: error: ") and message in err and err.count("\n") == 1
