@@ -128,3 +128,14 @@ def test_map_mistakes_are_one_line(capsys, argv, message):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.startswith("geardyn: error: ") and message in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("text", ["0:17.5um:3", "0um:0.0175 mm:3", "0:1.75e-5:3"])
+def test_backlash_grid_forms(text):
+    import argparse
+
+    from geardyn.physical import gear_map_grid
+    args = argparse.Namespace(gear=str(PAIR), speed_rpm=None, backlash=text, omega=None, b=None)
+    gear_map_grid(args)
+    lo, hi, n = args.b.split(":")
+    assert (float(lo), float(hi), int(n)) == pytest.approx((0.0, 0.5, 3), rel=1e-14)

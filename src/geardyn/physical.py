@@ -181,8 +181,11 @@ def gear_map_grid(args) -> None:
         from geardyn.units import si
         lo, hi, n = _grid("backlash", backlash)
         unit = _unit(hi)    # START:STOPunit: the unit of STOP is START's too
-        lo_m = si("--backlash", lo if _unit(lo) or not unit else f"{lo} {unit}", "length")
-        hi_m = si("--backlash", hi if unit else _number("--backlash", hi), "length")
+        if unit:
+            lo_m = si("--backlash", lo if _unit(lo) else f"{lo} {unit}", "length")
+            hi_m = si("--backlash", hi, "length")
+        else:       # plain numbers: metres
+            lo_m, hi_m = _number("--backlash", lo), _number("--backlash", hi)
         args.b = f"{lo_m / scales.length!r}:{hi_m / scales.length!r}:{n}"
     args.gear_pair = pair
 
