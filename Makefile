@@ -5,7 +5,7 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 STAMP   = $(VENV)/.installed
 
-.PHONY: demo test bench clean
+.PHONY: demo demo-physical test bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -17,6 +17,14 @@ $(STAMP): pyproject.toml
 # into figures/. Interrupted, it picks up where it stopped the next time.
 demo: $(STAMP)
 	$(BIN)/geardyn map --resume --out results/map.zarr --figures figures
+
+# The example steel pair (examples/pair.toml) over 2400..6000 rpm and 0..17.5 um
+# of half backlash: its map into results/pair.zarr, figures into figures/pair/,
+# and the summary in words (the README's "Physical units" sentences).
+demo-physical: $(STAMP)
+	$(BIN)/geardyn map --gear examples/pair.toml --speed-rpm 2400:6000:73 --backlash 0:17.5um:36 \
+		--resume --out results/pair.zarr --figures figures/pair
+	$(BIN)/geardyn summary results/pair.zarr | tee results/pair_summary.txt
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

@@ -139,3 +139,18 @@ def test_backlash_grid_forms(text):
     gear_map_grid(args)
     lo, hi, n = args.b.split(":")
     assert (float(lo), float(hi), int(n)) == pytest.approx((0.0, 0.5, 3), rel=1e-14)
+
+
+def test_gear_map_is_the_dimensionless_map_bit_for_bit(physical_map):
+    """The conversion changes the labels of the axes, never the numbers computed."""
+    from geardyn.maps import compute_map
+    pair = GearPair.from_toml(PAIR)
+    sc = pair.scales()
+    omega = (sc.omega(3000.0), sc.omega(4500.0), 4)
+    b = (0.0, 17.5e-6 / sc.length, 3)
+    plain = compute_map(pair.params(), omega, b, workers=1, progress=False)
+    ds = load_map(physical_map)
+    np.testing.assert_array_equal(plain["omega"].values, ds["omega"].values)
+    np.testing.assert_array_equal(plain["b"].values, ds["b"].values)
+    for f in ("label", "impact", "period", "dc1", "dc2", "dlc", "rms"):
+        np.testing.assert_array_equal(plain[f].values, ds[f].values, err_msg=f)
