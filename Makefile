@@ -22,7 +22,7 @@ demo: $(STAMP)
 # of half backlash: its map into results/pair.zarr, figures into figures/pair/,
 # and the summary in words (the README's "Physical units" sentences).
 demo-physical: $(STAMP)
-	$(BIN)/geardyn map --gear examples/pair.toml --speed-rpm 2400:6000:73 --backlash 0:17.5um:36 \
+	$(BIN)/geardyn map --gear examples/pair.toml --speed-rpm 2400:6000:145 --backlash 0:17.5um:71 \
 		--resume --out results/pair.zarr --figures figures/pair
 	$(BIN)/geardyn summary results/pair.zarr | tee results/pair_summary.txt
 

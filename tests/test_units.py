@@ -248,6 +248,7 @@ def test_point_physical_key(capsys):
     (["point", "--speed-rpm", "3000"], "--speed-rpm needs --gear"),
     (["point", "--gear", "PAIR", "--speed-rpm", "3000", "--omega", "1.2"], "exclude each other"),
     (["point", "--gear", "nope.toml"], "--gear: no such file 'nope.toml'"),
+    (["point", "--gear", "/tmp"], "--gear '/tmp': cannot read it"),
     (["point", "--gear", "PAIR", "--speed-rpm", "99000"], "--speed-rpm: the speed gives Omega"),
     (["convert"], "convert: --gear FILE is required"),
     (["diagram", "--gear", "PAIR", "--speed-rpm", "5000:3000"], "--speed-rpm: need START < STOP"),

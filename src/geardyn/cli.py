@@ -21,8 +21,7 @@ from geardyn.attractor import (AttractorOptions, PERIODIC, find_attractor, perio
 from geardyn.errors import GeardynError
 from geardyn.integrate import flow
 from geardyn.params import HARMONIC_FIELDS, GearParams
-from geardyn.physical import (add_convert_command, add_gear_options, add_map_gear_options,
-                              add_summary_command, gear_base)
+from geardyn import physical
 from geardyn.shooting import shoot_or_raise
 
 _IMPACT_WORDS = {0: "no impact", 1: "single-sided impact", 2: "double-sided impact"}
@@ -64,7 +63,7 @@ def build_parser() -> argparse.ArgumentParser:
     point.add_argument("--max-period", type=int, default=32, metavar="N", help="largest period detected (32)")
     point.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     point.add_argument("--plot", metavar="FILE", help="write the figure (.png, .pdf or .svg)")
-    add_gear_options(point)
+    physical.add_gear_options(point)
     point.set_defaults(run=_cmd_point)
 
     diag = sub.add_parser("diagram", help="bifurcation diagram along one parameter (continuation + brute force)")
@@ -84,7 +83,7 @@ def build_parser() -> argparse.ArgumentParser:
                       help="figure file (figures/diagram.png; .pdf/.svg for vector)")
     diag.add_argument("--out", metavar="FILE", help="save branches and sweeps (.nc NetCDF or .csv)")
     diag.add_argument("--json", action="store_true", help="print branches and bifurcations as JSON")
-    add_gear_options(diag, speed_range=True)
+    physical.add_gear_options(diag, speed_range=True)
     diag.set_defaults(run=_cmd_diagram)
 
     mp_ = sub.add_parser("map", help="(Omega, b) map of motion, impact, DC1, DC2, DLC, RMS (the main job)")
@@ -107,7 +106,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="periods of the statistics window of non-periodic motion (300)")
     mp_.add_argument("--no-plot", action="store_true", help="do not write the figures")
     _add_figure_options(mp_)
-    add_map_gear_options(mp_)
+    physical.add_map_gear_options(mp_)
     mp_.set_defaults(run=_cmd_map)
 
     pl = sub.add_parser("plot", help="figures of a map store")
@@ -119,8 +118,8 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("store", help="Zarr store written by geardyn map")
     ex.add_argument("out", help="NetCDF file (.nc)")
     ex.set_defaults(run=_cmd_export)
-    add_convert_command(sub)
-    add_summary_command(sub)
+    physical.add_convert_command(sub)
+    physical.add_summary_command(sub)
     return parser
 
 
@@ -150,7 +149,7 @@ def parse_range(name: str, text: str, count: bool = False):
 
 def params_from_args(args, ranges: dict | None = None) -> GearParams:
     """Parameters from --params and the options; options given as ranges go into ``ranges``."""
-    base = gear_base(args) or (GearParams.from_toml(args.params) if args.params else GearParams())
+    base = physical.gear_base(args) or (GearParams.from_toml(args.params) if args.params else GearParams())
     given = {}
     for name in _param_fields():
         value = getattr(args, name)
@@ -195,17 +194,11 @@ def _cmd_point(args) -> int:
     if args.plot:
         from geardyn.plotting import point_figure
         point_figure(params, att, args.plot)
-    physical = None
-    if getattr(args, "gear_pair", None) is not None:
-        from geardyn.physical import physical_record
-        physical = physical_record(args.gear_pair.scales(), params, att.metrics)
+    phys = physical.point_physical(args, params, att)    # None without --gear
     if args.json:
-        print(json.dumps(point_record(params, att) | ({"physical": physical} if physical else {})))
+        print(json.dumps(point_record(params, att) | ({"physical": phys} if phys else {})))
     else:
-        print(point_table(params, att))
-        if physical:
-            from geardyn.physical import physical_table
-            print(physical_table(physical))
+        print(point_table(params, att) + (f"\n{physical.physical_table(phys)}" if phys else ""))
         if args.plot:
             print(f"figure written to {args.plot}")
     return 0
@@ -303,14 +296,10 @@ def _cmd_diagram(args) -> int:
     if args.out:
         save_diagram(d, args.out)
     if args.json:
-        from geardyn.physical import diagram_physical
-        physical = diagram_physical(args, d)
-        print(json.dumps(diagram_record(d) | ({"physical": physical} if physical else {})))
+        phys = physical.diagram_physical(args, d)      # None without --gear
+        print(json.dumps(diagram_record(d) | ({"physical": phys} if phys else {})))
     else:
-        print(diagram_table(d))
-        if getattr(args, "gear_pair", None) is not None:
-            from geardyn.physical import diagram_physical_table
-            print(diagram_physical_table(args, d) or "")
+        print(diagram_table(d) + physical.diagram_physical_table(args, d))
         print(f"figure written to {path}" + (f"; branches saved to {args.out}" if args.out else ""))
     return 0
 
@@ -319,8 +308,7 @@ def _cmd_map(args) -> int:
     from geardyn.maps import Axis, compute_map
     from geardyn.sweep import MapOptions
 
-    from geardyn.physical import annotate_map, gear_map_grid
-    gear_map_grid(args)
+    physical.gear_map_grid(args)      # --speed-rpm/--backlash grids into --omega/--b
     ranges: dict = {}
     params = params_from_args(args, ranges)
     if set(ranges) != {"omega", "b"} or len(ranges) != 2:
@@ -335,7 +323,7 @@ def _cmd_map(args) -> int:
     ds = compute_map(params, omega, b, method=args.method, sweep=args.sweep, options=options,
                      store=args.out, resume=args.resume and Path(args.out).exists(),
                      overwrite=args.overwrite, workers=args.workers, scheduler=args.scheduler)
-    ds = annotate_map(ds, args, args.out)
+    ds = physical.annotate_map(ds, args, args.out)
     print(map_summary(ds, args.out))
     if not args.no_plot:
         from geardyn.plotting import map_figures

@@ -260,6 +260,8 @@ class GearPair:
                 data = tomllib.load(fh)
         except FileNotFoundError:
             raise ParameterError(f"--gear: no such file {str(path)!r}") from None
+        except OSError as exc:   # a directory, no permission
+            raise ParameterError(f"--gear {str(path)!r}: cannot read it ({exc.strerror})") from None
         except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
             raise ParameterError(f"--gear: {str(path)!r} is not valid TOML ({exc})") from None
         from geardyn.gearfile import pair_from_mapping

@@ -63,6 +63,12 @@ def _number(name: str, text: str) -> float:
         raise GeardynError(f"{name}: expected a number, got {text!r}") from None
 
 
+def point_physical(args, params, att) -> dict | None:
+    """The ``physical`` key of ``geardyn point`` with --gear (None without it)."""
+    pair = getattr(args, "gear_pair", None)
+    return None if pair is None else physical_record(pair.scales(), params, att.metrics)
+
+
 def physical_record(scales, params, metrics) -> dict:
     """The ``physical`` key of ``geardyn point --json``: the attractor in SI units.
 
@@ -105,13 +111,13 @@ def diagram_physical(args, d) -> dict | None:
     return out
 
 
-def diagram_physical_table(args, d) -> str | None:
-    """The bifurcations of ``geardyn diagram`` in rpm, with --gear and an Omega diagram."""
+def diagram_physical_table(args, d) -> str:
+    """The bifurcations of ``geardyn diagram`` in rpm ("" without --gear or along another parameter)."""
     rec = diagram_physical(args, d)
     if rec is None or "speed_rpm" not in rec:
-        return None
+        return ""
     lo, hi = rec["speed_rpm"]["range"]
-    lines = ["", f"  in physical units: pinion speed {lo:.6g} .. {hi:.6g} rpm"]
+    lines = ["", "", f"  in physical units: pinion speed {lo:.6g} .. {hi:.6g} rpm"]
     for bif, rpm in sorted(zip(d.bifurcations, rec["speed_rpm"]["bifurcations"]), key=lambda t: t[1]):
         lines.append(f"    {bif.type:8s} at {rpm:10.2f} rpm   P{bif.period:<3d} {bif.detail}")
     return "\n".join(lines)
