@@ -16,7 +16,13 @@ Which module owns what (each calls only the ones above it):
 ``sweep``        one map line: the CPNF strategy, or plain simulation
 ``maps``         `compute_map`: lines as tasks (processes, Dask), Zarr store
 ``results``      diagrams as xarray Datasets, NetCDF / CSV
+``units``        values with units (pint) -> SI numbers, refused naming the key
+``geometry``     base radius, disc mass and inertia, ISO 6336-1 mesh stiffness
+``gearpair``     `GearPair` in SI units -> `GearParams` and `Scales`, and back
+``gearfile``     the [pinion] [gear] [mesh] [load] [scale] file -> `GearPair`
+``summary``      a map in sentences: impact ranges and worst DLC along each axis
 ``plotting``     figures (matplotlib; never imported by the numerics)
+``physical``     the ``geardyn`` command's physical units: --gear, convert, summary
 ``cli``          the ``geardyn`` command
 ================ ============================================================
 """

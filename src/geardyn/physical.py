@@ -47,13 +47,22 @@ def gear_base(args):
     if speed is None:
         return pair.params()
     if ":" in speed:
-        from geardyn.cli import parse_range
-        lo, hi = parse_range("speed-rpm", speed)
+        lo, hi = _speed_range(speed)
         args.speed_range = (lo, hi)
         params = pair.params(lo)      # both ends checked for absurd values
         args.omega = f"{params.omega!r}:{pair.params(hi).omega!r}"
         return params
     return pair.params(_number("--speed-rpm", speed))
+
+
+def _speed_range(text: str) -> tuple[float, float]:
+    parts = text.split(":")
+    if len(parts) != 2:
+        raise GeardynError(f"--speed-rpm: expected START:STOP, got {text!r}")
+    lo, hi = (_number("--speed-rpm", v) for v in parts)
+    if not lo < hi:
+        raise GeardynError(f"--speed-rpm: need START < STOP, got {text!r}")
+    return lo, hi
 
 
 def _number(name: str, text: str) -> float:
