@@ -24,11 +24,12 @@ import numpy as np
 
 from geardyn import __version__
 from geardyn.errors import GeardynError
-from geardyn.params import GearParams
+from geardyn.params import HARMONIC_FIELDS, GearParams
 from geardyn.sweep import FIELDS, MapOptions, brute_line, cpnf_line
 
 METHODS = {"cpnf": cpnf_line, "brute": brute_line}
 SWEEPS = {"up": ("up",), "down": ("down",), "both": ("up", "down")}
+_LONG_NAMES = {"omega": "mesh frequency ratio Omega", "b": "mesh backlash b"}
 _FILL = {"period": 0, "impact": -1, "motion": "", "label": "", "status": "pending"}
 
 
@@ -60,11 +61,11 @@ class Interrupted(GeardynError):
 
 
 def _line_task(params: dict, b: float, omegas: np.ndarray, direction: str, method: str,
-               options: dict):
-    """One line (picklable, for worker processes and Dask)."""
-    base = GearParams.from_mapping({k: v for k, v in params.items() if k not in ("b", "omega")})
+               options: dict, names: tuple[str, str] = ("b", "omega")):
+    """One line (picklable, for worker processes and Dask): ``names`` = (y axis, x axis)."""
+    base = GearParams.from_mapping({k: v for k, v in params.items() if k not in names})
     order = omegas if direction == "up" else omegas[::-1]
-    line = [base.replace(b=float(b), omega=float(w)) for w in order]
+    line = [base.replace(**{names[0]: float(b), names[1]: float(w)}) for w in order]
     out = METHODS[method](line, MapOptions(**options))
     if direction == "down":
         out = {k: v[::-1] for k, v in out.items()}
@@ -72,17 +73,19 @@ def _line_task(params: dict, b: float, omegas: np.ndarray, direction: str, metho
 
 
 def _attrs(params, omega, b, method, sweep, options) -> dict:
-    fixed = {k: v for k, v in params.as_dict().items() if k not in ("b", "omega")}  # the axes
+    fixed = {k: v for k, v in params.as_dict().items() if k not in (b.name, omega.name)}  # the axes
+    # other axes than (Omega, b) are named; a default map's attributes stay as they were
+    axes = {} if (omega.name, b.name) == ("omega", "b") else {"x_axis": omega.name, "y_axis": b.name}
     return {"params": json.dumps(fixed, sort_keys=True),
-            "omega_grid": omega.text(), "b_grid": b.text(), "method": method, "sweep": sweep,
-            "options": json.dumps(dataclasses.asdict(options), sort_keys=True)}
+            f"{omega.name}_grid": omega.text(), f"{b.name}_grid": b.text(), "method": method, "sweep": sweep,
+            "options": json.dumps(dataclasses.asdict(options), sort_keys=True), **axes}
 
 
 def _empty_dataset(omega, b, sweeps, attrs):
     import xarray as xr
 
     shape = (len(sweeps), b.count, omega.count)
-    dims = ("sweep", "b", "omega")
+    dims = ("sweep", b.name, omega.name)
     data = {}
     for f in FIELDS:
         if f in ("motion", "label"):
@@ -93,11 +96,11 @@ def _empty_dataset(omega, b, sweeps, attrs):
             data[f] = (dims, np.full(shape, _FILL[f], dtype=np.int64))
         else:
             data[f] = (dims, np.full(shape, np.nan))
-    data["done"] = (("sweep", "b"), np.zeros(shape[:2], dtype=bool))
-    ds = xr.Dataset(data, coords={"sweep": list(sweeps), "b": b.values, "omega": omega.values},
+    data["done"] = (("sweep", b.name), np.zeros(shape[:2], dtype=bool))
+    ds = xr.Dataset(data, coords={"sweep": list(sweeps), b.name: b.values, omega.name: omega.values},
                     attrs={**attrs, "geardyn_version": __version__})
-    ds["omega"].attrs["long_name"] = "mesh frequency ratio Omega"
-    ds["b"].attrs["long_name"] = "mesh backlash b"
+    for axis in (omega, b):
+        ds[axis.name].attrs["long_name"] = _LONG_NAMES.get(axis.name, f"parameter {axis.name}")
     return ds
 
 
@@ -127,16 +130,16 @@ def _open_or_create(store: Path, omega, b, sweeps, attrs, resume: bool, overwrit
     return ds
 
 
-def _write_line(store: Path, k: int, j: int, line: dict, omega_count: int):
+def _write_line(store: Path, k: int, j: int, line: dict, omega_count: int,
+                dims: tuple[str, str, str] = ("sweep", "b", "omega")):
     import xarray as xr
 
-    dims = ("sweep", "b", "omega")
-    region = {"sweep": slice(k, k + 1), "b": slice(j, j + 1), "omega": slice(0, omega_count)}
+    region = {dims[0]: slice(k, k + 1), dims[1]: slice(j, j + 1), dims[2]: slice(0, omega_count)}
     part = xr.Dataset({f: (dims, np.asarray(line[f])[None, None, :]) for f in FIELDS})
     part.to_zarr(store, region=region, consolidated=False)
     # the flag last: a line killed half-written is computed again on resume
-    flag = xr.Dataset({"done": (("sweep", "b"), np.ones((1, 1), dtype=bool))})
-    flag.to_zarr(store, region={"sweep": slice(k, k + 1), "b": slice(j, j + 1)}, consolidated=False)
+    flag = xr.Dataset({"done": (dims[:2], np.ones((1, 1), dtype=bool))})
+    flag.to_zarr(store, region={dims[0]: slice(k, k + 1), dims[1]: slice(j, j + 1)}, consolidated=False)
 
 
 def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2.0, 201),
@@ -145,6 +148,11 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
                 resume: bool = False, overwrite: bool = False, workers: int | None = None,
                 scheduler: str | None = None, progress: bool | None = None):
     """The (Omega, b) map as an xarray Dataset, written line by line to ``store`` when given.
+
+    ``omega`` and ``b`` are the x and y axes: by default Omega and b, but an
+    `Axis` may name any other scalar parameter (``Axis("fm", 0.1, 0.4, 61)``).
+    Each line is swept along the x axis with the attractor carried; the
+    dataset's dimensions are (sweep, y name, x name).
 
     ``workers``: local processes (default: all cores; 1 runs in this
     process). ``scheduler``: address of a Dask distributed scheduler, used
@@ -161,8 +169,9 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
         raise GeardynError(f"--sweep must be one of {', '.join(SWEEPS)}, got {sweep!r}")
     if workers is not None and workers < 1:
         raise GeardynError(f"--workers must be >= 1, got {workers}")
-    params.replace(b=b.start, omega=omega.start)   # the grid's corners must be valid parameters
-    params.replace(b=b.stop, omega=omega.stop)
+    _check_axes(omega, b)
+    params.replace(**{b.name: b.start, omega.name: omega.start})   # the grid's corners must be valid
+    params.replace(**{b.name: b.stop, omega.name: omega.stop})
     sweeps = SWEEPS[sweep]
     attrs = _attrs(params, omega, b, method, sweep, options)
     if store is not None:
@@ -177,7 +186,7 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
     pdict, odict, om = params.as_dict(), dataclasses.asdict(options), omega.values
 
     def task(k, j):
-        return pdict, float(b.values[j]), om, sweeps[k], method, odict
+        return pdict, float(b.values[j]), om, sweeps[k], method, odict, (b.name, omega.name)
 
     # progress=None: a bar on a terminal only
     bar = tqdm(total=len(todo), unit="line", desc=f"map {method}",
@@ -185,7 +194,7 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
     try:
         for (k, j), line in _run(todo, task, workers, scheduler):
             if store is not None:
-                _write_line(store, k, j, line, omega.count)
+                _write_line(store, k, j, line, omega.count, ("sweep", b.name, omega.name))
             else:
                 results[(k, j)] = line
             bar.update()
@@ -204,6 +213,17 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
             ds[f].values[k, j] = line[f]
         ds["done"].values[k, j] = True
     return ds
+
+
+def _check_axes(x: Axis, y: Axis) -> None:
+    """Both axes are distinct scalar parameters of `GearParams`."""
+    scalars = [f.name for f in dataclasses.fields(GearParams)
+               if f.name != "_array" and f.name not in HARMONIC_FIELDS]
+    for axis in (x, y):
+        if axis.name not in scalars:
+            raise GeardynError(f"map axis {axis.name!r}: not a scalar parameter (one of {', '.join(scalars)})")
+    if x.name == y.name:
+        raise GeardynError(f"map axes: x and y are both {x.name!r}; give two different parameters")
 
 
 def _run(todo, task, workers, scheduler):
