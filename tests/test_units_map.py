@@ -1,5 +1,6 @@
 """Maps of a gear pair over speed (rpm) and backlash (um), and `geardyn summary`."""
 
+import argparse
 import dataclasses
 import json
 from pathlib import Path
@@ -11,6 +12,7 @@ import xarray as xr
 from geardyn.attractor import find_attractor
 from geardyn.cli import main
 from geardyn.gearpair import GearPair
+from geardyn.mapaxes import prepare_map
 from geardyn.maps import load_map
 from geardyn.summary import runs, summary_text
 
@@ -118,7 +120,7 @@ def test_summary_command(physical_map, capsys):
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["map", "--speed-rpm", "1:2:3"], "--speed-rpm and --backlash need --gear FILE"),
+    (["map", "--speed-rpm", "1:2:3"], "--speed-rpm: the physical axis speed_rpm needs --gear FILE"),
     (["map", "--gear", "PAIR", "--backlash", "0:17.5um"], "--backlash: expected START:STOP:COUNT"),
     (["map", "--gear", "PAIR", "--backlash", "0:17.5kg:3"], "--backlash = '0 kg': expected a length, got a mass"),
     (["summary", "nowhere.zarr"], "no such map store 'nowhere.zarr'"),
@@ -132,13 +134,11 @@ def test_map_mistakes_are_one_line(capsys, argv, message):
 
 @pytest.mark.parametrize("text", ["0:17.5um:3", "0um:0.0175 mm:3", "0:1.75e-5:3"])
 def test_backlash_grid_forms(text):
-    import argparse
-
-    from geardyn.physical import gear_map_grid
     args = argparse.Namespace(gear=str(PAIR), speed_rpm=None, backlash=text, omega=None, b=None)
-    gear_map_grid(args)
+    prepare_map(args)
     lo, hi, n = args.b.split(":")
     assert (float(lo), float(hi), int(n)) == pytest.approx((0.0, 0.5, 3), rel=1e-14)
+    assert args.map_axes == ("omega", "b")
 
 
 def test_gear_map_is_the_dimensionless_map_bit_for_bit(physical_map):
@@ -154,3 +154,65 @@ def test_gear_map_is_the_dimensionless_map_bit_for_bit(physical_map):
     np.testing.assert_array_equal(plain["b"].values, ds["b"].values)
     for f in ("label", "impact", "period", "dc1", "dc2", "dlc", "rms"):
         np.testing.assert_array_equal(plain[f].values, ds[f].values, err_msg=f)
+
+
+@pytest.fixture(scope="module")
+def torque_map(tmp_path_factory):
+    store = tmp_path_factory.mktemp("torque") / "torque.zarr"
+    argv = ["map", "--gear", str(PAIR), "--x", "speed_rpm=3000:4500:4", "--y", "torque=200:600Nm:3",
+            "--out", str(store), "--workers", "1", "--figures", str(store.parent / "fig")]
+    assert main(argv) == 0
+    return store
+
+
+def test_torque_map_axes_coordinates_and_figures(torque_map, capsys):
+    ds = load_map(torque_map)
+    pair = GearPair.from_toml(PAIR)
+    assert ds["dlc"].dims == ("sweep", "fm", "omega")
+    np.testing.assert_allclose(ds["torque_nm"].values, [200, 400, 600], rtol=1e-14)
+    np.testing.assert_allclose(ds["fm"].values, ds["torque_nm"].values / pair.pinion.base_radius
+                               / pair.scales().force, rtol=1e-14)
+    np.testing.assert_allclose(ds["speed_rpm"].values, [3000, 3500, 4000, 4500], rtol=1e-14)
+    assert json.loads(ds.attrs["physical_axes"]) == {"fm": ["torque_nm", "N m"], "omega": ["speed_rpm", "rpm"]}
+    assert ds.attrs["x_axis"] == "omega" and ds.attrs["y_axis"] == "fm"
+    assert sorted(p.name for p in (torque_map.parent / "fig").iterdir()) == [
+        "dc1.png", "dc2.png", "dlc.png", "ip.png", "rms.png"]
+    assert main(["summary", str(torque_map)]) == 0
+    assert "x torque 200 .. 600 N m (3 points)" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("j, i", [(0, 0), (1, 1), (2, 3)])   # 1/1, 1/2 and 0/1
+def test_torque_map_pixels_match_single_points(torque_map, j, i):
+    """A physical y axis: each pixel is the pair with that torque at that speed, computed alone."""
+    ds = load_map(torque_map)
+    pair = GearPair.from_toml(PAIR).replace(torque=float(ds["torque_nm"].values[j]))
+    att = find_attractor(pair.params(float(ds["speed_rpm"].values[i])))
+    px = ds.isel(sweep=0, fm=j, omega=i)
+    assert str(px["label"].values) == att.label
+    assert float(px["dlc"]) == pytest.approx(att.metrics.dlc, rel=1e-6)
+    assert float(px["rms"]) == pytest.approx(att.metrics.rms, rel=1e-6)
+
+
+def test_dimensionless_y_axis_from_the_command_line(tmp_path):
+    store = tmp_path / "z33.zarr"
+    assert main(["map", "--x", "omega=1.2:1.4:2", "--y", "z33=0.04:0.06:2", "--b", "0.1", "--out", str(store),
+                 "--workers", "1", "--no-plot"]) == 0
+    ds = load_map(store)
+    assert ds["dlc"].dims == ("sweep", "z33", "omega") and '"b": 0.1' in ds.attrs["params"]
+    np.testing.assert_allclose(ds["z33"].values, [0.04, 0.06])
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["map", "--y", "alpha=0:0.3:3"], "map axis 'alpha': not a scalar parameter"),
+    (["map", "--y", "torque=1:2Nm:3"], "--y: the physical axis torque needs --gear FILE"),
+    (["map", "--gear", "PAIR", "--speed-rpm", "1:2:3", "--x", "omega=1:2:3"], "--speed-rpm and --x both set"),
+    (["map", "--x", "omega1:2:3"], "--x: expected NAME=START:STOP:COUNT, got 'omega1:2:3'"),
+    (["map", "--x", "fm=0.1:0.3:3", "--y", "fm=0.1:0.2:3"], "x and y are both 'fm'"),
+    (["map", "--y", "fm=0.1:0.3:3", "--b", "0:0.5:11"], "got ranges for b, fm, omega"),
+    (["map", "--gear", "PAIR", "--y", "torque=1:2kg:3"], "--y torque = '1 kg': expected a torque"),
+])
+def test_axis_mistakes_are_one_line(capsys, argv, message):
+    argv = [str(PAIR) if a == "PAIR" else a for a in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("geardyn: error: ") and message in err and err.count("\n") == 1

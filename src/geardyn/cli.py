@@ -15,13 +15,12 @@ from pathlib import Path
 
 import numpy as np
 
-from geardyn import __version__
+from geardyn import __version__, mapaxes, physical
 from geardyn.attractor import (AttractorOptions, PERIODIC, find_attractor, periodic_attractor,
                                static_equilibrium)
 from geardyn.errors import GeardynError
 from geardyn.integrate import flow
 from geardyn.params import HARMONIC_FIELDS, GearParams
-from geardyn import physical
 from geardyn.shooting import shoot_or_raise
 
 _IMPACT_WORDS = {0: "no impact", 1: "single-sided impact", 2: "double-sided impact"}
@@ -106,7 +105,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="periods of the statistics window of non-periodic motion (300)")
     mp_.add_argument("--no-plot", action="store_true", help="do not write the figures")
     _add_figure_options(mp_)
-    physical.add_map_gear_options(mp_)
+    mapaxes.add_map_options(mp_)
     mp_.set_defaults(run=_cmd_map)
 
     pl = sub.add_parser("plot", help="figures of a map store")
@@ -305,17 +304,13 @@ def _cmd_diagram(args) -> int:
 
 
 def _cmd_map(args) -> int:
-    from geardyn.maps import Axis, compute_map
+    from geardyn.maps import compute_map
     from geardyn.sweep import MapOptions
 
-    physical.gear_map_grid(args)      # --speed-rpm/--backlash grids into --omega/--b
+    mapaxes.prepare_map(args)      # --x/--y (physical ones too) into the options of the two axes
     ranges: dict = {}
     params = params_from_args(args, ranges)
-    if set(ranges) != {"omega", "b"} or len(ranges) != 2:
-        raise GeardynError("map: --omega and --b are the grid (START:STOP:COUNT); other parameters "
-                           f"take one value (got ranges for {', '.join(sorted(ranges))})")
-    omega = Axis("omega", *parse_range("omega", ranges["omega"], count=True))
-    b = Axis("b", *parse_range("b", ranges["b"], count=True))
+    omega, b = mapaxes.map_axes(args, ranges)      # the x and y axes
     if args.resume and args.overwrite:
         raise GeardynError("--resume and --overwrite exclude each other")
     options = MapOptions(max_period=args.max_period, window=args.window)
@@ -323,7 +318,7 @@ def _cmd_map(args) -> int:
     ds = compute_map(params, omega, b, method=args.method, sweep=args.sweep, options=options,
                      store=args.out, resume=args.resume and Path(args.out).exists(),
                      overwrite=args.overwrite, workers=args.workers, scheduler=args.scheduler)
-    ds = physical.annotate_map(ds, args, args.out)
+    ds = mapaxes.annotate_map(ds, args, args.out)
     print(map_summary(ds, args.out))
     if not args.no_plot:
         from geardyn.plotting import map_figures
@@ -338,7 +333,8 @@ def map_summary(ds, store) -> str:
     parts = ", ".join(f"{lab} {100 * c / total:.1f}%" for lab, c in
                       sorted(zip(labels, counts), key=lambda t: -t[1]))
     unresolved = int((ds["motion"].values == "unresolved").sum())
-    return (f"geardyn map   {ds.sizes['omega']} x {ds.sizes['b']} points, method {ds.attrs['method']}, "
+    y, x = ds["label"].dims[1:]
+    return (f"geardyn map   {ds.sizes[x]} x {ds.sizes[y]} points, method {ds.attrs['method']}, "
             f"sweep {ds.attrs['sweep']}, stored in {store}\n  I/P: {parts}\n"
             f"  unresolved points: {unresolved}")
 

@@ -1,4 +1,4 @@
-"""Physical units on the command line: ``--gear FILE``, ``--speed-rpm``, ``geardyn convert``.
+"""Physical units on the command line: ``--gear FILE``, ``--speed-rpm``, ``convert``, ``summary``.
 
 The glue between `geardyn.cli` and `geardyn.gearpair`: options, the base
 parameters of a gear-pair file, and the ``physical`` part of the results
@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import json
 import math
-from pathlib import Path
 
 from geardyn.errors import GeardynError
 
@@ -162,100 +161,7 @@ def _cmd_convert(args) -> int:
     return 0
 
 
-# -- geardyn map --gear, geardyn summary ---------------------------------------------
-#: The physical coordinates a map store made with --gear carries beside omega and b.
-MAP_AXES = {"omega": ("speed_rpm", "rpm"), "b": ("backlash_um", "um")}
-
-
-def add_map_gear_options(cmd) -> None:
-    """--gear FILE, --speed-rpm START:STOP:COUNT and --backlash START:STOP[unit]:COUNT."""
-    group = cmd.add_argument_group("physical units (docs/physical.md)")
-    group.add_argument("--gear", metavar="FILE", help="gear-pair TOML file in physical units")
-    group.add_argument("--speed-rpm", metavar="START:STOP:COUNT",
-                       help="pinion speed grid in rpm (needs --gear; replaces the --omega grid)")
-    group.add_argument("--backlash", metavar="START:STOP[unit]:COUNT",
-                       help="half-backlash grid, e.g. 0:17.5um:36 (needs --gear; replaces the --b grid)")
-
-
-def gear_map_grid(args) -> None:
-    """With --gear: the --speed-rpm and --backlash grids become the --omega and --b grids."""
-    speed, backlash = getattr(args, "speed_rpm", None), getattr(args, "backlash", None)
-    if getattr(args, "gear", None) is None:
-        if speed is not None or backlash is not None:
-            raise GeardynError("--speed-rpm and --backlash need --gear FILE")
-        return
-    from geardyn.gearpair import GearPair
-
-    pair = GearPair.from_toml(args.gear)
-    scales = pair.scales()
-    args.speed_rpm = None          # a grid here, not the speed of one point
-    if speed is not None:
-        lo, hi, n = _grid("speed-rpm", speed)
-        args.omega = f"{scales.omega(float(lo))!r}:{scales.omega(float(hi))!r}:{n}"
-    if backlash is not None:
-        from geardyn.units import si
-        lo, hi, n = _grid("backlash", backlash)
-        unit = _unit(hi)    # START:STOPunit: the unit of STOP is START's too
-        if unit:
-            lo_m = si("--backlash", lo if _unit(lo) else f"{lo} {unit}", "length")
-            hi_m = si("--backlash", hi, "length")
-        else:       # plain numbers: metres
-            lo_m, hi_m = _number("--backlash", lo), _number("--backlash", hi)
-        args.b = f"{lo_m / scales.length!r}:{hi_m / scales.length!r}:{n}"
-    args.gear_pair = pair
-
-
-def _unit(text: str) -> str:
-    """The unit after a number: "17.5um" -> "um", "1e-5" -> ""."""
-    return text.lstrip("0123456789.eE+-").strip()
-
-
-def _grid(name: str, text: str) -> tuple[str, str, int]:
-    parts = text.split(":")
-    try:
-        if len(parts) != 3:
-            raise ValueError
-        return parts[0].strip(), parts[1].strip(), int(parts[2])
-    except ValueError:
-        raise GeardynError(f"--{name}: expected START:STOP:COUNT, got {text!r}") from None
-
-
-def annotate_map(ds, args, store=None):
-    """The map with the pair's physical coordinates and description (also written to ``store``).
-
-    The dimensions stay omega and b (resume, figures and the dimensionless
-    tools work on them); speed_rpm and backlash_um are coordinates along them,
-    and the attributes ``gear``, ``scales`` and ``physical_axes`` let the store
-    know its own units (``ds.swap_dims(omega="speed_rpm")`` gives physical axes).
-    """
-    pair = getattr(args, "gear_pair", None)
-    if pair is None:
-        return ds
-    s = pair.scales()
-    coords = {"speed_rpm": ("omega", s.speed_rpm(ds["omega"].values)),
-              "backlash_um": ("b", ds["b"].values * s.length * 1e6)}
-    attrs = {"gear": json.dumps(pair.as_dict(), sort_keys=True), "scales": json.dumps(s.as_dict()),
-             "physical_axes": json.dumps(MAP_AXES), "gear_file": str(args.gear)}
-    ds = ds.assign_coords(coords)
-    ds["speed_rpm"].attrs.update(long_name="pinion speed", units="rpm")
-    ds["backlash_um"].attrs.update(long_name="half backlash", units="um")
-    ds.attrs.update(attrs)
-    if store is not None:
-        _write_physical(store, ds[list(coords)], attrs)
-    return ds
-
-
-def _write_physical(store, coords, attrs) -> None:
-    import xarray as xr
-    import zarr
-
-    kept = dict(zarr.open_group(str(store), mode="r").attrs)   # to_zarr(mode="a") replaces them
-    xr.Dataset(coords=coords.coords).drop_vars(["omega", "b"]).to_zarr(store, mode="a", consolidated=False)
-    zarr.open_group(str(store), mode="r+").attrs.update({**kept, **attrs})
-    if (Path(store) / ".zmetadata").exists():   # a consolidated store: keep its metadata true
-        zarr.consolidate_metadata(str(store))
-
-
+# -- geardyn summary ------------------------------------------------------------------
 def add_summary_command(sub) -> None:
     cmd = sub.add_parser("summary", help="the impact ranges and worst DLC of a map store, in words")
     cmd.add_argument("store", help="Zarr store written by geardyn map")

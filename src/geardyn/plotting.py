@@ -201,6 +201,23 @@ def _label_colours(labels):
     return colours
 
 
+_SHORT = {"omega": "Omega", "speed_rpm": "speed", "backlash_um": "backlash", "torque_nm": "torque"}
+
+
+def _map_axes(ds) -> list[tuple[str, str]]:
+    """(variable, label) of the x and y axes: the physical coordinates when the store has them."""
+    import json
+    physical = json.loads(ds.attrs.get("physical_axes", "{}"))
+    words = {"omega": r"mesh frequency ratio $\Omega$", "b": "backlash $b$", "speed_rpm": "pinion speed (rpm)",
+             "backlash_um": "half backlash (um)", "torque_nm": "pinion torque (N m)"}
+    out = []
+    for dim in ds["label"].dims[1:][::-1]:
+        name = physical.get(dim, [dim])[0]
+        name = name if name in ds.coords else dim
+        out.append((name, words.get(name, name)))
+    return out
+
+
 def map_figures(ds, outdir, fmt: str = "png") -> list[Path]:
     """I/P map (categorical, with a legend of the labels present) and pseudo-colour maps of
     DC1, DC2, DLC and RMS, one file each (per sweep when both were computed)."""
@@ -209,13 +226,14 @@ def map_figures(ds, outdir, fmt: str = "png") -> list[Path]:
 
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    om, bb = ds["omega"].values, ds["b"].values
+    (x_name, x_label), (y_name, y_label) = _map_axes(ds)
+    om, bb = ds[x_name].values, ds[y_name].values
     written = []
     sweeps = list(ds["sweep"].values)
     for sw in sweeps:
         part = ds.sel(sweep=sw)
         suffix = f"_{sw}" if len(sweeps) > 1 else ""
-        title_sweep = f" (Omega swept {sw})"
+        title_sweep = f" ({_SHORT.get(x_name, x_name)} swept {sw})"
         labels = part["label"].values
         present = sorted({lab for lab in labels.ravel() if lab}, key=_label_key)
         if "?/?" in present:
@@ -233,7 +251,7 @@ def map_figures(ds, outdir, fmt: str = "png") -> list[Path]:
             handles = [Patch(color=colours[lab], label=lab.replace("?/?", "unresolved")) for lab in present]
             ax.legend(handles=handles, title="impact / period", loc="upper left",
                       bbox_to_anchor=(1.01, 1.0), frameon=False)
-            ax.set(xlabel=r"mesh frequency ratio $\Omega$", ylabel="backlash $b$",
+            ax.set(xlabel=x_label, ylabel=y_label,
                    title="impact state / period (I/P)" + title_sweep)
             path = outdir / f"ip{suffix}.{fmt}"
             fig.savefig(path)
@@ -247,7 +265,7 @@ def map_figures(ds, outdir, fmt: str = "png") -> list[Path]:
                 mesh = ax.pcolormesh(om, bb, part[var].values, cmap=cmap_name, shading="nearest",
                                      rasterized=True)
                 fig.colorbar(mesh, ax=ax, label=var.upper() if var != "rms" else "RMS($x_5$)")
-                ax.set(xlabel=r"mesh frequency ratio $\Omega$", ylabel="backlash $b$",
+                ax.set(xlabel=x_label, ylabel=y_label,
                        title=name + title_sweep)
                 path = outdir / f"{var}{suffix}.{fmt}"
                 fig.savefig(path)

@@ -5,7 +5,7 @@ Along each axis of a map, the ranges over which each impact state occurs
 that state), the extent of the other axis inside each run, and the worst
 DLC there; then the ranges where the dynamic load exceeds 2 and 3 times the
 static load. A store made with ``--gear`` is read in its physical
-coordinates (rpm, um); any other in Omega and b. Every number printed is
+coordinates (rpm, um, N m); any other in its own parameters. Every number printed is
 read from the map: the README's engineering sentences are this output.
 """
 
@@ -19,17 +19,19 @@ IMPACT_WORDS = {0: "the teeth stay in contact (no impact)",
                 1: "the teeth separate (single-sided impact)",
                 2: "the back flank is hit (double-sided impact)"}
 DLC_LEVELS = (2.0, 3.0)
+#: How the axes are named in sentences.
+WORDS = {"speed_rpm": "speed", "backlash_um": "backlash", "torque_nm": "torque", "omega": "Omega", "b": "b"}
 
 
 def axes(ds) -> list[tuple[str, str, np.ndarray, str]]:
-    """(dimension, name, values, unit) of the x (omega) and y (b) axes, physical when stored."""
+    """(dimension, name in words, values, unit) of the x and y axes, physical when stored."""
     physical = json.loads(ds.attrs.get("physical_axes", "{}"))
     out = []
-    for dim in ("omega", "b"):
+    for dim in ds["impact"].dims[1:][::-1]:        # dims are (sweep, y, x)
         name, unit = physical.get(dim, (dim, ""))
-        values = ds[name].values if name in ds.coords else ds[dim].values
-        known = name in ds.coords
-        out.append((dim, WORDS.get(name if known else dim, dim), values, unit if known else ""))
+        if name not in ds.coords:
+            name, unit = dim, ""
+        out.append((dim, WORDS.get(name, name), ds[name].values, unit))
     return out
 
 
@@ -37,10 +39,6 @@ def runs(mask: np.ndarray) -> list[tuple[int, int]]:
     """(first, last) indices of the runs of True in a 1-d boolean array."""
     edges = np.diff(np.r_[0, mask.astype(int), 0])
     return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1))
-
-
-#: How the axes are named in sentences.
-WORDS = {"speed_rpm": "speed", "backlash_um": "backlash", "omega": "Omega", "b": "b"}
 
 
 def _fmt(v: float, unit: str = "") -> str:

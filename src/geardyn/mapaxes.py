@@ -1,0 +1,215 @@
+"""The two axes of ``geardyn map``: any two scalar parameters, dimensionless or physical.
+
+``--x NAME=START:STOP:COUNT`` and ``--y NAME=START:STOP:COUNT`` name the axes
+(default: Omega along x, b along y; ``--omega``/``--b`` keep working). NAME is
+a scalar parameter of the model (``omega``, ``fm``, ``z33``, ``k11``, ...) or,
+with ``--gear FILE``, a physical one that maps linearly onto a single
+dimensionless parameter:
+
+============ ================ ============ =============================
+name         unit of START..  becomes      coordinate in the store
+============ ================ ============ =============================
+speed_rpm    rpm              omega        speed_rpm (rpm)
+backlash     a length, "um"   b            backlash_um (um)
+torque       a torque, "Nm"   fm           torque_nm (N m)
+============ ================ ============ =============================
+
+``--speed-rpm A:B:N`` and ``--backlash A:B:N`` are the shorthands of
+``--x speed_rpm=...`` and ``--y backlash=...``. A physical grid is turned into
+the dimensionless grid through the pair's scales (evenly spaced stays evenly
+spaced); the store keeps the dimensionless dimensions and gets the physical
+coordinates along them, with the pair and its scales in its attributes.
+"""
+
+from __future__ import annotations
+
+import json
+
+from geardyn.errors import GeardynError
+
+#: Physical axis name -> (dimensionless parameter, unit kind of `geardyn.units`, store coordinate, unit).
+PHYSICAL = {"speed_rpm": ("omega", None, "speed_rpm", "rpm"),
+            "backlash": ("b", "length", "backlash_um", "um"),
+            "torque": ("fm", "torque", "torque_nm", "N m")}
+_COORD = {dim: (coord, unit) for dim, _, coord, unit in PHYSICAL.values()}
+
+
+def add_map_options(cmd) -> None:
+    """--x, --y, and the physical-units options of ``geardyn map``."""
+    cmd.add_argument("--x", metavar="NAME=START:STOP:COUNT",
+                     help="x axis, swept along each line (default omega); any scalar parameter, or with "
+                          "--gear speed_rpm, backlash, torque (e.g. --x speed_rpm=2400:6000:145)")
+    cmd.add_argument("--y", metavar="NAME=START:STOP:COUNT",
+                     help="y axis, one line per value (default b), e.g. --y fm=0.1:0.4:61 or "
+                          "--y torque=100:600Nm:41")
+    group = cmd.add_argument_group("physical units (docs/physical.md)")
+    group.add_argument("--gear", metavar="FILE", help="gear-pair TOML file in physical units")
+    group.add_argument("--speed-rpm", metavar="START:STOP:COUNT",
+                       help="shorthand of --x speed_rpm=START:STOP:COUNT (needs --gear)")
+    group.add_argument("--backlash", metavar="START:STOP[unit]:COUNT",
+                       help="shorthand of --y backlash=START:STOP:COUNT, e.g. 0:17.5um:71 (needs --gear)")
+    # the parser's default grids, to tell them from grids the user typed (see prepare_map)
+    cmd.set_defaults(grid_defaults={k: cmd.get_default(k) for k in ("omega", "b")})
+
+
+def prepare_map(args) -> None:
+    """Resolve --x/--y (and the shorthands) into the options of the two dimensionless axes.
+
+    Sets ``args.map_axes`` = (x parameter, y parameter), ``args.gear_pair``
+    with --gear, and the range option of each axis parameter (``args.fm =
+    "0.1:0.4:61"``); a default Omega or b grid that is not an axis is dropped.
+    """
+    specs = {"x": getattr(args, "x", None), "y": getattr(args, "y", None)}
+    origin = {"x": "--x", "y": "--y"}       # the option named in messages
+    for key, name in (("x", "speed_rpm"), ("y", "backlash")):
+        value = getattr(args, name, None)
+        if value is not None:
+            option = f"--{name.replace('_', '-')}"
+            if specs[key] is not None:
+                raise GeardynError(f"{option} and --{key} both set the {key} axis; give one")
+            specs[key], origin[key] = f"{name}={value}", option
+    pair = None
+    if getattr(args, "gear", None) is not None:
+        from geardyn.gearpair import GearPair
+        pair = args.gear_pair = GearPair.from_toml(args.gear)
+    args.speed_rpm = None             # a grid here, never the speed of one point
+    axes = []
+    for key, default in (("x", "omega"), ("y", "b")):
+        if specs[key] is None:
+            axes.append(default)
+            continue
+        name, grid = _split(key, specs[key])
+        if name in PHYSICAL:
+            if pair is None:
+                raise GeardynError(f"{origin[key]}: the physical axis {name} needs --gear FILE")
+            where = origin[key] if origin[key] != f"--{key}" else f"--{key} {name}"
+            name, grid = PHYSICAL[name][0], _to_dimensionless(where, name, grid, pair)
+        setattr(args, name, grid)
+        axes.append(name)
+    if axes[0] == axes[1]:
+        raise GeardynError(f"map: x and y are both {axes[0]!r}; give two different parameters")
+    for name, default in getattr(args, "grid_defaults", {}).items():
+        if name not in axes and default is not None and getattr(args, name, None) == default:
+            setattr(args, name, None)
+    args.map_axes = tuple(axes)
+
+
+def map_axes(args, ranges: dict):
+    """The x and y `Axis` of the map from the ranges that the options gave."""
+    from geardyn.maps import Axis
+
+    x, y = getattr(args, "map_axes", ("omega", "b"))
+    if set(ranges) != {x, y}:
+        raise GeardynError(f"map: --{x} and --{y} are the grid (START:STOP:COUNT; choose others with --x and "
+                           f"--y); other parameters take one value (got ranges for {', '.join(sorted(ranges))})")
+    out = []
+    for name in (x, y):
+        lo, hi, n = _grid(name, ranges[name])
+        out.append(Axis(name, _number(name, lo), _number(name, hi), n))
+    return tuple(out)
+
+
+def _split(key: str, spec: str) -> tuple[str, str]:
+    name, sep, grid = spec.partition("=")
+    if not sep or not name.strip():
+        raise GeardynError(f"--{key}: expected NAME=START:STOP:COUNT, got {spec!r}")
+    return name.strip(), grid
+
+
+def _to_dimensionless(where: str, name: str, grid: str, pair) -> str:
+    """A physical START:STOP[unit]:COUNT as the grid of its dimensionless parameter."""
+    from geardyn.units import si
+
+    lo, hi, n = _grid(where, grid)
+    kind = PHYSICAL[name][1]
+    if kind is not None and _unit(hi):   # START:STOPunit: the unit of STOP is START's too
+        values = [si(where, v if _unit(v) else f"{v} {_unit(hi)}", kind) for v in (lo, hi)]
+    else:                                # plain numbers: rpm for the speed, else SI
+        values = [_number(where, lo), _number(where, hi)]
+    lo_d, hi_d = (_from_si(pair, PHYSICAL[name][0], v) for v in values)
+    return f"{lo_d!r}:{hi_d!r}:{n}"
+
+
+def _from_si(pair, dim: str, value: float) -> float:
+    """The dimensionless value of a speed (rpm), a half backlash (m) or a torque (N m)."""
+    s = pair.scales()
+    if dim == "omega":
+        return s.omega(value)
+    if dim == "b":
+        return value / s.length                          # as GearPair.params: b = b_h / L
+    return value / pair.pinion.base_radius / s.force      # fm = (T1 / r1) / (k_m L)
+
+
+def _factors(pair) -> dict[str, float]:
+    """Physical coordinate per unit of each dimensionless parameter (rpm, um, N m)."""
+    s = pair.scales()
+    return {"omega": s.omega_n / s.mesh_frequency_per_rpm, "b": s.length * 1e6,
+            "fm": s.force * pair.pinion.base_radius}
+
+
+def _unit(text: str) -> str:
+    """The unit after a number: "17.5um" -> "um", "1e-5" -> ""."""
+    return text.lstrip("0123456789.eE+-").strip()
+
+
+def _grid(where: str, text: str) -> tuple[str, str, int]:
+    parts = text.split(":")
+    try:
+        if len(parts) != 3:
+            raise ValueError
+        return parts[0].strip(), parts[1].strip(), int(parts[2])
+    except ValueError:
+        raise GeardynError(f"{_option(where)}: expected START:STOP:COUNT, got {text!r}") from None
+
+
+def _number(where: str, text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise GeardynError(f"{_option(where)}: expected a number, got {text!r}") from None
+
+
+def _option(where: str) -> str:
+    """"--omega" for a parameter name, the option itself when given one."""
+    return where if where.startswith("--") else f"--{where}"
+
+
+def annotate_map(ds, args, store=None):
+    """The map with physical coordinates and the pair's description (also written to ``store``).
+
+    With --gear, every axis among omega, b and fm gets its physical coordinate
+    (speed_rpm, backlash_um, torque_nm) along it, and the attributes ``gear``
+    (the pair's SI values), ``scales``, ``physical_axes`` ({dimension:
+    [coordinate, unit]}) and ``gear_file`` let the store know its own units;
+    ``ds.swap_dims(omega="speed_rpm")`` gives physical axes. Without --gear
+    the map is returned as it is.
+    """
+    pair = getattr(args, "gear_pair", None)
+    if pair is None:
+        return ds
+    factors = _factors(pair)
+    dims = [d for d in ds["impact"].dims[1:] if d in _COORD]
+    coords = {_COORD[d][0]: (d, ds[d].values * factors[d]) for d in dims}
+    attrs = {"gear": json.dumps(pair.as_dict(), sort_keys=True), "scales": json.dumps(pair.scales().as_dict()),
+             "physical_axes": json.dumps({d: list(_COORD[d]) for d in dims}), "gear_file": str(args.gear)}
+    ds = ds.assign_coords(coords)
+    for d in dims:
+        ds[_COORD[d][0]].attrs["units"] = _COORD[d][1]
+    ds.attrs.update(attrs)
+    if store is not None:
+        _write_physical(store, ds, list(coords), attrs)
+    return ds
+
+
+def _write_physical(store, ds, names, attrs) -> None:
+    from pathlib import Path
+
+    import xarray as xr
+    import zarr
+
+    kept = dict(zarr.open_group(str(store), mode="r").attrs)   # to_zarr(mode="a") replaces them
+    extra = xr.Dataset(coords={n: ds[n].variable for n in names})
+    extra.to_zarr(store, mode="a", consolidated=False)
+    zarr.open_group(str(store), mode="r+").attrs.update({**kept, **attrs})
+    if (Path(store) / ".zmetadata").exists():   # a consolidated store: keep its metadata true
+        zarr.consolidate_metadata(str(store))
