@@ -50,29 +50,30 @@ def _span(values, a, b, unit) -> str:
 
 
 def summarise(ds, sweep: int = 0) -> list[str]:
-    """The summary lines of one sweep of a map Dataset (dims sweep, b, omega)."""
-    (xd, xn, xv, xu), (yd, yn, yv, yu) = axes(ds)
-    impact = ds["impact"].values[sweep]            # (b, omega)
+    """The summary lines of one sweep of a map Dataset (dims sweep, y, x)."""
+    (_, xn, xv, xu), (_, yn, yv, yu) = axes(ds)
+    impact = ds["impact"].values[sweep]            # (y, x)
     dlc = ds["dlc"].values[sweep]
     done = ds["done"].values[sweep] if "done" in ds else np.ones(impact.shape[0], bool)
     valid = (impact >= 0) & done[:, None]
     lines = []
-    for axis, (name, values, unit, other_name, other_values, other_unit) in enumerate(
-            ((xn, xv, xu, yn, yv, yu), (yn, yv, yu, xn, xv, xu))):
+    for along_x in (True, False):
+        # arrays as (other axis, this axis): the same code reads both directions
+        name, values, unit, other, ovalues, ounit = ((xn, xv, xu, yn, yv, yu) if along_x
+                                                     else (yn, yv, yu, xn, xv, xu))
+        imp, load, ok = (impact, dlc, valid) if along_x else (impact.T, dlc.T, valid.T)
         lines.append(f"  along {name}:")
         for state, words in IMPACT_WORDS.items():
-            mask = valid & (impact == state)
-            along = mask.any(axis=0) if axis == 0 else mask.any(axis=1)
+            mask = ok & (imp == state)
             parts = []
-            for a, b in runs(along):
-                sub = mask[:, a:b + 1] if axis == 0 else mask[a:b + 1, :]
-                rows = np.flatnonzero(sub.any(axis=1 if axis == 0 else 0))
-                worst = np.where(sub, dlc[:, a:b + 1] if axis == 0 else dlc[a:b + 1, :], -np.inf)
+            for a, b in runs(mask.any(axis=0)):
+                sub = mask[:, a:b + 1]
+                rows = np.flatnonzero(sub.any(axis=1))
+                worst = np.where(sub, load[:, a:b + 1], -np.inf)
                 i, j = np.unravel_index(np.argmax(worst), worst.shape)
-                at_x = xv[a + j] if axis == 0 else xv[j]
-                at_y = yv[i] if axis == 0 else yv[a + i]
-                parts.append(f"{_span(values, a, b, unit)} ({other_name} {_span(other_values, rows[0], rows[-1], other_unit)};"
-                             f" worst DLC {worst[i, j]:.3g} at {_fmt(at_x, xu)}, {_fmt(at_y, yu)})")
+                at = (values[a + j], ovalues[i]) if along_x else (ovalues[i], values[a + j])   # (x, y)
+                parts.append(f"{_span(values, a, b, unit)} ({other} {_span(ovalues, rows[0], rows[-1], ounit)}; "
+                             f"worst DLC {worst[i, j]:.3g} at {_fmt(at[0], xu)}, {_fmt(at[1], yu)})")
             if parts:
                 lines.append(f"    {words}: " + "; ".join(parts))
     for level in DLC_LEVELS:
