@@ -216,3 +216,12 @@ def test_axis_mistakes_are_one_line(capsys, argv, message):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.startswith("geardyn: error: ") and message in err and err.count("\n") == 1
+
+
+def test_figures_use_the_physical_coordinates(physical_map, torque_map):
+    from geardyn.plotting import _map_axes
+    assert _map_axes(load_map(physical_map)) == [("speed_rpm", "pinion speed (rpm)"),
+                                                 ("backlash_um", "half backlash (um)")]
+    assert _map_axes(load_map(torque_map))[1] == ("torque_nm", "pinion torque (N m)")
+    assert _map_axes(synthetic_map().drop_vars(["speed_rpm", "backlash_um"]))[0] == (
+        "omega", r"mesh frequency ratio $\Omega$")

@@ -211,7 +211,7 @@ def _map_axes(ds) -> list[tuple[str, str]]:
     words = {"omega": r"mesh frequency ratio $\Omega$", "b": "backlash $b$", "speed_rpm": "pinion speed (rpm)",
              "backlash_um": "half backlash (um)", "torque_nm": "pinion torque (N m)"}
     out = []
-    for dim in ds["label"].dims[1:][::-1]:
+    for dim in ds["impact"].dims[1:][::-1]:      # (sweep, y, x)
         name = physical.get(dim, [dim])[0]
         name = name if name in ds.coords else dim
         out.append((name, words.get(name, name)))
