@@ -41,7 +41,7 @@ def gear_base(args):
         raise GeardynError("--speed-rpm and --omega exclude each other (both set the speed)")
     from geardyn.gearpair import GearPair
 
-    pair = GearPair.from_toml(gear)
+    pair = getattr(args, "gear_pair", None) or GearPair.from_toml(gear)   # the map has read it already
     args.gear_pair = pair
     if speed is None:
         return pair.params()
