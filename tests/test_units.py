@@ -254,6 +254,11 @@ def test_point_physical_key(capsys):
     (["diagram", "--gear", "PAIR", "--speed-rpm", "5000:3000"], "--speed-rpm: need START < STOP"),
 ])
 def test_cli_mistakes_are_one_line(capsys, argv, message):
+    assert_one_line_error(capsys, argv, message)
+
+
+def assert_one_line_error(capsys, argv, message):
+    """``geardyn ARGV`` (PAIR: the example file) exits 2 with one line naming ``message``."""
     argv = [str(PAIR) if a == "PAIR" else a for a in argv]
     assert main(argv) == 2
     err = capsys.readouterr().err

@@ -15,6 +15,7 @@ from geardyn.gearpair import GearPair
 from geardyn.mapaxes import prepare_map
 from geardyn.maps import load_map
 from geardyn.summary import runs, summary_text
+from test_units import assert_one_line_error
 
 PAIR = Path(__file__).parents[1] / "examples" / "pair.toml"
 
@@ -119,19 +120,6 @@ def test_summary_command(physical_map, capsys):
     assert "along backlash:" in out
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["map", "--speed-rpm", "1:2:3"], "--speed-rpm: the physical axis speed_rpm needs --gear FILE"),
-    (["map", "--gear", "PAIR", "--backlash", "0:17.5um"], "--backlash: expected START:STOP:COUNT"),
-    (["map", "--gear", "PAIR", "--backlash", "0:17.5kg:3"], "--backlash = '0 kg': expected a length, got a mass"),
-    (["summary", "nowhere.zarr"], "no such map store 'nowhere.zarr'"),
-])
-def test_map_mistakes_are_one_line(capsys, argv, message):
-    argv = [str(PAIR) if a == "PAIR" else a for a in argv]
-    assert main(argv) == 2
-    err = capsys.readouterr().err
-    assert err.startswith("geardyn: error: ") and message in err and err.count("\n") == 1
-
-
 @pytest.mark.parametrize("text", ["0:17.5um:3", "0um:0.0175 mm:3", "0:1.75e-5:3"])
 def test_backlash_grid_forms(text):
     args = argparse.Namespace(gear=str(PAIR), speed_rpm=None, backlash=text, omega=None, b=None)
@@ -210,12 +198,13 @@ def test_dimensionless_y_axis_from_the_command_line(tmp_path):
     (["map", "--x", "fm=0.1:0.3:3", "--y", "fm=0.1:0.2:3"], "x and y are both 'fm'"),
     (["map", "--y", "fm=0.1:0.3:3", "--b", "0:0.5:11"], "got ranges for b, fm, omega"),
     (["map", "--gear", "PAIR", "--y", "torque=1:2kg:3"], "--y torque = '1 kg': expected a torque"),
+    (["map", "--speed-rpm", "1:2:3"], "--speed-rpm: the physical axis speed_rpm needs --gear FILE"),
+    (["map", "--gear", "PAIR", "--backlash", "0:17.5um"], "--backlash: expected START:STOP:COUNT"),
+    (["map", "--gear", "PAIR", "--backlash", "0:17.5kg:3"], "--backlash = '0 kg': expected a length, got a mass"),
+    (["summary", "nowhere.zarr"], "no such map store 'nowhere.zarr'"),
 ])
-def test_axis_mistakes_are_one_line(capsys, argv, message):
-    argv = [str(PAIR) if a == "PAIR" else a for a in argv]
-    assert main(argv) == 2
-    err = capsys.readouterr().err
-    assert err.startswith("geardyn: error: ") and message in err and err.count("\n") == 1
+def test_map_mistakes_are_one_line(capsys, argv, message):
+    assert_one_line_error(capsys, argv, message)
 
 
 def test_figures_use_the_physical_coordinates(physical_map, torque_map):
