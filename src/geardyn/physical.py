@@ -3,7 +3,7 @@
 The glue between `geardyn.cli` and `geardyn.gearpair`: options, the base
 parameters of a gear-pair file, and the ``physical`` part of the results
 (DTE in metres, mesh force in newtons, speed in rpm, mesh frequency in Hz).
-Nothing here is imported (and pint is not loaded) unless ``--gear`` is used.
+The gear-pair modules and pint are imported only when ``--gear`` is used.
 """
 
 from __future__ import annotations
@@ -47,7 +47,6 @@ def gear_base(args):
         return pair.params()
     if ":" in speed:
         lo, hi = _speed_range(speed)
-        args.speed_range = (lo, hi)
         params = pair.params(lo)      # both ends checked for absurd values
         args.omega = f"{params.omega!r}:{pair.params(hi).omega!r}"
         return params
@@ -149,10 +148,10 @@ def _cmd_convert(args) -> int:
         print(json.dumps({"params": params.as_dict(), "scales": scales.as_dict(), "speed_rpm": speed}))
         return 0
     lines = [f"geardyn convert   {args.gear}", "", "  scales"]
-    lines += [f"    {k:24s} {v:.9g}" for k, v in zip(
+    lines += [f"    {k:28s} {v:.9g}" for k, v in zip(
         ("omega_n (rad/s)", "length (m)", "time (s)", "force (N)", "mesh freq. (rad/s per rpm)"),
         scales.as_dict().values())]
-    lines.append(f"    natural frequency        {scales.omega_n / (2 * math.pi):.6g} Hz; Omega = 1 at "
+    lines.append(f"    natural frequency            {scales.omega_n / (2 * math.pi):.6g} Hz; Omega = 1 at "
                  f"{scales.speed_rpm(1.0):.6g} rpm")
     lines += ["", "  dimensionless parameters" + ("" if speed is not None else
                                                    "   (no speed given: omega is the default)")]
