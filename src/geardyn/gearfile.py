@@ -13,7 +13,7 @@ import math
 
 from geardyn import geometry
 from geardyn.errors import ParameterError
-from geardyn.gearpair import Gear, GearPair, Mesh, _check
+from geardyn.gearpair import Gear, GearPair, Mesh, check_value
 from geardyn.units import si
 
 #: The keys of each table and the kind of value each takes (`geardyn.units.KINDS`).
@@ -140,7 +140,7 @@ def _body(name: str, gear: dict, mesh: dict, alpha: float) -> dict:
 def _positive(name: str, body: dict) -> dict:
     """The values that w_n is computed from must be checked before it is."""
     for key in ("mass", "inertia", "base_radius"):
-        _check(f"{name}.{key}", body[key], positive=True)
+        check_value(f"{name}.{key}", body[key], positive=True)
     return body
 
 
@@ -148,7 +148,7 @@ def _mesh_stiffness(mesh: dict, z1: int, z2: int, alpha: float) -> float:
     if "stiffness" in mesh:
         if "stiffness_per_width" in mesh:
             raise ParameterError("mesh.stiffness: give stiffness or stiffness_per_width, not both")
-        _check("mesh.stiffness", mesh["stiffness"], positive=True)
+        check_value("mesh.stiffness", mesh["stiffness"], positive=True)
         return mesh["stiffness"]
     _need(mesh, "face_width", "mesh.stiffness")
     if "stiffness_per_width" in mesh:

@@ -56,10 +56,10 @@ class Gear:
             raise ParameterError(f"{self.name}.teeth must be a whole number >= 5, got {self.teeth!r}")
         object.__setattr__(self, "teeth", int(self.teeth))
         for key in ("mass", "inertia", "base_radius"):
-            _check(f"{self.name}.{key}", getattr(self, key), positive=True)
+            check_value(f"{self.name}.{key}", getattr(self, key), positive=True)
         for key in ("bearing_stiffness", "bearing_damping", "bearing_clearance"):
-            _check(f"{self.name}.{key}", getattr(self, key))
-        _check(f"{self.name}.bearing_preload", self.bearing_preload, signed=True)
+            check_value(f"{self.name}.{key}", getattr(self, key))
+        check_value(f"{self.name}.bearing_preload", self.bearing_preload, signed=True)
 
 
 @dataclass(frozen=True, slots=True)
@@ -81,14 +81,14 @@ class Mesh:
     error_phase: tuple[float, ...] = ()
 
     def __post_init__(self):
-        _check("mesh.stiffness", self.stiffness, positive=True)
-        _check("mesh.damping", self.damping)
-        _check("mesh.backlash", self.backlash)
+        check_value("mesh.stiffness", self.stiffness, positive=True)
+        check_value("mesh.damping", self.damping)
+        check_value("mesh.backlash", self.backlash)
         for amp, phase in (("stiffness_variation", "stiffness_phase"), ("error_amplitude", "error_phase")):
             for key in (amp, phase):
                 object.__setattr__(self, key, tuple(float(v) for v in getattr(self, key)))
                 for v in getattr(self, key):
-                    _check(f"mesh.{key}", v, signed=key != amp)
+                    check_value(f"mesh.{key}", v, signed=key != amp)
             if len(getattr(self, amp)) != len(getattr(self, phase)):
                 raise ParameterError(f"mesh.{amp} and mesh.{phase} need one entry per harmonic, got "
                                      f"{list(getattr(self, amp))} and {list(getattr(self, phase))}")
@@ -148,15 +148,15 @@ class GearPair:
     length: float | None = None
 
     def __post_init__(self):
-        _check("load.torque", self.torque)
+        check_value("load.torque", self.torque)
         if self.speed is not None:
-            _check("load.speed", self.speed, positive=True)
+            check_value("load.speed", self.speed, positive=True)
         if self.length is None:
             if self.torque == 0:
                 raise ParameterError("scale.length: give a length scale when load.torque is 0 "
                                      "(the default, the static mesh deflection, would be 0)")
             object.__setattr__(self, "length", self.static_force / self.mesh.stiffness)
-        _check("scale.length", self.length, positive=True)
+        check_value("scale.length", self.length, positive=True)
 
     # -- derived quantities -----------------------------------------------------
     @property
@@ -212,7 +212,7 @@ class GearPair:
             fah=tuple(e / L for e in m.error_amplitude), psi=m.error_phase)
         speed_key = "load.speed"
         if speed_rpm is not None:
-            _check("--speed-rpm", speed_rpm, positive=True)
+            check_value("--speed-rpm", speed_rpm, positive=True)
             speed_key, values["omega"] = "--speed-rpm", self.scales().omega(speed_rpm)
         elif self.speed is not None:
             values["omega"] = self.scales().omega(self.speed / RPM)
@@ -268,7 +268,8 @@ class GearPair:
         return pair_from_mapping(data)
 
 
-def _check(key: str, value, positive: bool = False, signed: bool = False) -> None:
+def check_value(key: str, value, positive: bool = False, signed: bool = False) -> None:
+    """Refuse a non-finite value, a value <= 0 (``positive``) or < 0 (unless ``signed``), naming ``key``."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise ParameterError(f"{key} must be a finite number, got {value!r}")
     if positive and not value > 0:
