@@ -41,3 +41,20 @@ def test_fm_map_pixels_match_single_points(fm_map, j, i):
 def test_bad_axes_are_refused(x, y, message):
     with pytest.raises(GeardynError, match=message):
         compute_map(GearParams(), x, y, workers=1, progress=False)
+
+
+def test_an_axis_of_one_value_makes_a_one_line_map(tmp_path):
+    from geardyn.cli import main
+    from geardyn.maps import load_map
+    store = tmp_path / "line.zarr"
+    assert main(["map", "--b", "0.1", "--omega", "1.3:1.7:3", "--fm", "0.1", "--out", str(store),
+                 "--workers", "1", "--figures", str(tmp_path / "fig")]) == 0
+    ds = load_map(store)
+    assert ds["label"].shape == (1, 1, 3) and ds.attrs["b_grid"] == "0.1:0.1:1"
+    fm_map = compute_map(GearParams(b=0.1), Axis("omega", 1.3, 1.7, 3), Axis("fm", 0.1, 0.3, 3),
+                         workers=1, progress=False)
+    np.testing.assert_array_equal(ds["label"].values[0, 0], fm_map["label"].values[0, 0])
+    np.testing.assert_array_equal(ds["dlc"].values[0, 0], fm_map["dlc"].values[0, 0])
+    assert (tmp_path / "fig" / "ip.png").exists()
+    with pytest.raises(GeardynError, match="need START < STOP"):
+        Axis("b", 0.1, 0.1, 2)        # one value needs COUNT 1

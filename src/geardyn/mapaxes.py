@@ -99,6 +99,11 @@ def map_axes(args, ranges: dict):
     from geardyn.maps import Axis
 
     x, y = getattr(args, "map_axes", ("omega", "b"))
+    for name in (x, y):   # an axis of one value (--b 0.025) makes a one-line map
+        value = getattr(args, name, None)
+        if name not in ranges and value is not None:
+            v = _number(name, value)
+            ranges[name] = f"{v!r}:{v!r}:1"
     if set(ranges) != {x, y}:
         raise GeardynError(f"map: --{x} and --{y} are the grid (START:STOP:COUNT; choose others with --x and "
                            f"--y); other parameters take one value (got ranges for {', '.join(sorted(ranges))})")

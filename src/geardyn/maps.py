@@ -57,7 +57,7 @@ _IMPACT_FLAGS = {"flag_values": np.array([-1, 0, 1, 2], dtype=np.int8),
 
 @dataclass(frozen=True, slots=True)
 class Axis:
-    """START:STOP:COUNT of one grid axis."""
+    """START:STOP:COUNT of one grid axis; one value (START = STOP, COUNT = 1) makes a one-line map."""
 
     name: str
     start: float
@@ -65,9 +65,10 @@ class Axis:
     count: int
 
     def __post_init__(self):
-        if not (np.isfinite(self.start) and np.isfinite(self.stop)) or not self.start < self.stop:
+        single = self.count == 1 and self.start == self.stop
+        if not (np.isfinite(self.start) and np.isfinite(self.stop)) or not (self.start < self.stop or single):
             raise GeardynError(f"--{self.name}: need START < STOP, got {self.start}:{self.stop}")
-        if int(self.count) != self.count or self.count < 2:
+        if int(self.count) != self.count or self.count < (1 if single else 2):
             raise GeardynError(f"--{self.name}: COUNT must be a whole number >= 2, got {self.count}")
 
     @property
