@@ -167,6 +167,11 @@ def test_torque_map_axes_coordinates_and_figures(torque_map, capsys):
         "dc1.png", "dc2.png", "dlc.png", "ip.png", "rms.png"]
     assert main(["summary", str(torque_map)]) == 0
     assert "x torque 200 .. 600 N m (3 points)" in capsys.readouterr().out
+    # --resume alone finishes a store on its own axes (here omega and fm)
+    before = load_map(torque_map)
+    assert main(["map", "--resume", "--out", str(torque_map), "--gear", str(PAIR), "--workers", "1",
+                 "--no-plot"]) == 0
+    np.testing.assert_array_equal(load_map(torque_map)["dlc"].values, before["dlc"].values)
 
 
 @pytest.mark.parametrize("j, i", [(0, 0), (1, 1), (2, 3)])   # 1/1, 1/2 and 0/1
@@ -196,7 +201,7 @@ def test_dimensionless_y_axis_from_the_command_line(tmp_path):
     (["map", "--gear", "PAIR", "--speed-rpm", "1:2:3", "--x", "omega=1:2:3"], "--speed-rpm and --x both set"),
     (["map", "--x", "omega1:2:3"], "--x: expected NAME=START:STOP:COUNT, got 'omega1:2:3'"),
     (["map", "--x", "fm=0.1:0.3:3", "--y", "fm=0.1:0.2:3"], "x and y are both 'fm'"),
-    (["map", "--y", "fm=0.1:0.3:3", "--b", "0:0.5:11"], "got ranges for b, fm, omega"),
+    (["map", "--y", "fm=0.1:0.3:3", "--b", "0:0.5:11"], "got ranges for b, fm"),
     (["map", "--gear", "PAIR", "--y", "torque=1:2kg:3"], "--y torque = '1 kg': expected a torque"),
     (["map", "--speed-rpm", "1:2:3"], "--speed-rpm: the physical axis speed_rpm needs --gear FILE"),
     (["map", "--gear", "PAIR", "--backlash", "0:17.5um"], "--backlash: expected START:STOP:COUNT"),

@@ -94,24 +94,30 @@ def prepare_map(args) -> None:
     args.map_axes = tuple(axes)
 
 
-def map_axes(args, ranges: dict):
-    """The x and y `Axis` of the map from the ranges that the options gave."""
+def typed_axes(args, ranges: dict) -> dict:
+    """The axes the options typed, as `compute_map`'s ``omega`` (x) and ``b`` (y) arguments.
+
+    A y axis given one value (``--b 0.025``) is an axis of one value: a
+    one-line map. Any other parameter given as a range is refused.
+    """
     from geardyn.maps import Axis
 
     x, y = getattr(args, "map_axes", ("omega", "b"))
-    for name in (x, y):   # an axis of one value (--b 0.025) makes a one-line map
-        value = getattr(args, name, None)
-        if name not in ranges and value is not None:
-            v = _number(name, value)
-            ranges[name] = f"{v!r}:{v!r}:1"
-    if set(ranges) != {x, y}:
+    if not set(ranges) <= {x, y}:
         raise GeardynError(f"map: --{x} and --{y} are the grid (START:STOP:COUNT; choose others with --x and "
                            f"--y); other parameters take one value (got ranges for {', '.join(sorted(ranges))})")
-    out = []
-    for name in (x, y):
-        lo, hi, n = _grid(name, ranges[name])
-        out.append(Axis(name, _number(name, lo), _number(name, hi), n))
-    return tuple(out)
+    out = {}
+    for key, name in (("omega", x), ("b", y)):
+        value = getattr(args, name, None)
+        if name in ranges:
+            lo, hi, n = _grid(name, ranges[name])
+            out[key] = Axis(name, _number(name, lo), _number(name, hi), n)
+        elif value is not None:
+            if key == "omega":      # the line needs points
+                raise GeardynError(f"--{name}: expected START:STOP:COUNT (the grid), got {value!r}")
+            v = _number(name, value)
+            out[key] = Axis(name, v, v, 1)
+    return out
 
 
 def _split(key: str, spec: str) -> tuple[str, str]:

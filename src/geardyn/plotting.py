@@ -459,7 +459,8 @@ def _map_axes(ds) -> list[tuple[str, str]]:
     words = {"omega": f"mesh frequency ratio {OMEGA}", "b": "backlash $b$", "speed_rpm": "pinion speed (rpm)",
              "backlash_um": "half backlash (um)", "torque_nm": "pinion torque (N m)"}
     out = []
-    grid = max(ds.data_vars.values(), key=lambda v: v.ndim).dims   # (sweep, y, x) or (y, x)
+    name = next(v for v in ("label", "impact", *ds.data_vars) if v in ds and ds[v].ndim >= 2)
+    grid = [d for d in ds[name].dims if d != "component"]   # (sweep, y, x) or (y, x)
     for dim in grid[-2:][::-1]:
         name = physical.get(dim, [dim])[0]
         name = name if name in ds.coords else dim

@@ -62,7 +62,12 @@ FIELDS = {
     "dlc": (np.float64, np.nan), "rms": (np.float64, np.nan),
     "max_multiplier": (np.float64, np.nan), "lyapunov": (np.float64, np.nan),
     "status": (np.int8, Status.PENDING.code), "message": (object, ""),
+    "state": (np.float64, np.nan),
 }
+#: Fields with a trailing dimension: name -> (dimension, length). ``state`` is the
+#: section point of a periodic attractor, the last section point of a non-periodic
+#: one: enough to compute the point's attractor again.
+VECTOR_FIELDS = {"state": ("component", 6)}
 _NEWTON = ShootingOptions(max_iter=10)
 
 
@@ -95,10 +100,12 @@ class _Line:
 
     def __init__(self, m: int):
         for name, (dtype, fill) in FIELDS.items():
-            setattr(self, name, np.full(m, fill, dtype=dtype))
+            shape = (m, VECTOR_FIELDS[name][1]) if name in VECTOR_FIELDS else m
+            setattr(self, name, np.full(shape, fill, dtype=dtype))
 
     def put(self, i, att):
         m = att.metrics
+        self.state[i] = att.state if att.kind == PERIODIC else att.strobe[-1]
         self.impact[i] = m.impact
         self.dc1[i], self.dc2[i], self.dlc[i], self.rms[i] = m.dc1, m.dc2, m.dlc, m.rms
         if att.kind == PERIODIC:
@@ -202,7 +209,7 @@ def brute_line(line_params: list[GearParams], options: MapOptions = MapOptions()
             out.fail(i, win.status, f"failed: integration: {win.message}")
             x = static_equilibrium(p)
             continue
-        x = win.end
+        x = out.state[i] = win.end
         met = metrics_from_stats(p, win.stats)
         scale = 1.0 + float(np.max(np.abs(x)))
         n = detect_period(win.strobe, options.max_period, 1e-6 * scale)
