@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from geardyn import __version__, models
+from geardyn import __version__, mapaxes, models, physical
 from geardyn.attractor import (AttractorOptions, PERIODIC, find_attractor, periodic_attractor,
                                static_equilibrium)
 from geardyn.errors import ConvergenceError, GeardynError
@@ -97,6 +97,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_attractor_options(point, AttractorOptions())
     point.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     point.add_argument("--plot", metavar="FILE", help="write the figure (.png, .pdf or .svg)")
+    physical.add_gear_options(point)
     point.set_defaults(run=_cmd_point)
 
     diag = sub.add_parser("diagram", help="bifurcation diagram along one parameter (continuation + brute force)")
@@ -117,11 +118,13 @@ def build_parser() -> argparse.ArgumentParser:
     diag.add_argument("--out", metavar="FILE", help="save branches and sweeps (.nc NetCDF or .csv)")
     diag.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
     diag.add_argument("--json", action="store_true", help="print branches and bifurcations as JSON")
+    physical.add_gear_options(diag, speed_range=True)
     diag.set_defaults(run=_cmd_diagram)
 
     mp_ = sub.add_parser("map", help="(Omega, b) map of motion, impact, DC1, DC2, DLC, RMS (the main job)")
     _add_map_options(mp_)
     _add_figure_options(mp_)
+    mapaxes.add_map_options(mp_)
     mp_.set_defaults(run=_cmd_map)
 
     pl = sub.add_parser("plot", help="figures of a map store")
@@ -134,6 +137,8 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("out", help="NetCDF file (.nc)")
     ex.add_argument("--overwrite", action="store_true", help="replace an existing file")
     ex.set_defaults(run=_cmd_export)
+    physical.add_convert_command(sub)
+    physical.add_summary_command(sub)
 
     from geardyn.explore import add_parser as add_explore_parser   # the page's options live with it
     add_explore_parser(sub)
@@ -191,10 +196,11 @@ def parse_range(name: str, text: str, count: bool = False):
 
 
 def params_from_args(args, ranges: dict | None = None, base=None):
-    """Parameters of ``--model`` from ``base``, --params and the options; options given as ranges
-    go into ``ranges``."""
+    """Parameters of ``--model`` from ``base``, --gear or --params, and the options; options given
+    as ranges go into ``ranges``."""
     cls = models.get(args.model).params_class
-    base = cls.from_toml(args.params, base) if args.params else (base or cls())
+    gear = physical.gear_base(args)      # None without --gear
+    base = gear or (cls.from_toml(args.params, base) if args.params else (base or cls()))
     given = {}
     for name in _param_fields():
         value = getattr(args, name)
@@ -244,10 +250,11 @@ def _cmd_point(args) -> int:
     if args.plot:
         from geardyn.plotting import point_figure
         point_figure(params, att, args.plot)
+    phys = physical.point_physical(args, params, att)    # None without --gear
     if args.json:
-        print(json.dumps(point_record(params, att)))
+        print(json.dumps(point_record(params, att) | ({"physical": phys} if phys else {})))
     else:
-        print(point_table(params, att))
+        print(point_table(params, att) + (f"\n{physical.physical_table(phys)}" if phys else ""))
     if args.plot:   # on stderr with --json, so that stdout stays one JSON object
         print(_written(args.plot, replaces), file=sys.stderr if args.json else sys.stdout)
     return 0
@@ -359,9 +366,10 @@ def _cmd_diagram(args) -> int:
     if args.out:
         save_diagram(d, args.out)
     if args.json:
-        print(json.dumps(diagram_record(d)))
+        phys = physical.diagram_physical(args, d)      # None without --gear
+        print(json.dumps(diagram_record(d) | ({"physical": phys} if phys else {})))
     else:
-        print(diagram_table(d))
+        print(diagram_table(d) + physical.diagram_physical_table(args, d))
     print(_written(path, replaces) + (f"; branches saved to {args.out}" if args.out else ""),
           file=sys.stderr if args.json else sys.stdout)
     return 0
@@ -370,6 +378,7 @@ def _cmd_diagram(args) -> int:
 def _cmd_map(args) -> int:
     from geardyn.maps import compute_map
 
+    mapaxes.prepare_map(args)      # --x/--y (physical ones too) into the options of the two axes
     if args.resume and args.overwrite:
         raise GeardynError("--resume and --overwrite exclude each other")
     settings = _map_settings(args)
@@ -378,6 +387,7 @@ def _cmd_map(args) -> int:
     # --resume on a store that does not exist yet simply starts it
     ds = compute_map(**settings, store=args.out, resume=args.resume and Path(args.out).exists(),
                      overwrite=args.overwrite, workers=args.workers, scheduler=args.scheduler)
+    ds = mapaxes.annotate_map(ds, args, args.out)
     print(map_summary(ds, args.out))
     if not args.no_plot:
         _map_figures(ds, args)
@@ -390,23 +400,19 @@ def _map_settings(args) -> dict:
     from geardyn.maps import Axis, is_map_store, read_settings
 
     stored = read_settings(args.out) if args.resume and is_map_store(args.out) else None
+    if stored and not getattr(args, "x", None) and not getattr(args, "y", None) and args.speed_rpm is None \
+            and getattr(args, "backlash", None) is None:
+        args.map_axes = (stored["omega"].name, stored["b"].name)   # a store is finished on its own axes
     ranges: dict = {}
     params = params_from_args(args, ranges, base=stored["params"] if stored else None)
-    if not set(ranges) <= {"omega", "b"}:
-        raise GeardynError("map: --omega and --b are the grid (START:STOP:COUNT); other parameters "
-                           f"take one value (got ranges for {', '.join(sorted(ranges))})")
-    for name in ("omega", "b"):
-        if getattr(args, name) is not None and name not in ranges:
-            raise GeardynError(f"--{name}: expected START:STOP:COUNT (the grid), got {getattr(args, name)!r}")
-    typed = _given(args, method="method", sweep="sweep")
-    typed.update({name: Axis(name, *parse_range(name, text, count=True)) for name, text in ranges.items()})
+    axes = mapaxes.typed_axes(args, ranges)    # {"omega": x Axis, "b": y Axis} of the axes typed
+    typed = {**_given(args, method="method", sweep="sweep"), **axes}
     options = _given(args, max_period="max_period", max_transient="max_transient", window="window")
     if stored:
         return {**stored, **typed, "params": params,
                 "options": dataclasses.replace(stored["options"], **options)}
     defaults = {"method": _MAP_DEFAULTS["method"], "sweep": _MAP_DEFAULTS["sweep"],
-                **{name: Axis(name, *parse_range(name, _MAP_DEFAULTS[name], count=True))
-                   for name in ("omega", "b")}}
+                **{key: Axis(key, *parse_range(key, _MAP_DEFAULTS[key], count=True)) for key in ("omega", "b")}}
     return {**defaults, **typed, "params": params, "options": MapOptions(**options)}
 
 
@@ -433,7 +439,8 @@ def map_summary(ds, store) -> str:
     parts = ", ".join(f"{lab} {c} ({_share(c, total)})" for lab, c in
                       sorted(zip(labels, counts), key=lambda t: (-t[1], t[0])))
     unresolved = int((ds["motion"].values == "unresolved").sum())
-    return (f"geardyn map   {ds.sizes['omega']} x {ds.sizes['b']} points, method {ds.attrs['method']}, "
+    y, x = ds["label"].dims[-2:]       # (sweep, y, x)
+    return (f"geardyn map   {ds.sizes[x]} x {ds.sizes[y]} points, method {ds.attrs['method']}, "
             f"sweep {ds.attrs['sweep']}, stored in {store}\n  I/P (points, share): {parts}\n"
             f"  unresolved points: {unresolved} ({_share(unresolved, total)})")
 

@@ -30,7 +30,7 @@ import numpy as np
 
 from geardyn import __version__, models
 from geardyn.errors import GeardynError
-from geardyn.params import GearParams
+from geardyn.params import HARMONIC_FIELDS, GearParams
 from geardyn.status import flag_attrs
 from geardyn.sweep import FIELDS, VECTOR_FIELDS, MapOptions, brute_line, cpnf_line
 
@@ -66,7 +66,7 @@ _IMPACT_FLAGS = {"flag_values": np.array([-1, 0, 1, 2], dtype=np.int8),
 
 @dataclass(frozen=True, slots=True)
 class Axis:
-    """START:STOP:COUNT of one grid axis."""
+    """START:STOP:COUNT of one grid axis; one value (START = STOP, COUNT = 1) makes a one-line map."""
 
     name: str
     start: float
@@ -74,9 +74,10 @@ class Axis:
     count: int
 
     def __post_init__(self):
-        if not (np.isfinite(self.start) and np.isfinite(self.stop)) or not self.start < self.stop:
+        single = self.count == 1 and self.start == self.stop
+        if not (np.isfinite(self.start) and np.isfinite(self.stop)) or not (self.start < self.stop or single):
             raise GeardynError(f"--{self.name}: need START < STOP, got {self.start}:{self.stop}")
-        if int(self.count) != self.count or self.count < 2:
+        if int(self.count) != self.count or self.count < (1 if single else 2):
             raise GeardynError(f"--{self.name}: COUNT must be a whole number >= 2, got {self.count}")
 
     @property
@@ -110,13 +111,13 @@ class Interrupted(GeardynError):
 
 
 def _line_task(params: dict, b: float, omegas: np.ndarray, direction: str, method: str,
-               options: dict):
-    """One line (picklable, for worker processes and Dask)."""
+               options: dict, names: tuple[str, str] = ("b", "omega")):
+    """One line (picklable, for worker processes and Dask): ``names`` = (y axis, x axis)."""
     model = models.get(params.get("model", "gear6"))
     base = model.params_class.from_mapping(
-        {k: v for k, v in params.items() if k not in ("b", "omega", "model")})
+        {k: v for k, v in params.items() if k not in (*names, "model")})
     order = omegas if direction == "up" else omegas[::-1]
-    line = [base.replace(b=float(b), omega=float(w)) for w in order]
+    line = [base.replace(**{names[0]: float(b), names[1]: float(w)}) for w in order]
     out = METHODS[method](line, MapOptions(**options))
     if direction == "down":
         out = {k: v[::-1] for k, v in out.items()}
@@ -124,29 +125,31 @@ def _line_task(params: dict, b: float, omegas: np.ndarray, direction: str, metho
 
 
 def _attrs(params, omega, b, method, sweep, options) -> dict:
-    fixed = {k: v for k, v in params.as_dict().items() if k not in ("b", "omega")}  # the axes
+    fixed = {k: v for k, v in params.as_dict().items() if k not in (b.name, omega.name)}  # the axes
+    # other axes than (Omega, b) are named; a default map's attributes stay as they were
+    axes = {} if (omega.name, b.name) == ("omega", "b") else {"x_axis": omega.name, "y_axis": b.name}
     return {"model": models.of(params).name, "params": json.dumps(fixed, sort_keys=True),
-            "omega_grid": omega.text(), "b_grid": b.text(), "method": method, "sweep": sweep,
-            "options": json.dumps(dataclasses.asdict(options), sort_keys=True)}
+            f"{omega.name}_grid": omega.text(), f"{b.name}_grid": b.text(), "method": method,
+            "sweep": sweep, "options": json.dumps(dataclasses.asdict(options), sort_keys=True), **axes}
 
 
 def _empty_dataset(omega, b, sweeps, attrs):
     import xarray as xr
 
     shape = (len(sweeps), b.count, omega.count)
-    dims = ("sweep", "b", "omega")
+    dims = ("sweep", b.name, omega.name)
     components = models.get(attrs["model"]).state_names
     data = {}
     for f, (dtype, fill) in FIELDS.items():
         extra = VECTOR_FIELDS.get(f)
         data[f] = ((*dims, extra) if extra else dims,
                    np.full((*shape, len(components)) if extra else shape, fill, dtype=dtype))
-    data["done"] = (("sweep", "b"), np.zeros(shape[:2], dtype=bool))
-    ds = xr.Dataset(data, coords={"sweep": list(sweeps), "b": b.values, "omega": omega.values,
+    data["done"] = (("sweep", b.name), np.zeros(shape[:2], dtype=bool))
+    ds = xr.Dataset(data, coords={"sweep": list(sweeps), b.name: b.values, omega.name: omega.values,
                                   "component": list(components)},
                     attrs={**attrs, "geardyn_version": __version__})
-    for name in ds.variables:
-        ds[name].attrs.update(long_name=_LONG_NAMES[name], units="1")
+    for name in ds.variables:   # an axis other than Omega or b is named by its parameter
+        ds[name].attrs.update(long_name=_LONG_NAMES.get(name, f"parameter {name}"), units="1")
     ds["status"].attrs.update(flag_attrs(_LONG_NAMES["status"]))
     ds["impact"].attrs.update(_IMPACT_FLAGS)
     return ds
@@ -182,7 +185,7 @@ def to_netcdf(ds, path: Path) -> None:
 
 
 #: Attributes every geardyn map store has; a directory without them is not ours.
-_STORE_KEYS = ("geardyn_version", "method", "omega_grid", "b_grid", "params", "options")
+_STORE_KEYS = ("geardyn_version", "method", "params", "options")
 
 
 def is_map_store(path: str | Path) -> bool:
@@ -192,7 +195,10 @@ def is_map_store(path: str | Path) -> bool:
         found = json.loads(attrs.read_text())
     except (OSError, ValueError):
         return False
-    return isinstance(found, dict) and all(k in found for k in _STORE_KEYS)
+    if not isinstance(found, dict):
+        return False
+    grids = (f"{found.get('x_axis', 'omega')}_grid", f"{found.get('y_axis', 'b')}_grid")   # the axes by name
+    return all(k in found for k in _STORE_KEYS + grids)
 
 
 def read_settings(store: str | Path) -> dict:
@@ -203,9 +209,10 @@ def read_settings(store: str | Path) -> dict:
     attrs = json.loads((store / ".zattrs").read_text())
     try:
         cls = models.get(attrs.get("model", "gear6")).params_class
+        x, y = attrs.get("x_axis", "omega"), attrs.get("y_axis", "b")   # the axes' parameters
         return {"params": cls.from_mapping(json.loads(attrs["params"])),
-                "omega": Axis.parse("omega", attrs["omega_grid"]),
-                "b": Axis.parse("b", attrs["b_grid"]), "method": attrs["method"],
+                "omega": Axis.parse(x, attrs[f"{x}_grid"]),
+                "b": Axis.parse(y, attrs[f"{y}_grid"]), "method": attrs["method"],
                 "sweep": attrs["sweep"], "options": MapOptions(**json.loads(attrs["options"]))}
     except (GeardynError, KeyError, TypeError, ValueError) as exc:
         raise GeardynError(f"{str(store)!r}: unreadable settings ({exc})") from None
@@ -214,7 +221,8 @@ def read_settings(store: str | Path) -> dict:
 def differences(stored: dict, wanted: dict) -> list[str]:
     """'key: store X, asked Y' for every setting (parameter, grid, option) that differs."""
     def flat(attrs):
-        out = {"omega": attrs.get("omega_grid"), "b": attrs.get("b_grid"),
+        x, y = attrs.get("x_axis", "omega"), attrs.get("y_axis", "b")
+        out = {"x axis": x, "y axis": y, x: attrs.get(f"{x}_grid"), y: attrs.get(f"{y}_grid"),
                "method": attrs.get("method"), "sweep": attrs.get("sweep")}
         for group in ("params", "options"):
             try:
@@ -278,18 +286,18 @@ def _open_or_create(store: Path, omega, b, sweeps, attrs, resume: bool, overwrit
     return ds
 
 
-def _write_line(store: Path, k: int, j: int, line: dict, omega_count: int):
+def _write_line(store: Path, k: int, j: int, line: dict, omega_count: int,
+                dims: tuple[str, str, str] = ("sweep", "b", "omega")):
     import xarray as xr
 
-    dims = ("sweep", "b", "omega")
-    region = {"sweep": slice(k, k + 1), "b": slice(j, j + 1), "omega": slice(0, omega_count)}
+    region = {dims[0]: slice(k, k + 1), dims[1]: slice(j, j + 1), dims[2]: slice(0, omega_count)}
     part = xr.Dataset({f: (dims + ((VECTOR_FIELDS[f],) if f in VECTOR_FIELDS else ()),
                            np.asarray(line[f], dtype=dtype)[None, None, :])
                        for f, (dtype, _) in FIELDS.items()})
     part.to_zarr(store, region=region, consolidated=False)
     # the flag last: a line killed half-written is computed again on resume
-    flag = xr.Dataset({"done": (("sweep", "b"), np.ones((1, 1), dtype=bool))})
-    flag.to_zarr(store, region={"sweep": slice(k, k + 1), "b": slice(j, j + 1)}, consolidated=False)
+    flag = xr.Dataset({"done": (dims[:2], np.ones((1, 1), dtype=bool))})
+    flag.to_zarr(store, region={dims[0]: slice(k, k + 1), dims[1]: slice(j, j + 1)}, consolidated=False)
 
 
 def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2.0, 201),
@@ -299,6 +307,11 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
                 scheduler: str | None = None, progress: bool | None = None,
                 start_method: str | None = None):
     """The (Omega, b) map as an xarray Dataset, written line by line to ``store`` when given.
+
+    ``omega`` and ``b`` are the x and y axes: by default Omega and b, but an
+    `Axis` may name any other scalar parameter (``Axis("fm", 0.1, 0.4, 61)``).
+    Each line is swept along the x axis with the attractor carried; the
+    dataset's dimensions are (sweep, y name, x name).
 
     ``workers``: local processes (default: all cores; 1 runs in this
     process). ``scheduler``: address of a Dask distributed scheduler, used
@@ -322,8 +335,9 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
     if start_method is not None and start_method not in multiprocessing.get_all_start_methods():
         raise GeardynError(f"start_method must be one of {', '.join(multiprocessing.get_all_start_methods())}"
                            f", got {start_method!r}")
-    params.replace(b=b.start, omega=omega.start)   # the grid's corners must be valid parameters
-    params.replace(b=b.stop, omega=omega.stop)
+    _check_axes(omega, b, type(params))
+    params.replace(**{b.name: b.start, omega.name: omega.start})   # the grid's corners must be valid
+    params.replace(**{b.name: b.stop, omega.name: omega.stop})
     sweeps = SWEEPS[sweep]
     attrs = _attrs(params, omega, b, method, sweep, options)
     # the cluster first: an unreachable scheduler must not leave an empty store behind
@@ -344,10 +358,10 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
         odict, om = dataclasses.asdict(options), omega.values
 
         def task(k, j):
-            return pdict, float(b.values[j]), om, sweeps[k], method, odict
+            return pdict, float(b.values[j]), om, sweeps[k], method, odict, (b.name, omega.name)
 
         results = _collect(todo, task, workers, client, start_method, store, omega.count,
-                           f"map {method}", progress)
+                           f"map {method}", progress, dims=("sweep", b.name, omega.name))
     if store is not None:
         return _typed_flags(xr.open_zarr(store).load())
     for (k, j), line in results.items():
@@ -357,7 +371,19 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
     return ds
 
 
-def _collect(todo, task, workers, client, start_method, store, omega_count, desc, progress):
+def _check_axes(x: Axis, y: Axis, params_class=GearParams) -> None:
+    """Both axes are distinct scalar parameters of the model's parameter class."""
+    scalars = [f.name for f in dataclasses.fields(params_class)
+               if f.name != "_array" and f.name not in HARMONIC_FIELDS]
+    for axis in (x, y):
+        if axis.name not in scalars:
+            raise GeardynError(f"map axis {axis.name!r}: not a scalar parameter (one of {', '.join(scalars)})")
+    if x.name == y.name:
+        raise GeardynError(f"map axes: x and y are both {x.name!r}; give two different parameters")
+
+
+def _collect(todo, task, workers, client, start_method, store, omega_count, desc, progress,
+             dims=("sweep", "b", "omega")):
     """Run the lines; write each to the store as it finishes (else return them by (k, j))."""
     from tqdm import tqdm
 
@@ -375,7 +401,7 @@ def _collect(todo, task, workers, client, start_method, store, omega_count, desc
                         results[(k, j)] = line
                     else:
                         with stop.deferred():   # a line is written whole or not flagged done
-                            _write_line(store, k, j, line, omega_count)
+                            _write_line(store, k, j, line, omega_count, dims)
                         written += 1
                         if kill_after is not None and written == kill_after[0]:
                             os.kill(os.getpid(), kill_after[1])

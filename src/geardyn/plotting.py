@@ -386,7 +386,8 @@ def _legend_columns(classes):
 @_styled
 def draw_ip_map(part, title_sweep: str = ""):
     """The categorical I/P map of one sweep (a Dataset with ``label`` over (b, omega))."""
-    om, bb = part["omega"].values, part["b"].values
+    (x_name, x_label), (y_name, y_label) = _map_axes(part)
+    om, bb = part[x_name].values, part[y_name].values
     labels = part["label"].values
     classes = ip_classes(labels)
     code = np.full(labels.shape, np.nan)
@@ -409,8 +410,7 @@ def draw_ip_map(part, title_sweep: str = ""):
         for k, text in enumerate(leg.get_texts()):
             if k % height == 0:
                 text.set_fontweight("bold")
-    ax.set(xlabel=f"mesh frequency ratio {OMEGA}", ylabel="backlash $b$",
-           title="impact state / period (I/P)" + title_sweep)
+    ax.set(xlabel=x_label, ylabel=y_label, title="impact state / period (I/P)" + title_sweep)
     return fig
 
 
@@ -431,7 +431,8 @@ def draw_field_map(part, var: str, title_sweep: str = ""):
     """Pseudo-colour map of one quantity; where exact zero means something (DC1, DC2) those
     cells get a neutral colour of their own, so that small non-zero values stay visible."""
     cbar_label, title, cmap_name, zero_words = FIELDS[var]
-    om, bb = part["omega"].values, part["b"].values
+    (x_name, x_label), (y_name, y_label) = _map_axes(part)
+    om, bb = part[x_name].values, part[y_name].values
     values = np.asarray(part[var].values, dtype=float)
     fig, ax = plt.subplots(figsize=(7.0, 5.6), layout="constrained")
     data = np.ma.masked_invalid(values)
@@ -449,8 +450,27 @@ def draw_field_map(part, var: str, title_sweep: str = ""):
     mesh = ax.pcolormesh(om, bb, data, cmap=cmap_name, vmin=vmin, vmax=vmax, shading="nearest",
                          rasterized=True)
     fig.colorbar(mesh, ax=ax, label=cbar_label)
-    ax.set(xlabel=f"mesh frequency ratio {OMEGA}", ylabel="backlash $b$", title=title + title_sweep)
+    ax.set(xlabel=x_label, ylabel=y_label, title=title + title_sweep)
     return fig
+
+
+_SHORT = {"omega": OMEGA, "speed_rpm": "speed", "backlash_um": "backlash", "torque_nm": "torque"}
+
+
+def _map_axes(ds) -> list[tuple[str, str]]:
+    """(variable, label) of the x and y axes: the physical coordinates when the store has them."""
+    import json
+    physical = json.loads(ds.attrs.get("physical_axes", "{}"))
+    words = {"omega": f"mesh frequency ratio {OMEGA}", "b": "backlash $b$", "speed_rpm": "pinion speed (rpm)",
+             "backlash_um": "half backlash (um)", "torque_nm": "pinion torque (N m)"}
+    out = []
+    name = next(v for v in ("label", "impact", *ds.data_vars) if v in ds and ds[v].ndim >= 2)
+    grid = [d for d in ds[name].dims if d != "component"]   # (sweep, y, x) or (y, x)
+    for dim in grid[-2:][::-1]:
+        name = physical.get(dim, [dim])[0]
+        name = name if name in ds.coords else dim
+        out.append((name, words.get(name, name)))
+    return out
 
 
 def map_figures(ds, outdir, fmt: str = "png") -> list[Path]:
@@ -458,12 +478,13 @@ def map_figures(ds, outdir, fmt: str = "png") -> list[Path]:
     both were computed); returns the paths written."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
+    x_name = _map_axes(ds)[0][0]
     sweeps = list(ds["sweep"].values)
     written = []
     for sw in sweeps:
         part = ds.sel(sweep=sw)
         suffix = f"_{sw}" if len(sweeps) > 1 else ""
-        title_sweep = f", {OMEGA} swept {sw}"
+        title_sweep = f", {_SHORT.get(x_name, x_name)} swept {sw}"
         written.append(_save(draw_ip_map(part, title_sweep), outdir / f"ip{suffix}.{fmt}"))
         for var in FIELDS:
             written.append(_save(draw_field_map(part, var, title_sweep), outdir / f"{var}{suffix}.{fmt}"))
