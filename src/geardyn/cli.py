@@ -110,6 +110,17 @@ def build_parser() -> argparse.ArgumentParser:
     _add_figure_options(pl)
     pl.set_defaults(run=_cmd_plot)
 
+    cv = sub.add_parser("curves", help="two-parameter curves of PD, fold, NS and grazing bifurcations")
+    _add_param_options(cv, ranges=True)
+    cv.add_argument("--max-period", type=int, default=8, metavar="N",
+                    help="largest period of the seeding diagrams (8)")
+    cv.add_argument("--seeds", type=int, default=5, metavar="N",
+                    help="one-parameter diagrams along each axis that seed the curves (5)")
+    cv.add_argument("--out", metavar="FILE", help="save the curves (.nc NetCDF or .json)")
+    cv.add_argument("--json", action="store_true", help="print the curves as JSON")
+    cv.add_argument("--plot", metavar="FILE", help="write a figure of the curves")
+    cv.set_defaults(run=_cmd_curves)
+
     ex = sub.add_parser("export", help="write a map store to NetCDF")
     ex.add_argument("store", help="Zarr store written by geardyn map")
     ex.add_argument("out", help="NetCDF file (.nc)")
@@ -121,6 +132,7 @@ def _add_figure_options(cmd):
     cmd.add_argument("--figures", metavar="DIR", default="figures", help="directory of the figures (figures)")
     cmd.add_argument("--format", choices=("png", "pdf", "svg"), default="png",
                      help="png, or pdf/svg for vector figures (png)")
+    cmd.add_argument("--curves", metavar="FILE", help="draw the curves of FILE (from geardyn curves --out)")
 
 
 def parse_range(name: str, text: str, count: bool = False):
@@ -310,6 +322,7 @@ def _cmd_map(args) -> int:
     if args.resume and args.overwrite:
         raise GeardynError("--resume and --overwrite exclude each other")
     options = MapOptions(max_period=args.max_period, window=args.window)
+    curves = _load_curves(args.curves)   # a bad file is refused before the map is computed
     # --resume on a store that does not exist yet simply starts it
     ds = compute_map(params, omega, b, method=args.method, sweep=args.sweep, options=options,
                      store=args.out, resume=args.resume and Path(args.out).exists(),
@@ -317,7 +330,7 @@ def _cmd_map(args) -> int:
     print(map_summary(ds, args.out))
     if not args.no_plot:
         from geardyn.plotting import map_figures
-        paths = map_figures(ds, args.figures, args.format)
+        paths = map_figures(ds, args.figures, args.format, curves=curves)
         print(f"figures written to {args.figures}/: " + ", ".join(p.name for p in paths))
     return 0
 
@@ -337,9 +350,63 @@ def _cmd_plot(args) -> int:
     from geardyn.maps import load_map
     from geardyn.plotting import map_figures
 
-    paths = map_figures(load_map(args.store), args.figures, args.format)
+    paths = map_figures(load_map(args.store), args.figures, args.format, curves=_load_curves(args.curves))
     print(f"figures written to {args.figures}/: " + ", ".join(p.name for p in paths))
     return 0
+
+
+def _load_curves(path):
+    if path is None:
+        return None
+    from geardyn.curves import load_curves
+    return load_curves(path)
+
+
+def _cmd_curves(args) -> int:
+    from geardyn.curves import compute_curves, curves_record, save_curves
+
+    ranges: dict = {}
+    params = params_from_args(args, ranges)
+    defaults = {"omega": "1:2", "b": "0:0.5"}
+    if set(ranges) <= set(defaults):            # the (Omega, b) plane, by default the whole one
+        ranges = {**defaults, **ranges}
+    if len(ranges) != 2:
+        raise GeardynError("curves: give two parameters as ranges START:STOP (default --omega 1:2 "
+                           f"--b 0:0.5), got {len(ranges)}: {', '.join(ranges)}")
+    names = ("omega", "b") if set(ranges) == set(defaults) else tuple(ranges)
+    if args.max_period < 1 or args.seeds < 1:
+        raise GeardynError(f"--max-period and --seeds must be >= 1, got {args.max_period}, {args.seeds}")
+    if args.out and Path(args.out).suffix not in (".nc", ".json"):
+        raise GeardynError(f"--out: use a .nc (NetCDF) or .json file, got {args.out!r}")
+    box = [parse_range(n, ranges[n]) for n in names]
+    ds = compute_curves(params, box[0], box[1], names=names, seeds=args.seeds,
+                        max_period=args.max_period)
+    if args.out:
+        save_curves(ds, args.out)
+    if args.plot:
+        from geardyn.plotting_curves import curves_figure
+        curves_figure(ds, args.plot)
+    if args.json:
+        print(json.dumps(curves_record(ds)))
+    else:
+        print(curves_table(ds))
+    return 0
+
+
+def curves_table(ds) -> str:
+    names = json.loads(ds.attrs["parameters"])
+    lines = [f"geardyn curves   {ds.sizes['curve']} curves in ({names[0]}, {names[1]})"]
+    for i in range(ds.sizes["curve"]):
+        k = int(ds["npoints"].values[i])
+        x, y = ds[names[0]].values[i, :k], ds[names[1]].values[i, :k]
+        kind = str(ds["type"].values[i]) + (f" {ds['surface'].values[i]}" if ds["surface"].values[i] else "")
+        lines.append(f"  {i:3d}  {kind:11s} P{int(ds['period'].values[i]):<3d} {k:5d} points  "
+                     f"{names[0]} {x.min():.5f} .. {x.max():.5f}  {names[1]} {y.min():.5f} .. {y.max():.5f}")
+    for q in range(ds.sizes["codim2"]):
+        lines.append(f"  codim-2 {ds['codim2_type'].values[q]:11s} on curve {int(ds['codim2_curve'].values[q])}: "
+                     f"{names[0]} = {ds[f'codim2_{names[0]}'].values[q]:.7f}, "
+                     f"{names[1]} = {ds[f'codim2_{names[1]}'].values[q]:.7f}")
+    return "\n".join(lines)
 
 
 def _cmd_export(args) -> int:

@@ -201,9 +201,10 @@ def _label_colours(labels):
     return colours
 
 
-def map_figures(ds, outdir, fmt: str = "png") -> list[Path]:
+def map_figures(ds, outdir, fmt: str = "png", curves=None) -> list[Path]:
     """I/P map (categorical, with a legend of the labels present) and pseudo-colour maps of
-    DC1, DC2, DLC and RMS, one file each (per sweep when both were computed)."""
+    DC1, DC2, DLC and RMS, one file each (per sweep when both were computed); ``curves`` (a
+    `geardyn.curves.compute_curves` Dataset) are drawn over each map."""
     from matplotlib.colors import BoundaryNorm, ListedColormap
     from matplotlib.patches import Patch
 
@@ -230,6 +231,7 @@ def map_figures(ds, outdir, fmt: str = "png") -> list[Path]:
             cmap = ListedColormap([colours[lab] for lab in present])
             norm = BoundaryNorm(np.arange(len(present) + 1) - 0.5, len(present))
             ax.pcolormesh(om, bb, codes, cmap=cmap, norm=norm, shading="nearest", rasterized=True)
+            _overlay(ax, curves, om, bb)
             handles = [Patch(color=colours[lab], label=lab.replace("?/?", "unresolved")) for lab in present]
             ax.legend(handles=handles, title="impact / period", loc="upper left",
                       bbox_to_anchor=(1.01, 1.0), frameon=False)
@@ -247,6 +249,7 @@ def map_figures(ds, outdir, fmt: str = "png") -> list[Path]:
                 mesh = ax.pcolormesh(om, bb, part[var].values, cmap=cmap_name, shading="nearest",
                                      rasterized=True)
                 fig.colorbar(mesh, ax=ax, label=var.upper() if var != "rms" else "RMS($x_5$)")
+                _overlay(ax, curves, om, bb)
                 ax.set(xlabel=r"mesh frequency ratio $\Omega$", ylabel="backlash $b$",
                        title=name + title_sweep)
                 path = outdir / f"{var}{suffix}.{fmt}"
@@ -254,3 +257,12 @@ def map_figures(ds, outdir, fmt: str = "png") -> list[Path]:
                 plt.close(fig)
                 written.append(path)
     return written
+
+
+def _overlay(ax, curves, om, bb):
+    """Draw the bifurcation curves over a map, inside the map's extent."""
+    if curves is None:
+        return
+    from geardyn.plotting_curves import draw_curves
+    draw_curves(ax, curves)
+    ax.set(xlim=(om[0], om[-1]), ylim=(bb[0], bb[-1]))

@@ -1,0 +1,892 @@
+"""Two-parameter continuation of codimension-one bifurcation curves.
+
+A curve of PD, SN (fold), NS or grazing points of period-n orbits is a curve
+of zeros of F(z) = [P^n(x) - x; g(z)] in z = (x, lam1, lam2): six orbit
+equations and one scalar condition g, seven equations in eight unknowns,
+followed by pseudo-arclength continuation (predict along the null vector of
+DF, correct by Newton on [F; t . (z - z_pred)] = 0).
+
+The conditions (all zero exactly on the curve):
+
+- PD / SN: the bordered determinant of A = M + I / M - I. With borders
+  b, c (the critical left / right vectors of the previous point),
+  [[A, b], [c^T, 0]] [v; g] = [0; 1] gives g, which vanishes exactly when A
+  is singular and stays well scaled whatever the other multipliers do
+  (det(M +- I) would be the product of all six distances). Its gradient is
+  dg = -w^T dA v with the left vector w; dA v is a second derivative of
+  P^n, taken as a central difference of the exact first derivatives along
+  v: D2P[v, e_k] = (M(x + eps v) - M(x - eps v)) e_k / (2 eps), and
+  d(M v)/dlam = (S(x + eps v) - S(x - eps v)) / (2 eps) with the exact
+  parameter column S = dP^n/dlam (symmetry of second derivatives). Two
+  shifted flows per parameter, no 8-fold differencing.
+- NS: the same bordered determinant for C2(M) - I, the second compound
+  (bialternate) matrix, whose eigenvalues are the products mu_i mu_j: it is
+  singular when a pair has product 1, on a complex pair that is a point of
+  the unit circle. Gradient by central differences of g along the eight
+  coordinates (each a flow with the exact monodromy).
+- grazing: an extremum of x5 (or x1, x3) over the orbit, which the kernel
+  locates exactly (x6 = 0 there), minus or plus the clearance. Gradient by
+  central differences of that exact quantity along the eight coordinates.
+
+Along a curve the codimension-two points are detected as sign changes of
+monitor functions between accepted points and located by Brent's method on
+the arclength (every trial point corrected back onto the curve):
+
+- "PD-grazing", "SN-grazing", "NS-grazing": a grazing test of the orbit
+  changes sign on a PD / SN / NS curve, or the PD / SN / NS test on a
+  grazing curve. The curve goes on through them (the condition stays
+  meaningful; only the region sequence of the orbit changes there).
+- "R1", "R2": 1:1 and 1:2 resonance on an NS curve (the critical pair
+  meets the real axis at +1 or -1): the curve stops.
+- "cusp": a fold curve's direction in the parameter plane reverses; the
+  curve stops there. Other curves stop where they turn back too ("folds
+  back"); that is where their orbit family folds, an SN-grazing point on a
+  grazing curve, and it is not recorded twice.
+
+Curves also stop at the edge of the parameter box (located on the edge),
+when they close, or when the step falls below ``ds_min``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import brentq
+
+from geardyn import _layout as L
+from geardyn.bifurcations import point
+from geardyn.continuation import Evaluation, OrbitProblem
+from geardyn.errors import GeardynError
+from geardyn.integrate import DEFAULT_TOL, Tolerances, flow
+from geardyn.params import GearParams
+
+KINDS = ("PD", "SN", "NS", "grazing")
+#: A seed whose orbit is this close (in (x, lam1, lam2)) to a computed curve is on it.
+MERGE_TOL = 5e-3
+_PAIRS = np.array([(i, j) for i in range(6) for j in range(i + 1, 6)])
+
+
+@dataclass(frozen=True, slots=True)
+class CurveOptions:
+    """Step control and tolerances of the curve continuation (arclength in (x, lam1, lam2))."""
+
+    ds: float = 0.005
+    ds_min: float = 1e-6
+    ds_max: float = 0.03
+    max_points: int = 500
+    residual: float = 1e-10       # max |P^n(x) - x|
+    condition: float = 1e-11      # |g|
+    max_newton: int = 8
+    diff_step: float = 1e-6       # relative step of the difference quotients
+    locate_tol: float = 1e-9      # arclength bracket of located codimension-two points
+
+    def __post_init__(self):
+        if not 0 < self.ds_min <= self.ds <= self.ds_max:
+            raise GeardynError(f"need 0 < ds_min <= ds <= ds_max, got ds_min={self.ds_min}, "
+                               f"ds={self.ds}, ds_max={self.ds_max}")
+        if self.max_points < 2 or self.max_newton < 2:
+            raise GeardynError(f"need max_points >= 2 and max_newton >= 2, got "
+                               f"{self.max_points}, {self.max_newton}")
+        for name in ("residual", "condition", "diff_step", "locate_tol"):
+            if not 0 < getattr(self, name) < 1:
+                raise GeardynError(f"{name} must be in (0, 1), got {getattr(self, name)!r}")
+
+
+def grazing_surface(test: str) -> str:
+    """The surface of a grazing test name: "x5min-b" (x5 - b = 0) touches "+b", "x5min+b" "-b"."""
+    return ("+" if test[5] == "-" else "-") + test[6:]
+
+
+def _grazing_slot(test: str) -> tuple[int, float, str]:
+    """(statistics slot, sign, clearance name) of a grazing test name such as "x5min-b"."""
+    if len(test) < 7 or test[:2] not in ("x1", "x3", "x5") or test[2:5] not in ("min", "max") \
+            or test[5] not in "+-" or test[6:] not in ("b", "b1", "b2"):
+        raise GeardynError(f"not a grazing test name: {test!r} (e.g. 'x5min-b')")
+    return getattr(L, f"ST_{test[:2].upper()}_{test[2:5].upper()}"), (1.0 if test[5] == "+" else -1.0), test[6:]
+
+
+def second_compound(M: np.ndarray) -> np.ndarray:
+    """The 15 x 15 second compound matrix of a 6 x 6 matrix (eigenvalues mu_i mu_j, i < j)."""
+    i, j = _PAIRS[:, 0], _PAIRS[:, 1]
+    return M[i][:, i] * M[j][:, j] - M[i][:, j] * M[j][:, i]
+
+
+def bordered(A: np.ndarray, b: np.ndarray, c: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """(g, v, w): [[A, b], [c^T, 0]] [v; g] = [0; 1] and the transposed system for w."""
+    m = A.shape[0]
+    K = np.zeros((m + 1, m + 1))
+    K[:m, :m], K[:m, m], K[m, :m] = A, b, c
+    rhs = np.zeros(m + 1)
+    rhs[m] = 1.0
+    right = np.linalg.solve(K, rhs)
+    left = np.linalg.solve(K.T, rhs)
+    return float(right[m]), right[:m], left[:m]
+
+
+def _condition_matrix(kind: str, M: np.ndarray) -> np.ndarray:
+    if kind == "PD":
+        return M + np.eye(6)
+    if kind == "SN":
+        return M - np.eye(6)
+    return second_compound(M) - np.eye(15)
+
+
+def critical_borders(kind: str, M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Borders (b, c): the left and right singular vectors of the smallest singular value of A."""
+    U, _, Vt = np.linalg.svd(_condition_matrix(kind, M))
+    return U[:, -1].copy(), Vt[-1].copy()
+
+
+@dataclass
+class CurveEval:
+    """F and DF at z = (x, lam1, lam2), with the monodromy and the condition's vectors."""
+
+    z: np.ndarray
+    G: np.ndarray            # P^n(x) - x
+    M: np.ndarray
+    S: np.ndarray            # (6, 2) dP^n / d(lam1, lam2)
+    g: float
+    grad: np.ndarray         # (8,) dg / dz
+    v: np.ndarray | None = None   # right / left vectors of the bordered system (PD, SN, NS)
+    w: np.ndarray | None = None
+
+    @property
+    def residual(self) -> float:
+        return float(np.max(np.abs(self.G)))
+
+    def jacobian(self) -> np.ndarray:
+        """(7, 8): [[M - I, S], [dg/dz]]."""
+        return np.vstack([np.column_stack([self.M - np.eye(6), self.S]), self.grad])
+
+
+class CurveProblem:
+    """Period-``period`` orbits with one bifurcation condition, in two parameters ``names``.
+
+    ``kind`` is "PD", "SN", "NS" or "grazing"; ``test`` names the grazing
+    condition ("x5min-b": min x5 = b, "x5min+b": min x5 = -b, ...).
+    """
+
+    def __init__(self, params: GearParams, names: tuple[str, str], period: int, kind: str,
+                 test: str | None = None, tol: Tolerances = DEFAULT_TOL,
+                 options: CurveOptions = CurveOptions()):
+        if kind not in KINDS:
+            raise GeardynError(f"curve kind must be one of {', '.join(KINDS)}, got {kind!r}")
+        if len(names) != 2 or names[0] == names[1]:
+            raise GeardynError(f"need two different parameters, got {names!r}")
+        for name in names:
+            OrbitProblem(params, name, period, tol)    # checks the name and the period
+        if kind == "grazing":
+            if test is None:
+                raise GeardynError("a grazing curve needs its test, e.g. 'x5min-b'")
+            self.slot, self.sign, self.clearance = _grazing_slot(test)
+        self.params, self.names, self.period, self.kind, self.test = params, tuple(names), int(period), kind, test
+        self.tol, self.options = tol, options
+        self.borders: tuple[np.ndarray, np.ndarray] | None = None
+
+    def at(self, z) -> GearParams | None:
+        """The parameters at z, or None outside the parameters' domain."""
+        try:
+            return self.params.replace(**{self.names[0]: float(z[6]), self.names[1]: float(z[7])})
+        except GeardynError:
+            return None
+
+    def _orbit(self, z):
+        """(G, M, S) at z, or None when an integration fails."""
+        p = self.at(z)
+        if p is None:
+            return None
+        cols = []
+        for j, name in enumerate(self.names):
+            ev = OrbitProblem(p, name, self.period, self.tol).evaluate(z[:6], float(z[6 + j]))
+            if ev is None:
+                return None
+            cols.append(ev.G_lam)
+        return ev.G, ev.M, np.column_stack(cols)
+
+    def _monodromy(self, z):
+        p = self.at(z)
+        if p is None:
+            return None
+        fl = flow(p, z[:6], self.period, monodromy=True, tol=self.tol)
+        return fl.monodromy if fl.success else None
+
+    def grazing_value(self, z) -> float | None:
+        p = self.at(z)
+        if p is None:
+            return None
+        fl = flow(p, z[:6], self.period, stats=True, tol=self.tol)
+        if not fl.success:
+            return None
+        return float(fl.stats[self.slot] + self.sign * getattr(p, self.clearance))
+
+    def condition(self, M: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        """(g, v, w) of the bordered system at monodromy M (PD, SN, NS)."""
+        if self.borders is None:
+            self.borders = critical_borders(self.kind, M)
+        return bordered(_condition_matrix(self.kind, M), *self.borders)
+
+    def _steps(self, z, v=None) -> np.ndarray:
+        h = self.options.diff_step
+        return h * np.maximum(1.0, np.abs(z)) if v is None else h / max(np.linalg.norm(v), 1e-300)
+
+    def evaluate(self, z) -> CurveEval | None:
+        """F, DF at z; None when an integration fails or z is outside the parameter domain."""
+        z = np.asarray(z, dtype=float)
+        base = self._orbit(z)
+        if base is None:
+            return None
+        G, M, S = base
+        if self.kind == "grazing":
+            g = self.grazing_value(z)
+            grad = self._difference(z, self.grazing_value)
+            if g is None or grad is None:
+                return None
+            return CurveEval(z, G, M, S, g, grad)
+        g, v, w = self.condition(M)
+        if self.kind == "NS":
+            grad = self._difference(z, lambda y: (lambda m: None if m is None else self.condition(m)[0])(
+                self._monodromy(y)))
+        else:
+            grad = self._bordered_gradient(z, v, w)
+        if grad is None:
+            return None
+        return CurveEval(z, G, M, S, g, grad, v, w)
+
+    def _bordered_gradient(self, z, v, w):
+        """-w^T dA/dz v from exact first derivatives at x +- eps v (see the module docstring)."""
+        eps = self._steps(z, v)
+        shifted = []
+        for sgn in (1.0, -1.0):
+            y = z.copy()
+            y[:6] += sgn * eps * v
+            out = self._orbit(y)
+            if out is None:
+                return None
+            shifted.append(out)
+        dM = (shifted[0][1] - shifted[1][1]) / (2 * eps)       # column k: D2P[v, e_k]
+        dS = (shifted[0][2] - shifted[1][2]) / (2 * eps)       # d(M v)/dlam_j
+        return -np.concatenate([w @ dM, w @ dS])
+
+    def _difference(self, z, fn):
+        """Central differences of the scalar fn along the eight coordinates."""
+        steps = self._steps(z)
+        grad = np.empty(8)
+        for k in range(8):
+            y_hi, y_lo = z.copy(), z.copy()
+            y_hi[k] += steps[k]
+            y_lo[k] -= steps[k]
+            hi, lo = fn(y_hi), fn(y_lo)
+            if hi is None or lo is None:
+                return None
+            grad[k] = (hi - lo) / (2 * steps[k])
+        return grad
+
+    def renew_borders(self, ev: CurveEval) -> None:
+        """Borders from the accepted point: keeps the bordered matrix far from singular."""
+        if ev.v is not None:
+            self.borders = (ev.w / np.linalg.norm(ev.w), ev.v / np.linalg.norm(ev.v))
+
+    def orbit_evaluation(self, ev: CurveEval) -> tuple[OrbitProblem, Evaluation]:
+        """The same orbit as a one-parameter (lam1) problem, for `geardyn.bifurcations.point`."""
+        p = self.at(ev.z)
+        return (OrbitProblem(p, self.names[0], self.period, self.tol),
+                Evaluation(ev.z[:6].copy(), float(ev.z[6]), ev.G, ev.M, ev.S[:, 0]))
+
+
+def correct(problem: CurveProblem, z0: np.ndarray, a: np.ndarray, c: float,
+            max_update: float = np.inf) -> tuple[CurveEval | None, int]:
+    """Newton on [F(z); a . z - c] = 0 from z0; (evaluation, iterations), None on divergence."""
+    opt = problem.options
+    z = np.array(z0, dtype=float)
+    for it in range(1, opt.max_newton + 1):
+        ev = problem.evaluate(z)
+        if ev is None or not (np.all(np.isfinite(ev.G)) and np.isfinite(ev.g)):
+            return None, it
+        extra = float(a @ z - c)
+        if ev.residual <= opt.residual and abs(ev.g) <= opt.condition and abs(extra) <= 1e-10:
+            return ev, it
+        J = np.vstack([ev.jacobian(), a])
+        try:
+            dz = np.linalg.solve(J, -np.concatenate([ev.G, [ev.g, extra]]))
+        except np.linalg.LinAlgError:
+            return None, it
+        if not np.linalg.norm(dz) <= max_update:
+            return None, it
+        z = z + dz
+    return None, opt.max_newton
+
+
+def tangent(ev: CurveEval, previous: np.ndarray) -> np.ndarray:
+    """Unit null vector of DF, oriented along ``previous``."""
+    J = ev.jacobian()
+    try:
+        t = np.linalg.solve(np.vstack([J, previous]), np.eye(8)[-1])
+    except np.linalg.LinAlgError:
+        t = np.linalg.svd(J)[2][-1]
+    t /= np.linalg.norm(t)
+    return t if t @ previous >= 0 else -t
+
+
+@dataclass
+class CurvePoint:
+    """An accepted point of a curve: evaluation, tangent, and what `point` knows of the orbit."""
+
+    ev: CurveEval
+    t: np.ndarray
+    tests: dict
+    multipliers: np.ndarray
+    section: np.ndarray      # (n, 6)
+
+
+@dataclass
+class Codim2:
+    type: str
+    z: np.ndarray
+    detail: str
+
+    def record(self, names) -> dict:
+        return {"type": self.type, names[0]: float(self.z[6]), names[1]: float(self.z[7]),
+                "detail": self.detail, "state": [float(v) for v in self.z[:6]]}
+
+
+@dataclass
+class Curve:
+    """A continued curve: its points in order (both directions from the seed joined)."""
+
+    kind: str
+    period: int
+    test: str | None
+    points: list[CurvePoint] = field(default_factory=list)
+    codim2: list[Codim2] = field(default_factory=list)
+    ends: list[str] = field(default_factory=list)
+
+    @property
+    def surface(self) -> str:
+        return grazing_surface(self.test) if self.test else ""
+
+    def parameters(self) -> np.ndarray:
+        return np.array([p.ev.z[6:] for p in self.points]).reshape(-1, 2)
+
+    def states(self) -> np.ndarray:
+        return np.array([p.ev.z[:6] for p in self.points]).reshape(-1, 6)
+
+
+def _accept(problem: CurveProblem, ev: CurveEval, t: np.ndarray) -> CurvePoint | None:
+    try:
+        bp = point(*problem.orbit_evaluation(ev))
+    except GeardynError:
+        return None
+    return CurvePoint(ev, t, bp.tests, bp.floquet.multipliers, bp.section)
+
+
+def critical_pair_discriminant(mu: np.ndarray) -> tuple[float, float]:
+    """(Re (mu_a - mu_b)^2, Re mu_a) of the pair whose product is nearest 1.
+
+    The first is negative for a complex pair and positive for a real pair:
+    it changes sign where the pair meets the real axis (1:1 resonance at
+    +1, 1:2 at -1 on the unit circle).
+    """
+    prod = mu[_PAIRS[:, 0]] * mu[_PAIRS[:, 1]]
+    a, b = _PAIRS[int(np.argmin(np.abs(prod - 1.0)))]
+    return float(((mu[a] - mu[b]) ** 2).real), float(mu[a].real)
+
+
+def _monitors(problem: CurveProblem, cp: CurvePoint) -> dict:
+    """Monitor functions of an accepted point (name -> value), for codimension-two points."""
+    out = {}
+    grazing = {k: v for k, v in cp.tests.items() if k not in ("PD", "SN", "NS")}
+    if problem.kind == "grazing":
+        out.update({f"{k}-grazing": cp.tests[k] for k in ("PD", "SN") if k in cp.tests})
+        out["NS-grazing"] = cp.tests["NS"]
+    else:
+        out.update({f"{problem.kind}-grazing:{k}": v for k, v in grazing.items()})
+    if problem.kind == "NS":
+        out["resonance"] = critical_pair_discriminant(cp.multipliers)[0]
+    return out
+
+
+def _is_genuine(problem, name, cp_a, cp_b) -> bool:
+    """Filter sign changes that are not the codimension-two point they name."""
+    if name in ("PD-grazing", "SN-grazing"):
+        target = -1.0 if name.startswith("PD") else 1.0
+        near = min(np.min(np.abs(c.multipliers - target)) for c in (cp_a, cp_b))
+        return near < 0.5
+    if name == "NS-grazing":
+        uc = [int(np.sum((np.abs(c.multipliers.imag) > 1e-9) & (np.abs(c.multipliers) > 1.0)))
+              for c in (cp_a, cp_b)]
+        return uc[0] != uc[1]
+    return True
+
+
+def _locate(problem: CurveProblem, fn, a: CurvePoint, b: CurvePoint) -> CurvePoint | None:
+    """The zero of fn(point) between accepted points a and b (fn changes sign), by Brent on arclength."""
+    za, zb = a.ev.z, b.ev.z
+    ta = a.t
+    hi = float(ta @ (zb - za))
+    found = {}
+
+    def f(s):
+        frac = s / hi if hi else 0.0
+        ev, _ = correct(problem, za + frac * (zb - za), ta, float(ta @ za) + s,
+                        max_update=2 * abs(hi) + 1e-9)
+        if ev is None:
+            raise _Failed
+        cp = _accept(problem, ev, tangent(ev, ta))
+        if cp is None:
+            raise _Failed
+        value = fn(cp)
+        found[s] = (abs(value), cp)
+        return value
+
+    try:
+        s = brentq(f, 0.0, hi, xtol=problem.options.locate_tol, maxiter=60)
+        return found[s][1] if s in found else None
+    except (_Failed, ValueError, RuntimeError):
+        return min(found.values(), key=lambda c: c[0])[1] if found else None
+
+
+class _Failed(Exception):
+    pass
+
+
+def _to_edge(problem, a: CurvePoint, b: CurvePoint, box) -> CurvePoint | None:
+    """The curve's crossing of the box edge between a (inside) and b (outside)."""
+    za, zb = a.ev.z, b.ev.z
+    best = None
+    for j in (0, 1):
+        for edge in box[j]:
+            if (za[6 + j] - edge) * (zb[6 + j] - edge) < 0:
+                frac = (edge - za[6 + j]) / (zb[6 + j] - za[6 + j])
+                if best is None or frac < best[0]:
+                    best = (frac, j, edge)
+    if best is None:
+        return None
+    frac, j, edge = best
+    e = np.zeros(8)
+    e[6 + j] = 1.0
+    ev, _ = correct(problem, za + frac * (zb - za), e, edge, max_update=2 * np.linalg.norm(zb - za))
+    return None if ev is None else _accept(problem, ev, tangent(ev, a.t))
+
+
+def _inside(z, box) -> bool:
+    return all(box[j][0] <= z[6 + j] <= box[j][1] for j in (0, 1))
+
+
+def _march(problem: CurveProblem, start: CurvePoint, direction: np.ndarray, box, curve: Curve,
+           progress=None) -> tuple[list[CurvePoint], str]:
+    """Accepted points from ``start`` (excluded) along ``direction`` until a stop; (points, reason)."""
+    opt = problem.options
+    pts: list[CurvePoint] = []
+    cur = start
+    cur.t = direction
+    ds = opt.ds
+    mon = _monitors(problem, cur)
+    names = problem.names
+    crawl = 0
+    for _ in range(opt.max_points):
+        while True:
+            zp = cur.ev.z + ds * cur.t
+            ev, nit = correct(problem, zp, cur.t, float(cur.t @ zp), max_update=ds)
+            new = None
+            if ev is not None:
+                t_new = tangent(ev, cur.t)
+                if t_new @ cur.t > 0.9:
+                    new = _accept(problem, ev, t_new)
+            if new is not None:
+                break
+            ds *= 0.5
+            if ds < opt.ds_min:
+                if _stop_at_grazing(problem, cur, curve):
+                    return pts, "meets a grazing curve"
+                return pts, f"step below ds_min at {names[0]} = {cur.ev.z[6]:.6g}, {names[1]} = {cur.ev.z[7]:.6g}"
+        if ds < CRAWL * opt.ds:
+            if _stop_at_grazing(problem, new, curve):
+                # the curve creeps along a grazing curve it meets tangentially (the
+                # monodromy has a square-root singularity there): stop at the meeting
+                pts.append(new)
+                return pts, "meets a grazing curve"
+            crawl += 1
+            if crawl > MAX_CRAWL:
+                pts.append(new)
+                return pts, (f"the step collapsed at {names[0]} = {new.ev.z[6]:.6g}, "
+                             f"{names[1]} = {new.ev.z[7]:.6g}")
+        else:
+            crawl = 0
+        if not _inside(new.ev.z, box):
+            edge = _to_edge(problem, cur, new, box)
+            if edge is not None:
+                pts.append(edge)
+            return pts, "left the parameter box"
+        mon_new = _monitors(problem, new)
+        for key, va in mon.items():
+            vb = mon_new.get(key)
+            if vb is None or (va > 0) == (vb > 0):
+                continue
+            name = key.split(":")[0]
+            if not _is_genuine(problem, name, cur, new):
+                continue
+            loc = _locate(problem, lambda c, k=key: _monitors(problem, c)[k], cur, new)
+            if loc is None:
+                continue
+            if name == "resonance":
+                kind = "R1" if critical_pair_discriminant(loc.multipliers)[1] > 0 else "R2"
+                curve.codim2.append(Codim2(kind, loc.ev.z.copy(), f"{kind[1]}:{'1' if kind == 'R1' else '2'} "
+                                           "resonance: the critical pair meets the real axis"))
+                pts.append(loc)
+                return pts, f"{kind} resonance"
+            detail = key.split(":")[1] if ":" in key else f"{problem.test} meets {name.split('-')[0]}"
+            curve.codim2.append(Codim2(name, loc.ev.z.copy(), detail))
+        pp, pn = cur.t[6:] / (np.linalg.norm(cur.t[6:]) + 1e-300), new.t[6:]
+        if pp @ pn < 0:                      # the direction in the parameter plane reversed
+            loc = _locate(problem, lambda c, d=pp: float(c.t[6:] @ d), cur, new) or new
+            pts.append(loc)
+            if problem.kind != "SN":    # elsewhere the turn is where the orbit family folds
+                return pts, "folds back"
+            curve.codim2.append(Codim2("cusp", loc.ev.z.copy(), "cusp: the fold curve turns back"))
+            return pts, "cusp"
+        problem.renew_borders(new.ev)
+        pts.append(new)
+        if progress is not None:
+            progress(curve, new)
+        if len(pts) > 10 and np.linalg.norm(new.ev.z - start.ev.z) < ds:
+            return pts, "closed"
+        cur, mon = new, mon_new
+        ds = min(ds * 1.5, opt.ds_max) if nit <= 3 else (ds * 0.7 if nit >= 6 else ds)
+    return pts, f"max_points = {opt.max_points} reached"
+
+
+#: A step this many times below ``ds`` next to a grazing surface means the curve is creeping.
+CRAWL = 1e-2
+#: Consecutive creeping steps after which a curve is given up.
+MAX_CRAWL = 10
+#: A grazing test this close to zero is a candidate for the meeting point.
+NEAR_GRAZING = 1e-3
+
+
+def _stop_at_grazing(problem: CurveProblem, cp: CurvePoint, curve: Curve) -> bool:
+    """Locate the meeting of this PD / SN / NS curve with a grazing curve near cp; record it.
+
+    A codimension-one curve whose orbit grazes on one side meets the grazing
+    curve tangentially (the multipliers move like the square root of the
+    penetration), so no sign change of the grazing test is seen: the meeting
+    point is solved for directly, [G; g; h] = 0 in all eight unknowns.
+    """
+    if problem.kind == "grazing":
+        return False
+    near = sorted((abs(v), k) for k, v in cp.tests.items() if k not in ("PD", "SN", "NS"))
+    if not near or near[0][0] > NEAR_GRAZING:
+        return False
+    test = near[0][1]
+    graze = CurveProblem(problem.params, problem.names, problem.period, "grazing", test,
+                         problem.tol, problem.options)
+    z = cp.ev.z.copy()
+    opt = problem.options
+    for _ in range(2 * opt.max_newton):
+        ev, gh = problem.evaluate(z), graze.evaluate(z)
+        if ev is None or gh is None:
+            return False
+        F = np.concatenate([ev.G, [ev.g, gh.g]])
+        if ev.residual <= opt.residual and abs(ev.g) <= opt.condition and abs(gh.g) <= opt.condition:
+            curve.codim2.append(Codim2(f"{problem.kind}-grazing", z, test))
+            return True
+        try:
+            dz = np.linalg.solve(np.vstack([ev.jacobian(), gh.grad]), -F)
+        except np.linalg.LinAlgError:
+            return False
+        if np.linalg.norm(dz) > 0.05:
+            return False
+        z = z + dz
+    return False
+
+
+def continue_curve(problem: CurveProblem, z0, box, progress=None) -> Curve | None:
+    """The whole curve through the codimension-one point z0, both directions, inside ``box``.
+
+    ``box`` is ((lo1, hi1), (lo2, hi2)) for the two parameters. None when
+    z0 cannot be corrected onto the curve.
+    """
+    z0 = np.asarray(z0, dtype=float)
+    problem.borders = None
+    first = problem.evaluate(z0)
+    if first is None:
+        return None
+    guess = tangent(first, np.linalg.svd(first.jacobian())[2][-1])
+    # a seed located on a one-parameter branch: correct it at fixed lam2
+    e = np.zeros(8)
+    e[7] = 1.0
+    ev, _ = correct(problem, z0, e, float(z0[7]), max_update=0.1)
+    if ev is None:
+        return None
+    problem.renew_borders(ev)
+    t = tangent(ev, guess)
+    start = _accept(problem, ev, t)
+    if start is None:
+        return None
+    curve = Curve(problem.kind, problem.period, problem.test)
+    borders = problem.borders
+    fwd, end_f = _march(problem, start, t, box, curve, progress)
+    problem.borders = borders
+    back, end_b = [], "closed"
+    if end_f != "closed":
+        back_start = CurvePoint(start.ev, -t, start.tests, start.multipliers, start.section)
+        back, end_b = _march(problem, back_start, -t, box, curve, progress)
+    curve.points = back[::-1] + [start] + fwd
+    curve.ends = [end_b, end_f]
+    return curve
+
+
+@dataclass(frozen=True, slots=True)
+class Seed:
+    """A located codimension-one point of a one-parameter diagram, to start a curve from."""
+
+    kind: str
+    period: int
+    test: str | None
+    z: np.ndarray
+    origin: str      # which diagram found it, e.g. "b = 0.05"
+
+
+def seeds_from_diagram(diagram, names: tuple[str, str], fixed: float) -> list[Seed]:
+    """Seeds from the bifurcations of a `geardyn.diagram.Diagram` along one of ``names``.
+
+    ``fixed`` is the value of the other parameter. A grazing point's test is
+    the grazing test nearest zero at the point.
+    """
+    j = names.index(diagram.parameter)
+    out = []
+    for bif in diagram.bifurcations:
+        lam = [0.0, 0.0]
+        lam[j], lam[1 - j] = bif.value, fixed
+        z = np.concatenate([bif.state, lam])
+        test = None
+        if bif.type == "grazing":
+            problem = OrbitProblem(diagram.params.replace(**{names[1 - j]: fixed}), diagram.parameter,
+                                   bif.period)
+            ev = problem.evaluate(bif.state, bif.value)
+            if ev is None:
+                continue
+            tests = point(problem, ev).tests
+            test = min((k for k in tests if k not in ("PD", "SN", "NS")), key=lambda k: abs(tests[k]),
+                       default=None)
+            if test is None:
+                continue
+        out.append(Seed(bif.type, bif.period, test, z, f"{names[1 - j]} = {fixed:g}"))
+    return out
+
+
+def _on_curve(seed: Seed, curve: Curve, problem: CurveProblem, tol: float) -> bool:
+    """Whether the seed's orbit (any of its n section points) lies on the polyline of the curve."""
+    if curve.kind != seed.kind or curve.period != seed.period or curve.test != seed.test:
+        return False
+    p = problem.at(seed.z)
+    fl = flow(p, seed.z[:6], seed.period, tol=problem.tol)
+    if not fl.success:
+        return False
+    Z = np.array([c.ev.z for c in curve.points])
+    for x in fl.strobe[:-1]:
+        q = np.concatenate([x, seed.z[6:]])
+        if len(Z) == 1:
+            d = np.linalg.norm(Z[0] - q)
+        else:
+            a, b = Z[:-1], Z[1:]
+            ab = b - a
+            s = np.clip(np.einsum("ij,ij->i", q - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300),
+                        0.0, 1.0)
+            d = np.min(np.linalg.norm(a + s[:, None] * ab - q, axis=1))
+        if d < tol:
+            return True
+    return False
+
+
+def line_crossings(problem: CurveProblem, curve: Curve, j: int, value: float) -> list[CurvePoint]:
+    """The points where the curve crosses lam_j = value, each corrected exactly onto that line."""
+    out = []
+    e = np.zeros(8)
+    e[6 + j] = 1.0
+    for a, b in zip(curve.points[:-1], curve.points[1:]):
+        va, vb = a.ev.z[6 + j] - value, b.ev.z[6 + j] - value
+        if va == 0.0:
+            out.append(a)
+        elif va * vb < 0:
+            z0 = a.ev.z + (va / (va - vb)) * (b.ev.z - a.ev.z)
+            problem.borders = (a.ev.w / np.linalg.norm(a.ev.w), a.ev.v / np.linalg.norm(a.ev.v)) \
+                if a.ev.v is not None else None
+            ev, _ = correct(problem, z0, e, value, max_update=2 * np.linalg.norm(b.ev.z - a.ev.z))
+            cp = None if ev is None else _accept(problem, ev, tangent(ev, a.t))
+            if cp is not None:
+                out.append(cp)
+    if curve.points and curve.points[-1].ev.z[6 + j] == value:
+        out.append(curve.points[-1])
+    return out
+
+
+def find_curves(params: GearParams, names: tuple[str, str], box, *, seeds: int = 5,
+                max_period: int = 8, options: CurveOptions = CurveOptions(),
+                tol: Tolerances = DEFAULT_TOL, seed_values=None, progress=None):
+    """Seed from one-parameter diagrams, continue every curve found, skip duplicate seeds.
+
+    Diagrams run along names[0] at ``seeds`` values of names[1] (the
+    centres of ``seeds`` equal bins of its range) and along names[1] at as
+    many values of names[0]; ``seed_values`` = (values of names[1], values
+    of names[0]) replaces those. Returns (curves with their problems, notes).
+    """
+    from geardyn.diagram import continue_orbits
+
+    if seeds < 1:
+        raise GeardynError(f"--seeds must be >= 1, got {seeds}")
+    centres = [box[k][0] + (np.arange(seeds) + 0.5) * (box[k][1] - box[k][0]) / seeds for k in (0, 1)]
+    lines = seed_values if seed_values is not None else (centres[1], centres[0])
+    found: list[tuple[Curve, CurveProblem]] = []
+    notes = []
+    for along, values in ((0, lines[0]), (1, lines[1])):
+        for v in values:
+            p = params.replace(**{names[1 - along]: float(v)})
+            try:
+                d = continue_orbits(p, names[along], *box[along], max_period=max_period, tol=tol)
+            except GeardynError as exc:
+                notes.append(f"no diagram along {names[along]} at {names[1 - along]} = {v:g}: {exc}")
+                continue
+            for seed in seeds_from_diagram(d, names, float(v)):
+                problem = CurveProblem(params, names, seed.period, seed.kind, seed.test, tol, options)
+                if any(_on_curve(seed, c, problem, MERGE_TOL) for c, _ in found):
+                    continue
+                curve = continue_curve(problem, seed.z, box, progress)
+                if curve is None:
+                    notes.append(f"{seed.kind} P{seed.period} seed at {seed.origin}, "
+                                 f"{names[along]} = {seed.z[6 + along]:.6g} did not correct")
+                    continue
+                found.append((curve, problem))
+    return found, notes
+
+
+def compute_curves(params: GearParams = GearParams(), omega=(1.0, 2.0), b=(0.0, 0.5), *,
+                   names: tuple[str, str] = ("omega", "b"), seeds: int = 5, max_period: int = 8,
+                   options: CurveOptions = CurveOptions(), tol: Tolerances = DEFAULT_TOL,
+                   seed_values=None, progress=None):
+    """The bifurcation curves of the plane as an xarray Dataset (see `curves_dataset`).
+
+    ``omega`` and ``b`` are the (START, STOP) ranges of the two parameters
+    ``names`` (by default Omega and b; with other names they are the ranges
+    of names[0] and names[1]).
+    """
+    box = (tuple(map(float, omega)), tuple(map(float, b)))
+    for k, (lo, hi) in enumerate(box):
+        if not (np.isfinite(lo) and np.isfinite(hi)) or not lo < hi:
+            raise GeardynError(f"--{names[k]}: need a range with START < STOP, got {lo}:{hi}")
+        params.replace(**{names[k]: lo})
+        params.replace(**{names[k]: hi})
+    found, notes = find_curves(params, names, box, seeds=seeds, max_period=max_period, options=options,
+                               tol=tol, seed_values=seed_values, progress=progress)
+    return curves_dataset([c for c, _ in found], params, names, box, notes)
+
+
+def curves_dataset(curves: list[Curve], params: GearParams, names, box, notes=()):
+    """Curves as a Dataset: dimensions ``curve``, ``point`` (NaN-padded), ``codim2``, ``component``."""
+    import json
+
+    import xarray as xr
+
+    from geardyn import __version__
+
+    m = max((len(c.points) for c in curves), default=0)
+    nc = len(curves)
+    lam = np.full((2, nc, m), np.nan)
+    state = np.full((nc, m, 6), np.nan)
+    for i, c in enumerate(curves):
+        k = len(c.points)
+        lam[:, i, :k] = c.parameters().T
+        state[i, :k] = c.states()
+    rows = [(i, q) for i, c in enumerate(curves) for q in c.codim2]
+    units = "1"
+    data = {
+        names[0]: (("curve", "point"), lam[0], {"long_name": _LONG_NAMES.get(names[0], names[0]),
+                                                 "units": units}),
+        names[1]: (("curve", "point"), lam[1], {"long_name": _LONG_NAMES.get(names[1], names[1]),
+                                                 "units": units}),
+        "state": (("curve", "point", "component"), state,
+                  {"long_name": "section point x(0) of the orbit (x1..x6)", "units": units}),
+        "type": (("curve",), np.array([c.kind for c in curves], dtype="<U8"),
+                 {"long_name": "bifurcation type: PD, SN (fold), NS or grazing"}),
+        "period": (("curve",), np.array([c.period for c in curves], dtype=np.int64),
+                   {"long_name": "period of the orbit in forcing periods", "units": units}),
+        "surface": (("curve",), np.array([c.surface for c in curves], dtype="<U4"),
+                    {"long_name": "grazed surface (+b: x5 = b, -b: x5 = -b); empty if not grazing"}),
+        "test": (("curve",), np.array([c.test or "" for c in curves], dtype="<U8"),
+                 {"long_name": "grazing condition, e.g. x5min-b: min x5 = b"}),
+        "npoints": (("curve",), np.array([len(c.points) for c in curves], dtype=np.int64),
+                    {"long_name": "number of points of the curve", "units": units}),
+        "end": (("curve",), np.array([" | ".join(c.ends) for c in curves], dtype="<U200"),
+                {"long_name": "why the curve stops at its first and last point"}),
+        "codim2_curve": (("codim2",), np.array([i for i, _ in rows], dtype=np.int64),
+                         {"long_name": "curve on which the codimension-two point lies"}),
+        "codim2_type": (("codim2",), np.array([q.type for _, q in rows], dtype="<U16"),
+                        {"long_name": "codimension-two point: PD-grazing, SN-grazing, NS-grazing, "
+                                      "R1, R2, cusp"}),
+        f"codim2_{names[0]}": (("codim2",), np.array([q.z[6] for _, q in rows], dtype=float),
+                               {"long_name": _LONG_NAMES.get(names[0], names[0]), "units": units}),
+        f"codim2_{names[1]}": (("codim2",), np.array([q.z[7] for _, q in rows], dtype=float),
+                               {"long_name": _LONG_NAMES.get(names[1], names[1]), "units": units}),
+        "codim2_detail": (("codim2",), np.array([q.detail for _, q in rows], dtype="<U80"), {}),
+    }
+    attrs = {"geardyn_version": __version__, "parameters": json.dumps(list(names)),
+             "box": json.dumps([list(box[0]), list(box[1])]),
+             "params": json.dumps(params.as_dict()), "notes": json.dumps(list(notes)),
+             "Conventions": "CF-1.8"}
+    return xr.Dataset(data, attrs=attrs)
+
+
+_LONG_NAMES = {"omega": "mesh frequency ratio Omega", "b": "mesh backlash b"}
+
+
+def curves_record(ds) -> dict:
+    """The JSON form: {"curves": [{"type", "period", "surface", "points", "codim2"}]}."""
+    import json
+
+    names = json.loads(ds.attrs["parameters"])
+    out = []
+    for i in range(ds.sizes["curve"]):
+        k = int(ds["npoints"].values[i])
+        pts = np.column_stack([ds[names[0]].values[i, :k], ds[names[1]].values[i, :k]])
+        sel = np.flatnonzero(ds["codim2_curve"].values == i)
+        out.append({"type": str(ds["type"].values[i]), "period": int(ds["period"].values[i]),
+                    "surface": str(ds["surface"].values[i]), "points": pts.tolist(),
+                    "codim2": [{"type": str(ds["codim2_type"].values[q]),
+                                names[0]: float(ds[f"codim2_{names[0]}"].values[q]),
+                                names[1]: float(ds[f"codim2_{names[1]}"].values[q])} for q in sel],
+                    "end": str(ds["end"].values[i])})
+    return {"parameters": names, "curves": out}
+
+
+def save_curves(ds, path) -> "Path":
+    """Write the curves: ``.nc`` NetCDF-4, ``.json`` the JSON form."""
+    import json
+    from pathlib import Path
+
+    path = Path(path)
+    if path.suffix not in (".nc", ".json"):
+        raise GeardynError(f"--out: use a .nc (NetCDF) or .json file, got {str(path)!r}")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.suffix == ".nc":
+        ds.to_netcdf(path, engine="h5netcdf")
+    else:
+        path.write_text(json.dumps(curves_record(ds)))
+    return path
+
+
+def load_curves(path):
+    """Read curves written by `save_curves` (.nc) as a Dataset."""
+    from pathlib import Path
+
+    import xarray as xr
+
+    path = Path(path)
+    if not path.exists():
+        raise GeardynError(f"--curves: no such file {str(path)!r}")
+    try:
+        ds = xr.load_dataset(path, engine="h5netcdf")
+    except Exception as exc:  # noqa: BLE001 - any unreadable file is the user's file problem
+        raise GeardynError(f"--curves: {str(path)!r} is not a geardyn curves file ({exc})") from None
+    if "type" not in ds or "parameters" not in ds.attrs:
+        raise GeardynError(f"--curves: {str(path)!r} is not a geardyn curves file")
+    return ds

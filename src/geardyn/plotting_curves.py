@@ -1,0 +1,85 @@
+"""Bifurcation curves drawn over a figure of the (Omega, b) plane (matplotlib)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+#: Line style by curve type; grazing curves are dashed, by surface.
+STYLES = {
+    "PD": {"color": "#d62728", "linestyle": "-"},
+    "SN": {"color": "#1f77b4", "linestyle": "-"},
+    "NS": {"color": "#2ca02c", "linestyle": "-"},
+    "grazing+b": {"color": "black", "linestyle": "--"},
+    "grazing-b": {"color": "#7f7f7f", "linestyle": ":"},
+}
+_LABELS = {"PD": "period doubling", "SN": "fold (SN)", "NS": "Neimark-Sacker",
+           "grazing+b": "grazing $x_5 = b$", "grazing-b": "grazing $x_5 = -b$"}
+_MARKERS = {"PD-grazing": "o", "SN-grazing": "s", "NS-grazing": "D", "R1": "^", "R2": "v", "cusp": "*"}
+
+
+def _style_key(kind: str, surface: str) -> str:
+    if kind != "grazing":
+        return kind
+    return "grazing-b" if surface.startswith("-") else "grazing+b"
+
+
+def draw_curves(ax, curves_ds, *, linewidth: float = 0.9, legend: bool = True):
+    """Draw every curve of ``curves_ds`` (from `geardyn.curves.compute_curves`) on ``ax``.
+
+    Thin lines styled by type, codimension-two points as small markers, and
+    a legend of the types present (kept as its own artist, so a later
+    ``ax.legend`` does not remove it). The x axis is the first parameter.
+    """
+    from matplotlib.lines import Line2D
+
+    names = json.loads(curves_ds.attrs["parameters"])
+    xs, ys = curves_ds[names[0]].values, curves_ds[names[1]].values
+    present = []
+    for i in range(curves_ds.sizes["curve"]):
+        key = _style_key(str(curves_ds["type"].values[i]), str(curves_ds["surface"].values[i]))
+        style = STYLES.get(key, {"color": "#9467bd", "linestyle": "-"})
+        ok = np.isfinite(xs[i])
+        ax.plot(xs[i][ok], ys[i][ok], linewidth=linewidth, **style)
+        if key not in present:
+            present.append(key)
+    kinds = []
+    for q in range(curves_ds.sizes.get("codim2", 0)):
+        kind = str(curves_ds["codim2_type"].values[q])
+        ax.plot(curves_ds[f"codim2_{names[0]}"].values[q], curves_ds[f"codim2_{names[1]}"].values[q],
+                linestyle="none", marker=_MARKERS.get(kind, "x"), markersize=3.5,
+                markerfacecolor="white", markeredgecolor="black", markeredgewidth=0.7)
+        if kind not in kinds:
+            kinds.append(kind)
+    if legend and (present or kinds):
+        handles = [Line2D([], [], linewidth=1.2, label=_LABELS.get(k, k),
+                          **STYLES.get(k, {"color": "#9467bd"})) for k in present]
+        handles += [Line2D([], [], linestyle="none", marker=_MARKERS.get(k, "x"), markersize=4,
+                           markerfacecolor="white", markeredgecolor="black", label=k) for k in kinds]
+        leg = ax.legend(handles=handles, title="curves", loc="lower right", fontsize="x-small",
+                        title_fontsize="x-small", framealpha=0.8)
+        ax.add_artist(leg)
+    return ax
+
+
+def curves_figure(curves_ds, path, box=None):
+    """The curves alone on the parameter plane, written to ``path``."""
+    from pathlib import Path
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = json.loads(curves_ds.attrs["parameters"])
+    box = box or json.loads(curves_ds.attrs["box"])
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig, ax = plt.subplots(figsize=(7.0, 5.0), layout="constrained")
+    draw_curves(ax, curves_ds)
+    ax.set(xlim=box[0], ylim=box[1], xlabel=names[0], ylabel=names[1],
+           title="bifurcation curves")
+    fig.savefig(path)
+    plt.close(fig)
+    return path
