@@ -350,7 +350,8 @@ def _cmd_plot(args) -> int:
     from geardyn.maps import load_map
     from geardyn.plotting import map_figures
 
-    paths = map_figures(load_map(args.store), args.figures, args.format, curves=_load_curves(args.curves))
+    curves = _load_curves(args.curves)
+    paths = map_figures(load_map(args.store), args.figures, args.format, curves=curves)
     print(f"figures written to {args.figures}/: " + ", ".join(p.name for p in paths))
     return 0
 

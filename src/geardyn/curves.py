@@ -58,7 +58,7 @@ from geardyn import _layout as L
 from geardyn.bifurcations import point
 from geardyn.continuation import Evaluation, OrbitProblem
 from geardyn.errors import GeardynError
-from geardyn.integrate import DEFAULT_TOL, Tolerances, flow
+from geardyn.integrate import DEFAULT_TOL, EXACT_SENSITIVITY, Tolerances, flow
 from geardyn.params import GearParams
 
 KINDS = ("PD", "SN", "NS", "grazing")
@@ -72,7 +72,7 @@ class CurveOptions:
     """Step control and tolerances of the curve continuation (arclength in (x, lam1, lam2))."""
 
     ds: float = 0.005
-    ds_min: float = 1e-6
+    ds_min: float = 1e-5
     ds_max: float = 0.03
     max_points: int = 500
     residual: float = 1e-10       # max |P^n(x) - x|
@@ -198,11 +198,18 @@ class CurveProblem:
             return None
         cols = []
         for j, name in enumerate(self.names):
-            ev = OrbitProblem(p, name, self.period, self.tol).evaluate(z[:6], float(z[6 + j]))
-            if ev is None:
-                return None
-            cols.append(ev.G_lam)
-        return ev.G, ev.M, np.column_stack(cols)
+            if name in EXACT_SENSITIVITY:     # the kernel's exact column, at these very parameters
+                fl = flow(p, z[:6], self.period, monodromy=True, sensitivity=name, tol=self.tol)
+                if not fl.success:
+                    return None
+                G, M, col = fl.end - z[:6], fl.monodromy, fl.sensitivity
+            else:
+                ev = OrbitProblem(p, name, self.period, self.tol).evaluate(z[:6], float(z[6 + j]))
+                if ev is None:
+                    return None
+                G, M, col = ev.G, ev.M, ev.G_lam
+            cols.append(col)
+        return G, M, np.column_stack(cols)
 
     def _monodromy(self, z):
         p = self.at(z)
@@ -299,6 +306,7 @@ def correct(problem: CurveProblem, z0: np.ndarray, a: np.ndarray, c: float,
     """Newton on [F(z); a . z - c] = 0 from z0; (evaluation, iterations), None on divergence."""
     opt = problem.options
     z = np.array(z0, dtype=float)
+    last = np.inf
     for it in range(1, opt.max_newton + 1):
         ev = problem.evaluate(z)
         if ev is None or not (np.all(np.isfinite(ev.G)) and np.isfinite(ev.g)):
@@ -306,6 +314,10 @@ def correct(problem: CurveProblem, z0: np.ndarray, a: np.ndarray, c: float,
         extra = float(a @ z - c)
         if ev.residual <= opt.residual and abs(ev.g) <= opt.condition and abs(extra) <= 1e-10:
             return ev, it
+        size = max(ev.residual, abs(ev.g))
+        if it > 2 and size > 0.5 * last:   # not converging quadratically: give up early, halve the step
+            return None, it
+        last = size
         J = np.vstack([ev.jacobian(), a])
         try:
             dz = np.linalg.solve(J, -np.concatenate([ev.G, [ev.g, extra]]))
@@ -497,15 +509,16 @@ def _march(problem: CurveProblem, start: CurvePoint, direction: np.ndarray, box,
                 break
             ds *= 0.5
             if ds < opt.ds_min:
-                if _stop_at_grazing(problem, cur, curve):
-                    return pts, "meets a grazing curve"
+                meet = _stop_at_grazing(problem, cur, curve)
+                if meet is not None:
+                    return pts + [meet], "meets a grazing curve"
                 return pts, f"step below ds_min at {names[0]} = {cur.ev.z[6]:.6g}, {names[1]} = {cur.ev.z[7]:.6g}"
         if ds < CRAWL * opt.ds:
-            if _stop_at_grazing(problem, new, curve):
+            meet = _stop_at_grazing(problem, new, curve)
+            if meet is not None:
                 # the curve creeps along a grazing curve it meets tangentially (the
                 # monodromy has a square-root singularity there): stop at the meeting
-                pts.append(new)
-                return pts, "meets a grazing curve"
+                return pts + [new, meet], "meets a grazing curve"
             crawl += 1
             if crawl > MAX_CRAWL:
                 pts.append(new)
@@ -559,12 +572,12 @@ def _march(problem: CurveProblem, start: CurvePoint, direction: np.ndarray, box,
 #: A step this many times below ``ds`` next to a grazing surface means the curve is creeping.
 CRAWL = 1e-2
 #: Consecutive creeping steps after which a curve is given up.
-MAX_CRAWL = 10
+MAX_CRAWL = 5
 #: A grazing test this close to zero is a candidate for the meeting point.
 NEAR_GRAZING = 1e-3
 
 
-def _stop_at_grazing(problem: CurveProblem, cp: CurvePoint, curve: Curve) -> bool:
+def _stop_at_grazing(problem: CurveProblem, cp: CurvePoint, curve: Curve) -> CurvePoint | None:
     """Locate the meeting of this PD / SN / NS curve with a grazing curve near cp; record it.
 
     A codimension-one curve whose orbit grazes on one side meets the grazing
@@ -573,10 +586,10 @@ def _stop_at_grazing(problem: CurveProblem, cp: CurvePoint, curve: Curve) -> boo
     point is solved for directly, [G; g; h] = 0 in all eight unknowns.
     """
     if problem.kind == "grazing":
-        return False
+        return None
     near = sorted((abs(v), k) for k, v in cp.tests.items() if k not in ("PD", "SN", "NS"))
     if not near or near[0][0] > NEAR_GRAZING:
-        return False
+        return None
     test = near[0][1]
     graze = CurveProblem(problem.params, problem.names, problem.period, "grazing", test,
                          problem.tol, problem.options)
@@ -585,19 +598,21 @@ def _stop_at_grazing(problem: CurveProblem, cp: CurvePoint, curve: Curve) -> boo
     for _ in range(2 * opt.max_newton):
         ev, gh = problem.evaluate(z), graze.evaluate(z)
         if ev is None or gh is None:
-            return False
+            return None
         F = np.concatenate([ev.G, [ev.g, gh.g]])
         if ev.residual <= opt.residual and abs(ev.g) <= opt.condition and abs(gh.g) <= opt.condition:
-            curve.codim2.append(Codim2(f"{problem.kind}-grazing", z, test))
-            return True
+            meet = _accept(problem, ev, tangent(ev, cp.t))
+            if meet is not None:
+                curve.codim2.append(Codim2(f"{problem.kind}-grazing", z, test))
+            return meet
         try:
             dz = np.linalg.solve(np.vstack([ev.jacobian(), gh.grad]), -F)
         except np.linalg.LinAlgError:
-            return False
+            return None
         if np.linalg.norm(dz) > 0.05:
-            return False
+            return None
         z = z + dz
-    return False
+    return None
 
 
 def continue_curve(problem: CurveProblem, z0, box, progress=None) -> Curve | None:
@@ -721,6 +736,19 @@ def line_crossings(problem: CurveProblem, curve: Curve, j: int, value: float) ->
     return out
 
 
+def _seed_diagram(p, name, span, max_period, tol):
+    """`continue_orbits` from the attractor at the range start, or from the period-1 orbit
+    when that attractor is not periodic or has a period above ``max_period``."""
+    from geardyn.attractor import PERIODIC, find_attractor
+    from geardyn.diagram import continue_orbits
+
+    att = find_attractor(p.replace(**{name: span[0]}), tol=tol)
+    if att.kind == PERIODIC and att.period <= max_period:
+        return continue_orbits(p, name, *span, period=att.period, guess=att.state,
+                               max_period=max_period, tol=tol)
+    return continue_orbits(p, name, *span, period=1, max_period=max_period, tol=tol)
+
+
 def find_curves(params: GearParams, names: tuple[str, str], box, *, seeds: int = 5,
                 max_period: int = 8, options: CurveOptions = CurveOptions(),
                 tol: Tolerances = DEFAULT_TOL, seed_values=None, progress=None):
@@ -731,8 +759,6 @@ def find_curves(params: GearParams, names: tuple[str, str], box, *, seeds: int =
     many values of names[0]; ``seed_values`` = (values of names[1], values
     of names[0]) replaces those. Returns (curves with their problems, notes).
     """
-    from geardyn.diagram import continue_orbits
-
     if seeds < 1:
         raise GeardynError(f"--seeds must be >= 1, got {seeds}")
     centres = [box[k][0] + (np.arange(seeds) + 0.5) * (box[k][1] - box[k][0]) / seeds for k in (0, 1)]
@@ -743,11 +769,13 @@ def find_curves(params: GearParams, names: tuple[str, str], box, *, seeds: int =
         for v in values:
             p = params.replace(**{names[1 - along]: float(v)})
             try:
-                d = continue_orbits(p, names[along], *box[along], max_period=max_period, tol=tol)
+                d = _seed_diagram(p, names[along], box[along], max_period, tol)
             except GeardynError as exc:
                 notes.append(f"no diagram along {names[along]} at {names[1 - along]} = {v:g}: {exc}")
                 continue
             for seed in seeds_from_diagram(d, names, float(v)):
+                if seed.period > max_period:
+                    continue
                 problem = CurveProblem(params, names, seed.period, seed.kind, seed.test, tol, options)
                 if any(_on_curve(seed, c, problem, MERGE_TOL) for c, _ in found):
                     continue

@@ -1,0 +1,252 @@
+"""Two-parameter bifurcation curves: conditions, one-parameter consistency, the map, the CLI.
+
+One module-scoped computation of the curves of a small part of the plane
+(Omega 1.44..1.56, b 0..0.2, max period 2, seeding diagrams at b = 0.05,
+0.15 and Omega = 1.47, 1.53) serves every test, to keep the suite short.
+Each check is independent of the corrector: a fresh `shoot` and `floquet`
+(or `flow` statistics) at the curve's parameters, `continue_orbits` on
+lines not used as seeds, a CPNF map.
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from geardyn import GearParams, flow, shoot
+from geardyn.cli import main
+from geardyn.curves import (CurveOptions, CurveProblem, _grazing_slot, bordered, continue_curve,
+                            curves_dataset,
+                            curves_record, find_curves, line_crossings, load_curves, save_curves,
+                            second_compound)
+from geardyn.curves_check import explained_fraction
+from geardyn.diagram import continue_orbits
+from geardyn.errors import GeardynError
+from geardyn.maps import compute_map
+
+BOX = ((1.44, 1.56), (0.0, 0.2))
+SEED_B, SEED_OMEGA = (0.05, 0.15), (1.47, 1.53)
+MAX_PERIOD = 2
+P = GearParams()
+
+
+@pytest.fixture(scope="module")
+def found():
+    curves, notes = find_curves(P, ("omega", "b"), BOX, max_period=MAX_PERIOD,
+                                seed_values=(SEED_B, SEED_OMEGA))
+    return curves
+
+
+@pytest.fixture(scope="module")
+def dataset(found):
+    return curves_dataset([c for c, _ in found], P, ("omega", "b"), BOX)
+
+
+def test_second_compound_has_the_pair_products():
+    rng = np.random.default_rng(1)
+    M = rng.normal(size=(6, 6))
+    mu = np.linalg.eigvals(M)
+    prods = np.sort_complex(np.array([mu[i] * mu[j] for i in range(6) for j in range(i + 1, 6)]))
+    assert np.allclose(np.sort_complex(np.linalg.eigvals(second_compound(M))), prods, atol=1e-10)
+
+
+def test_bordered_condition_vanishes_exactly_at_singular_matrices():
+    rng = np.random.default_rng(2)
+    A = rng.normal(size=(6, 6))
+    u, s, vt = np.linalg.svd(A)
+    s[-1] = 0.0
+    sing = u @ np.diag(s) @ vt
+    b, c = rng.normal(size=6), rng.normal(size=6)
+    assert abs(bordered(sing, b, c)[0]) < 1e-12
+    assert abs(bordered(A, b, c)[0]) > 1e-3
+
+
+def test_curve_problem_refuses_bad_input():
+    with pytest.raises(GeardynError, match="kind"):
+        CurveProblem(P, ("omega", "b"), 1, "Hopf")
+    with pytest.raises(GeardynError, match="two different"):
+        CurveProblem(P, ("omega", "omega"), 1, "PD")
+    with pytest.raises(GeardynError, match="grazing test"):
+        _grazing_slot("x7min-b")
+    with pytest.raises(GeardynError, match="ds_min"):
+        CurveOptions(ds=1.0, ds_max=0.1)
+
+
+def test_the_box_has_every_kind_of_curve(dataset):
+    kinds = set(dataset["type"].values)
+    assert {"PD", "SN", "grazing"} <= kinds
+    assert "PD-grazing" in set(dataset["codim2_type"].values)
+
+
+def test_fold_curve_ends_in_cusps():
+    """The period-2 fold pair near Omega 1.40 at b = 0.1 is one curve between two cusps: at each
+    the fold curve turns back in the plane, and a fresh shot there has a multiplier +1."""
+    # the period-2 orbit at Omega 1.3915 (b = 0.1), from the b = 0.1 diagram
+    d = continue_orbits(P.replace(b=0.1), "omega", 1.3915, 1.42, period=2,
+                        guess=[-0.153, -0.1973, 0.153, 0.1973, 0.3127, -0.2385], max_period=2)
+    sn = [bf for bf in d.bifurcations if bf.type == "SN" and bf.period == 2]
+    assert sn
+    problem = CurveProblem(P, ("omega", "b"), 2, "SN")
+    curve = continue_curve(problem, np.concatenate([sn[0].state, [sn[0].value, 0.1]]),
+                           ((1.3, 1.6), (0.0, 0.2)))
+    assert curve.ends == ["cusp", "cusp"]
+    cusps = [q for q in curve.codim2 if q.type == "cusp"]
+    assert len(cusps) == 2
+    for q in cusps:
+        assert _check_point("SN", None, 2, q.z) < 1e-7
+    ends = curve.parameters()[[0, -1]]
+    assert np.allclose(ends, [q.z[6:] for q in cusps], atol=1e-9) or \
+        np.allclose(ends[::-1], [q.z[6:] for q in cusps], atol=1e-9)
+
+
+def _check_point(kind, test, period, z):
+    """The defining condition at z, from a fresh shot and its multipliers (or flow statistics)."""
+    p = P.replace(omega=float(z[6]), b=float(z[7]))
+    shot = shoot(p, z[:6], period)
+    assert shot.success, shot.message
+    mu = shot.floquet.multipliers
+    if kind == "PD":
+        return np.min(np.abs(mu + 1.0))
+    if kind == "SN":
+        return np.min(np.abs(mu - 1.0))
+    if kind == "NS":
+        cx = mu[np.abs(mu.imag) > 1e-6]
+        return np.min(np.abs(np.abs(cx) - 1.0))
+    slot, sign, clearance = _grazing_slot(test)
+    st = flow(p, shot.state, period, stats=True).stats
+    return abs(st[slot] + sign * getattr(p, clearance))
+
+
+def test_every_sampled_point_satisfies_its_condition(found):
+    worst = {}
+    for curve, _ in found:
+        idx = np.unique(np.linspace(0, len(curve.points) - 1, 4).astype(int))
+        for k in idx:
+            err = _check_point(curve.kind, curve.test, curve.period, curve.points[k].ev.z)
+            worst[curve.kind] = max(worst.get(curve.kind, 0.0), err)
+    assert set(worst) == {"PD", "SN", "grazing"}
+    for kind, err in worst.items():
+        assert err < (1e-9 if kind == "grazing" else 1e-8), (kind, err)
+
+
+def test_p1_period_doubling_curve_is_vertical_without_back_contact(found):
+    """In single-sided contact the dynamics of x5 - b do not depend on b (MODEL.md section 3)."""
+    pd1 = [c for c, _ in found if c.kind == "PD" and c.period == 1
+           and np.any(np.abs(c.parameters()[:, 0] - 1.5277529) < 1e-6)]
+    assert pd1
+    checked = 0
+    for curve in pd1:
+        for cp in curve.points:
+            z = cp.ev.z
+            p = P.replace(omega=z[6], b=z[7])
+            st = flow(p, z[:6], 1, stats=True).stats
+            if st[1] == 0.0:                 # no time with x5 < -b
+                assert abs(z[6] - 1.5277529) < 1e-7, z[6:]
+                checked += 1
+    assert checked >= 5
+    # and below the PD-grazing point (back-side contact) the curve does depend on b
+    back = [cp.ev.z for c in pd1 for cp in c.points
+            if flow(P.replace(omega=cp.ev.z[6], b=cp.ev.z[7]), cp.ev.z[:6], 1, stats=True).stats[1] > 0]
+    assert back and max(abs(z[6] - 1.5277529) for z in back) > 1e-3
+
+
+def test_neimark_sacker_curve_satisfies_its_condition():
+    """An NS curve of period-2 orbits (b near 0.15), seeded from its diagram, checked by fresh shots."""
+    d = continue_orbits(P.replace(b=0.15), "omega", 1.30, 1.40, max_period=2)
+    ns = [bf for bf in d.bifurcations if bf.type == "NS"]
+    assert ns
+    bf = ns[0]
+    problem = CurveProblem(P, ("omega", "b"), bf.period, "NS", options=CurveOptions(max_points=6))
+    curve = continue_curve(problem, np.concatenate([bf.state, [bf.value, 0.15]]),
+                           ((1.30, 1.40), (0.1, 0.2)))
+    assert len(curve.points) >= 5
+    bs = curve.parameters()[:, 1]
+    assert bs.max() - bs.min() > 1e-3                 # it does move in b
+    for cp in curve.points[::2]:
+        assert _check_point("NS", None, bf.period, cp.ev.z) < 1e-8
+
+
+@pytest.mark.parametrize("b0", [0.03, 0.1, 0.18])
+def test_curves_agree_with_one_parameter_diagrams(found, b0):
+    """PD, SN and NS points of continue_orbits at b0 (not a seed) lie on the curves within 1e-6
+    in Omega, and every such curve crossing b = b0 is located by continue_orbits (from the
+    attractor at the range start or from the period-1 orbit)."""
+    # from the attractor at the range start and from the period-1 orbit, which that attractor
+    # (period 2 inside the bubble) does not lead to
+    diagrams = [continue_orbits(P.replace(b=b0), "omega", *BOX[0], max_period=MAX_PERIOD, **start)
+                for start in ({}, {"period": 1})]
+    located = [(bf.type, bf.period, bf.value) for d in diagrams for bf in d.bifurcations
+               if bf.type in ("PD", "SN", "NS") and bf.period <= MAX_PERIOD]   # the curves' scope
+    crossings = [(c.kind, c.period, cp.ev.z[6]) for c, problem in found if c.kind != "grazing"
+                 for cp in line_crossings(problem, c, 1, b0)]
+    assert located and crossings
+    for kind, n, w in located:
+        near = [abs(w - x) for k, m, x in crossings if k == kind and m == n]
+        assert near and min(near) < 1e-6, (kind, n, w, near)
+    for kind, n, x in crossings:
+        if BOX[0][0] + 1e-6 < x < BOX[0][1] - 1e-6:
+            near = [abs(w - x) for k, m, w in located if k == kind and m == n]
+            assert near and min(near) < 1e-6, (kind, n, x, near)
+
+
+def test_the_curves_explain_the_map(dataset):
+    mp = compute_map(P, (*BOX[0], 25), (*BOX[1], 21), workers=1, progress=False)
+    frac, n, missed = explained_fraction(mp, dataset, MAX_PERIOD)
+    assert n >= 20
+    assert frac >= 0.95, missed
+
+
+def test_files_json_and_figure(dataset, tmp_path):
+    nc = save_curves(dataset, tmp_path / "c.nc")
+    back = load_curves(nc)
+    assert back.sizes == dataset.sizes
+    assert np.array_equal(back["omega"].values, dataset["omega"].values, equal_nan=True)
+    rec = json.loads(save_curves(dataset, tmp_path / "c.json").read_text())
+    assert len(rec["curves"]) == dataset.sizes["curve"]
+    first = rec["curves"][0]
+    assert set(first) >= {"type", "period", "surface", "points", "codim2"}
+    assert rec == json.loads(json.dumps(curves_record(dataset)))
+    assert dataset["omega"].attrs["long_name"] and dataset["b"].attrs["units"] == "1"
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from geardyn.plotting_curves import draw_curves
+    fig, ax = plt.subplots()
+    draw_curves(ax, dataset)
+    assert len(ax.lines) == dataset.sizes["curve"] + dataset.sizes["codim2"]
+    plt.close(fig)
+
+
+def test_map_plot_with_curves(dataset, tmp_path, capsys):
+    mp = compute_map(P, (*BOX[0], 5), (*BOX[1], 3), store=tmp_path / "m.zarr", workers=1,
+                     progress=False)
+    assert mp.sizes["omega"] == 5
+    save_curves(dataset, tmp_path / "c.nc")
+    assert main(["plot", str(tmp_path / "m.zarr"), "--figures", str(tmp_path / "fig"),
+                 "--curves", str(tmp_path / "c.nc")]) == 0
+    assert (tmp_path / "fig" / "ip.png").exists()
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["curves", "--out", "x.txt"], "--out: use a .nc"),
+    (["curves", "--seeds", "0"], "--seeds must be >= 1"),
+    (["curves", "--omega", "2:1"], "--omega: need START < STOP"),
+    (["curves", "--fm", "0.1:0.2", "--omega", "1:2", "--b", "0:0.5"], "two parameters"),
+    (["plot", "nowhere.zarr", "--curves", "missing.nc"], "missing.nc"),
+])
+def test_curves_cli_bad_input(capsys, argv, fragment):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("geardyn: error:") and fragment in err[0], err
+
+
+def test_curves_cli_json(capsys, tmp_path):
+    out = tmp_path / "c.nc"
+    assert main(["curves", "--omega", "1.52:1.535", "--b", "0.06:0.1", "--max-period", "1",
+                 "--seeds", "1", "--json", "--out", str(out)]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    pd = [c for c in rec["curves"] if c["type"] == "PD" and c["period"] == 1]
+    assert pd and all(abs(w - 1.5277529) < 1e-6 for w, _ in pd[0]["points"])
+    assert load_curves(out).sizes["curve"] == len(rec["curves"])
