@@ -13,12 +13,22 @@ import json
 import numpy as np
 import pytest
 
-from geardyn import GearParams, flow, shoot
+from geardyn import GearParams, flow, orbit_metrics, shoot
 from geardyn.cli import main
-from geardyn.curves import (CurveOptions, CurveProblem, _grazing_slot, bordered, continue_curve,
-                            curves_dataset,
-                            curves_record, find_curves, line_crossings, load_curves, save_curves,
-                            second_compound)
+from geardyn.curves import (
+    CurveOptions,
+    CurveProblem,
+    _grazing_slot,
+    bordered,
+    continue_curve,
+    curves_dataset,
+    curves_record,
+    find_curves,
+    line_crossings,
+    load_curves,
+    save_curves,
+    second_compound,
+)
 from geardyn.curves_check import explained_fraction
 from geardyn.diagram import continue_orbits
 from geardyn.errors import GeardynError
@@ -32,7 +42,7 @@ P = GearParams()
 
 @pytest.fixture(scope="module")
 def found():
-    curves, notes = find_curves(P, ("omega", "b"), BOX, max_period=MAX_PERIOD,
+    curves, _ = find_curves(P, ("omega", "b"), BOX, max_period=MAX_PERIOD,
                                 seed_values=(SEED_B, SEED_OMEGA))
     return curves
 
@@ -112,9 +122,11 @@ def _check_point(kind, test, period, z):
     if kind == "NS":
         cx = mu[np.abs(mu.imag) > 1e-6]
         return np.min(np.abs(np.abs(cx) - 1.0))
-    slot, sign, clearance = _grazing_slot(test)
-    st = flow(p, shot.state, period, stats=True).stats
-    return abs(st[slot] + sign * getattr(p, clearance))
+    # MODEL.md's surfaces x5 = +b / -b, touched by the orbit's located extremum of x5
+    met = orbit_metrics(p, shot.state, period)
+    extremum = {"min": met.x5_min, "max": met.x5_max}[test[2:5]]
+    assert test[:2] == "x5"
+    return abs(extremum - (p.b if test[5:] == "-b" else -p.b))
 
 
 def test_every_sampled_point_satisfies_its_condition(found):

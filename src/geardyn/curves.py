@@ -50,6 +50,7 @@ when they close, or when the step falls below ``ds_min``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 from scipy.optimize import brentq
@@ -64,6 +65,7 @@ from geardyn.params import GearParams
 KINDS = ("PD", "SN", "NS", "grazing")
 #: A seed whose orbit is this close (in (x, lam1, lam2)) to a computed curve is on it.
 MERGE_TOL = 5e-3
+DEFAULT_PARAMS = GearParams()
 _PAIRS = np.array([(i, j) for i in range(6) for j in range(i + 1, 6)])
 
 
@@ -252,13 +254,16 @@ class CurveProblem:
             return CurveEval(z, G, M, S, g, grad)
         g, v, w = self.condition(M)
         if self.kind == "NS":
-            grad = self._difference(z, lambda y: (lambda m: None if m is None else self.condition(m)[0])(
-                self._monodromy(y)))
+            grad = self._difference(z, self._ns_condition)
         else:
             grad = self._bordered_gradient(z, v, w)
         if grad is None:
             return None
         return CurveEval(z, G, M, S, g, grad, v, w)
+
+    def _ns_condition(self, z) -> float | None:
+        M = self._monodromy(z)
+        return None if M is None else self.condition(M)[0]
 
     def _bordered_gradient(self, z, v, w):
         """-w^T dA/dz v from exact first derivatives at x +- eps v (see the module docstring)."""
@@ -788,7 +793,7 @@ def find_curves(params: GearParams, names: tuple[str, str], box, *, seeds: int =
     return found, notes
 
 
-def compute_curves(params: GearParams = GearParams(), omega=(1.0, 2.0), b=(0.0, 0.5), *,
+def compute_curves(params: GearParams = DEFAULT_PARAMS, omega=(1.0, 2.0), b=(0.0, 0.5), *,
                    names: tuple[str, str] = ("omega", "b"), seeds: int = 5, max_period: int = 8,
                    options: CurveOptions = CurveOptions(), tol: Tolerances = DEFAULT_TOL,
                    seed_values=None, progress=None):
@@ -886,10 +891,9 @@ def curves_record(ds) -> dict:
     return {"parameters": names, "curves": out}
 
 
-def save_curves(ds, path) -> "Path":
+def save_curves(ds, path) -> Path:
     """Write the curves: ``.nc`` NetCDF-4, ``.json`` the JSON form."""
     import json
-    from pathlib import Path
 
     path = Path(path)
     if path.suffix not in (".nc", ".json"):
@@ -904,8 +908,6 @@ def save_curves(ds, path) -> "Path":
 
 def load_curves(path):
     """Read curves written by `save_curves` (.nc) as a Dataset."""
-    from pathlib import Path
-
     import xarray as xr
 
     path = Path(path)

@@ -28,7 +28,7 @@ def _segments(curves_ds):
 def _crosses(seg, p, q) -> bool:
     """Whether any segment of ``seg`` (m, 4) crosses the segment p-q (closed)."""
     a, b = seg[:, :2], seg[:, 2:]
-    cross = lambda u, v: u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]  # noqa: E731
+    cross = lambda u, v: u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
     d1 = cross(b - a, p - a)
     d2 = cross(b - a, q - a)
     d3 = cross(q - p, a - p)
