@@ -3,7 +3,7 @@
     .venv/bin/python benchmarks/bench_curves.py [--map-store results/map101x51.zarr]
 
 Times `compute_curves` on Omega 1..2, b 0..0.5 (5 seeding diagrams along
-each axis, max period 8, after a warm-up), writes the curves to
+each axis on two processes, max period 8, after a warm-up), writes the curves to
 results/curves.nc, then computes (or reuses) the 101 x 51 CPNF map with two
 workers and prints the fraction of pixel pairs with a different period or
 impact state that have a curve between them (target: at least 95 %).
@@ -27,7 +27,7 @@ def main():
     p = GearParams()
     compute_curves(p, (1.5, 1.55), (0.05, 0.1), seeds=1, max_period=1)    # warm the compile cache
     t0 = time.perf_counter()
-    ds = compute_curves(p, (1.0, 2.0), (0.0, 0.5), seeds=5, max_period=args.max_period)
+    ds = compute_curves(p, (1.0, 2.0), (0.0, 0.5), seeds=5, max_period=args.max_period, workers=2)
     t_curves = time.perf_counter() - t0
     save_curves(ds, "results/curves.nc")
     kinds = {k: int((ds["type"].values == k).sum()) for k in ("PD", "SN", "NS", "grazing")}

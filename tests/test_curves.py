@@ -20,6 +20,7 @@ from geardyn.curves import (
     CurveProblem,
     _grazing_slot,
     bordered,
+    compute_curves,
     continue_curve,
     curves_dataset,
     curves_record,
@@ -122,7 +123,7 @@ def _check_point(kind, test, period, z):
     if kind == "NS":
         cx = mu[np.abs(mu.imag) > 1e-6]
         return np.min(np.abs(np.abs(cx) - 1.0))
-    # MODEL.md's surfaces x5 = +b / -b, touched by the orbit's located extremum of x5
+    # docs/model.md's surfaces x5 = +b / -b, touched by the orbit's located extremum of x5
     met = orbit_metrics(p, shot.state, period)
     extremum = {"min": met.x5_min, "max": met.x5_max}[test[2:5]]
     assert test[:2] == "x5"
@@ -142,7 +143,7 @@ def test_every_sampled_point_satisfies_its_condition(found):
 
 
 def test_p1_period_doubling_curve_is_vertical_without_back_contact(found):
-    """In single-sided contact the dynamics of x5 - b do not depend on b (MODEL.md section 3)."""
+    """In single-sided contact the dynamics of x5 - b do not depend on b (docs/model.md section 3)."""
     pd1 = [c for c, _ in found if c.kind == "PD" and c.period == 1
            and np.any(np.abs(c.parameters()[:, 0] - 1.5277529) < 1e-6)]
     assert pd1
@@ -254,11 +255,15 @@ def test_curves_cli_bad_input(capsys, argv, fragment):
     assert len(err) == 1 and err[0].startswith("geardyn: error:") and fragment in err[0], err
 
 
-def test_curves_cli_json(capsys, tmp_path):
+def test_curves_cli_json_two_workers_same_as_one(capsys, tmp_path):
     out = tmp_path / "c.nc"
     assert main(["curves", "--omega", "1.52:1.535", "--b", "0.06:0.1", "--max-period", "1",
-                 "--seeds", "1", "--json", "--out", str(out)]) == 0
+                 "--seeds", "1", "--workers", "2", "--json", "--out", str(out)]) == 0
     rec = json.loads(capsys.readouterr().out)
     pd = [c for c in rec["curves"] if c["type"] == "PD" and c["period"] == 1]
     assert pd and all(abs(w - 1.5277529) < 1e-6 for w, _ in pd[0]["points"])
-    assert load_curves(out).sizes["curve"] == len(rec["curves"])
+    two = load_curves(out)
+    assert two.sizes["curve"] == len(rec["curves"])
+    one = compute_curves(P, (1.52, 1.535), (0.06, 0.1), max_period=1, seeds=1, workers=1)
+    for var in ("omega", "b", "state", "type", "period"):
+        assert np.array_equal(one[var].values, two[var].values, equal_nan=var in ("omega", "b", "state"))

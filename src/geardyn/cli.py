@@ -132,6 +132,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="largest period of the seeding diagrams and the curves (8)")
     cv.add_argument("--seeds", type=int, default=5, metavar="N",
                     help="one-parameter diagrams along each axis that seed the curves (5)")
+    cv.add_argument("--workers", type=int, metavar="N",
+                    help="local processes for the seeding diagrams (default: all cores)")
     cv.add_argument("--out", metavar="FILE", help="save the curves (.nc NetCDF or .json)")
     cv.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
     cv.add_argument("--json", action="store_true", help="print the curves as JSON")
@@ -479,7 +481,7 @@ def _cmd_curves(args) -> int:
     replaces = figure_file("--plot", args.plot) if args.plot else False
     box = [parse_range(n, ranges[n]) for n in names]
     ds = compute_curves(params, box[0], box[1], names=names, seeds=args.seeds,
-                        max_period=args.max_period)
+                        max_period=args.max_period, workers=args.workers or os.cpu_count() or 1)
     if args.out:
         save_curves(ds, args.out)
     if args.plot:

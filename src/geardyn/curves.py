@@ -22,11 +22,11 @@ The conditions (all zero exactly on the curve):
 - NS: the same bordered determinant for C2(M) - I, the second compound
   (bialternate) matrix, whose eigenvalues are the products mu_i mu_j: it is
   singular when a pair has product 1, on a complex pair that is a point of
-  the unit circle. Gradient by central differences of g along the eight
+  the unit circle. Gradient by forward differences of g along the eight
   coordinates (each a flow with the exact monodromy).
 - grazing: an extremum of x5 (or x1, x3) over the orbit, which the kernel
   locates exactly (x6 = 0 there), minus or plus the clearance. Gradient by
-  central differences of that exact quantity along the eight coordinates.
+  forward differences of that exact quantity along the eight coordinates.
 
 Along a curve the codimension-two points are detected as sign changes of
 monitor functions between accepted points and located by Brent's method on
@@ -185,13 +185,24 @@ class CurveProblem:
         self.params, self.names, self.period, self.kind, self.test = params, tuple(names), int(period), kind, test
         self.tol, self.options = tol, options
         self.borders: tuple[np.ndarray, np.ndarray] | None = None
+        self._params: dict = {}
 
     def at(self, z) -> GearParams | None:
-        """The parameters at z, or None outside the parameters' domain."""
-        try:
-            return self.params.replace(**{self.names[0]: float(z[6]), self.names[1]: float(z[7])})
-        except GeardynError:
-            return None
+        """The parameters at z, or None outside the parameters' domain.
+
+        The last few are kept: building and checking a GearParams costs as much
+        as a short flow, and the difference quotients in x reuse the same one.
+        """
+        key = (float(z[6]), float(z[7]))
+        if key not in self._params:
+            try:
+                p = self.params.replace(**dict(zip(self.names, key)))
+            except GeardynError:
+                p = None
+            if len(self._params) >= 16:
+                self._params.pop(next(iter(self._params)))
+            self._params[key] = p
+        return self._params[key]
 
     def _orbit(self, z):
         """(G, M, S) at z, or None when an integration fails."""
@@ -248,13 +259,13 @@ class CurveProblem:
         G, M, S = base
         if self.kind == "grazing":
             g = self.grazing_value(z)
-            grad = self._difference(z, self.grazing_value)
-            if g is None or grad is None:
+            grad = None if g is None else self._difference(z, g, self.grazing_value)
+            if grad is None:
                 return None
             return CurveEval(z, G, M, S, g, grad)
         g, v, w = self.condition(M)
         if self.kind == "NS":
-            grad = self._difference(z, self._ns_condition)
+            grad = self._difference(z, g, self._ns_condition)
         else:
             grad = self._bordered_gradient(z, v, w)
         if grad is None:
@@ -280,18 +291,21 @@ class CurveProblem:
         dS = (shifted[0][2] - shifted[1][2]) / (2 * eps)       # d(M v)/dlam_j
         return -np.concatenate([w @ dM, w @ dS])
 
-    def _difference(self, z, fn):
-        """Central differences of the scalar fn along the eight coordinates."""
+    def _difference(self, z, value, fn):
+        """Forward differences of the scalar fn (``value`` at z) along the eight coordinates.
+
+        Only Newton's matrix uses them, never the residual, so their O(h)
+        error slows the corrector's convergence slightly and moves no point.
+        """
         steps = self._steps(z)
         grad = np.empty(8)
         for k in range(8):
-            y_hi, y_lo = z.copy(), z.copy()
-            y_hi[k] += steps[k]
-            y_lo[k] -= steps[k]
-            hi, lo = fn(y_hi), fn(y_lo)
-            if hi is None or lo is None:
+            y = z.copy()
+            y[k] += steps[k]
+            hi = fn(y)
+            if hi is None:
                 return None
-            grad[k] = (hi - lo) / (2 * steps[k])
+            grad[k] = (hi - value) / steps[k]
         return grad
 
     def renew_borders(self, ev: CurveEval) -> None:
@@ -754,49 +768,62 @@ def _seed_diagram(p, name, span, max_period, tol):
     return continue_orbits(p, name, *span, period=1, max_period=max_period, tol=tol)
 
 
+def _line_seeds(params, names, box, along, value, max_period, tol):
+    """Seeds from the diagram along names[along] at names[1 - along] = value: (seeds, note)."""
+    p = params.replace(**{names[1 - along]: float(value)})
+    try:
+        d = _seed_diagram(p, names[along], box[along], max_period, tol)
+    except GeardynError as exc:
+        return [], f"no diagram along {names[along]} at {names[1 - along]} = {value:g}: {exc}"
+    return [s for s in seeds_from_diagram(d, names, float(value)) if s.period <= max_period], None
+
+
 def find_curves(params: GearParams, names: tuple[str, str], box, *, seeds: int = 5,
                 max_period: int = 8, options: CurveOptions = CurveOptions(),
-                tol: Tolerances = DEFAULT_TOL, seed_values=None, progress=None):
+                tol: Tolerances = DEFAULT_TOL, seed_values=None, workers: int = 1, progress=None):
     """Seed from one-parameter diagrams, continue every curve found, skip duplicate seeds.
 
     Diagrams run along names[0] at ``seeds`` values of names[1] (the
     centres of ``seeds`` equal bins of its range) and along names[1] at as
     many values of names[0]; ``seed_values`` = (values of names[1], values
-    of names[0]) replaces those. Returns (curves with their problems, notes).
+    of names[0]) replaces those. The diagrams run on ``workers`` processes
+    (each is deterministic, and their seeds are taken in the same order, so
+    the result does not depend on ``workers``); the curves are continued in
+    this process. Returns (curves with their problems, notes).
     """
     if seeds < 1:
         raise GeardynError(f"--seeds must be >= 1, got {seeds}")
+    if workers < 1:
+        raise GeardynError(f"--workers must be >= 1, got {workers}")
     centres = [box[k][0] + (np.arange(seeds) + 0.5) * (box[k][1] - box[k][0]) / seeds for k in (0, 1)]
     lines = seed_values if seed_values is not None else (centres[1], centres[0])
+    tasks = [(params, names, box, along, float(v), max_period, tol)
+             for along in (0, 1) for v in lines[along]]
+    if workers == 1:
+        results = [_line_seeds(*t) for t in tasks]
+    else:
+        from concurrent.futures import ProcessPoolExecutor
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            results = list(pool.map(_line_seeds, *zip(*tasks)))
     found: list[tuple[Curve, CurveProblem]] = []
-    notes = []
-    for along, values in ((0, lines[0]), (1, lines[1])):
-        for v in values:
-            p = params.replace(**{names[1 - along]: float(v)})
-            try:
-                d = _seed_diagram(p, names[along], box[along], max_period, tol)
-            except GeardynError as exc:
-                notes.append(f"no diagram along {names[along]} at {names[1 - along]} = {v:g}: {exc}")
+    notes = [note for _, note in results if note]
+    for line, _ in results:
+        for seed in line:
+            problem = CurveProblem(params, names, seed.period, seed.kind, seed.test, tol, options)
+            if any(_on_curve(seed, c, problem, MERGE_TOL) for c, _ in found):
                 continue
-            for seed in seeds_from_diagram(d, names, float(v)):
-                if seed.period > max_period:
-                    continue
-                problem = CurveProblem(params, names, seed.period, seed.kind, seed.test, tol, options)
-                if any(_on_curve(seed, c, problem, MERGE_TOL) for c, _ in found):
-                    continue
-                curve = continue_curve(problem, seed.z, box, progress)
-                if curve is None:
-                    notes.append(f"{seed.kind} P{seed.period} seed at {seed.origin}, "
-                                 f"{names[along]} = {seed.z[6 + along]:.6g} did not correct")
-                    continue
-                found.append((curve, problem))
+            curve = continue_curve(problem, seed.z, box, progress)
+            if curve is None:
+                notes.append(f"{seed.kind} P{seed.period} seed at {seed.origin} did not correct")
+                continue
+            found.append((curve, problem))
     return found, notes
 
 
 def compute_curves(params: GearParams = DEFAULT_PARAMS, omega=(1.0, 2.0), b=(0.0, 0.5), *,
                    names: tuple[str, str] = ("omega", "b"), seeds: int = 5, max_period: int = 8,
                    options: CurveOptions = CurveOptions(), tol: Tolerances = DEFAULT_TOL,
-                   seed_values=None, progress=None):
+                   seed_values=None, workers: int = 1, progress=None):
     """The bifurcation curves of the plane as an xarray Dataset (see `curves_dataset`).
 
     ``omega`` and ``b`` are the (START, STOP) ranges of the two parameters
@@ -810,7 +837,7 @@ def compute_curves(params: GearParams = DEFAULT_PARAMS, omega=(1.0, 2.0), b=(0.0
         params.replace(**{names[k]: lo})
         params.replace(**{names[k]: hi})
     found, notes = find_curves(params, names, box, seeds=seeds, max_period=max_period, options=options,
-                               tol=tol, seed_values=seed_values, progress=progress)
+                               tol=tol, seed_values=seed_values, workers=workers, progress=progress)
     return curves_dataset([c for c, _ in found], params, names, box, notes)
 
 
