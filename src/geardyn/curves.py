@@ -57,7 +57,7 @@ from scipy.optimize import brentq
 
 from geardyn import _layout as L
 from geardyn.bifurcations import point
-from geardyn.continuation import Evaluation, OrbitProblem
+from geardyn.continuation import ContinuationOptions, Evaluation, OrbitProblem
 from geardyn.errors import GeardynError
 from geardyn.integrate import DEFAULT_TOL, EXACT_SENSITIVITY, Tolerances, flow
 from geardyn.params import GearParams
@@ -84,12 +84,9 @@ class CurveOptions:
     locate_tol: float = 1e-9      # arclength bracket of located codimension-two points
 
     def __post_init__(self):
-        if not 0 < self.ds_min <= self.ds <= self.ds_max:
-            raise GeardynError(f"need 0 < ds_min <= ds <= ds_max, got ds_min={self.ds_min}, "
-                               f"ds={self.ds}, ds_max={self.ds_max}")
-        if self.max_points < 2 or self.max_newton < 2:
-            raise GeardynError(f"need max_points >= 2 and max_newton >= 2, got "
-                               f"{self.max_points}, {self.max_newton}")
+        # the step checks are those of the one-parameter continuation
+        ContinuationOptions(ds=self.ds, ds_min=self.ds_min, ds_max=self.ds_max,
+                            max_points=self.max_points, max_newton=self.max_newton)
         for name in ("residual", "condition", "diff_step", "locate_tol"):
             if not 0 < getattr(self, name) < 1:
                 raise GeardynError(f"{name} must be in (0, 1), got {getattr(self, name)!r}")
