@@ -258,8 +258,10 @@ def test_curves_cli_bad_input(capsys, argv, fragment):
 def test_curves_cli_json_two_workers_same_as_one(capsys, tmp_path):
     out = tmp_path / "c.nc"
     assert main(["curves", "--omega", "1.52:1.535", "--b", "0.06:0.1", "--max-period", "1",
-                 "--seeds", "1", "--workers", "2", "--json", "--out", str(out)]) == 0
+                 "--seeds", "1", "--workers", "2", "--json", "--out", str(out),
+                 "--plot", str(tmp_path / "c.png")]) == 0
     rec = json.loads(capsys.readouterr().out)
+    assert (tmp_path / "c.png").read_bytes()[:4] == b"\x89PNG"
     pd = [c for c in rec["curves"] if c["type"] == "PD" and c["period"] == 1]
     assert pd and all(abs(w - 1.5277529) < 1e-6 for w, _ in pd[0]["points"])
     two = load_curves(out)
