@@ -132,6 +132,20 @@ def build_parser() -> argparse.ArgumentParser:
     _add_figure_options(pl)
     pl.set_defaults(run=_cmd_plot)
 
+    cv = sub.add_parser("curves", help="two-parameter curves of PD, fold, NS and grazing bifurcations")
+    _add_param_options(cv, ranges=True)
+    cv.add_argument("--max-period", type=int, default=8, metavar="N",
+                    help="largest period of the seeding diagrams and the curves (8)")
+    cv.add_argument("--seeds", type=int, default=5, metavar="N",
+                    help="one-parameter diagrams along each axis that seed the curves (5)")
+    cv.add_argument("--workers", type=int, metavar="N",
+                    help="local processes for the seeding diagrams (default: all cores)")
+    cv.add_argument("--out", metavar="FILE", help="save the curves (.nc NetCDF or .json)")
+    cv.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
+    cv.add_argument("--json", action="store_true", help="print the curves as JSON")
+    cv.add_argument("--plot", metavar="FILE", help="write a figure of the curves (.png, .pdf or .svg)")
+    cv.set_defaults(run=_cmd_curves)
+
     ex = sub.add_parser("export", help="write a map store to NetCDF")
     ex.add_argument("store", help="Zarr store written by geardyn map")
     ex.add_argument("out", help="NetCDF file (.nc)")
@@ -175,6 +189,7 @@ def _add_figure_options(cmd):
     cmd.add_argument("--figures", metavar="DIR", default="figures", help="directory of the figures (figures)")
     cmd.add_argument("--format", choices=("png", "pdf", "svg"), default="png",
                      help="png, or pdf/svg for vector figures (png)")
+    cmd.add_argument("--curves", metavar="FILE", help="draw the curves of FILE (from geardyn curves --out)")
 
 
 def parse_range(name: str, text: str, count: bool = False):
@@ -382,6 +397,7 @@ def _cmd_map(args) -> int:
     if args.resume and args.overwrite:
         raise GeardynError("--resume and --overwrite exclude each other")
     settings = _map_settings(args)
+    curves = _load_curves(args.curves)   # a bad file is refused before the map is computed
     if not args.no_plot:
         figure_dir("--figures", args.figures, _map_figure_names(settings["sweep"], args.format))
     # --resume on a store that does not exist yet simply starts it
@@ -390,7 +406,7 @@ def _cmd_map(args) -> int:
     ds = mapaxes.annotate_map(ds, args, args.out)
     print(map_summary(ds, args.out))
     if not args.no_plot:
-        _map_figures(ds, args)
+        _map_figures(ds, args, curves)
     return 0
 
 
@@ -421,10 +437,10 @@ def _map_figure_names(sweep: str, fmt: str) -> list[str]:
     return [f"{v}{s}.{fmt}" for s in suffixes for v in ("ip", "dc1", "dc2", "dlc", "rms")]
 
 
-def _map_figures(ds, args) -> None:
+def _map_figures(ds, args, curves=None) -> None:
     from geardyn.plotting import map_figures
 
-    paths = map_figures(ds, args.figures, args.format)
+    paths = map_figures(ds, args.figures, args.format, curves=curves)
     print(f"figures written to {args.figures}/: " + ", ".join(p.name for p in paths))
 
 
@@ -448,10 +464,66 @@ def map_summary(ds, store) -> str:
 def _cmd_plot(args) -> int:
     from geardyn.maps import load_map
 
+    curves = _load_curves(args.curves)
     ds = load_map(args.store)
     figure_dir("--figures", args.figures, _map_figure_names(ds.attrs.get("sweep", "up"), args.format))
-    _map_figures(ds, args)
+    _map_figures(ds, args, curves)
     return 0
+
+
+def _load_curves(path):
+    if path is None:
+        return None
+    from geardyn.curves import load_curves
+    return load_curves(path)
+
+
+def _cmd_curves(args) -> int:
+    from geardyn.curves import compute_curves, curves_record, save_curves
+
+    ranges: dict = {}
+    params = params_from_args(args, ranges)
+    defaults = {"omega": "1:2", "b": "0:0.5"}
+    if set(ranges) <= set(defaults):            # the (Omega, b) plane, by default the whole one
+        ranges = {**defaults, **ranges}
+    if len(ranges) != 2:
+        raise GeardynError("curves: give two parameters as ranges START:STOP (default --omega 1:2 "
+                           f"--b 0:0.5), got {len(ranges)}: {', '.join(ranges)}")
+    names = ("omega", "b") if set(ranges) == set(defaults) else tuple(ranges)
+    if args.max_period < 1 or args.seeds < 1:
+        raise GeardynError(f"--max-period and --seeds must be >= 1, got {args.max_period}, {args.seeds}")
+    # every output checked before the work, not after it
+    if args.out:
+        output_file("--out", args.out, overwrite=args.overwrite, suffixes=(".nc", ".json"))
+    replaces = figure_file("--plot", args.plot) if args.plot else False
+    box = [parse_range(n, ranges[n]) for n in names]
+    ds = compute_curves(params, box[0], box[1], names=names, seeds=args.seeds,
+                        max_period=args.max_period, workers=args.workers or os.cpu_count() or 1)
+    if args.out:
+        save_curves(ds, args.out)
+    if args.plot:
+        from geardyn.plotting_curves import curves_figure
+        curves_figure(ds, args.plot)
+    print(json.dumps(curves_record(ds)) if args.json else curves_table(ds))
+    if args.plot:
+        print(_written(args.plot, replaces), file=sys.stderr if args.json else sys.stdout)
+    return 0
+
+
+def curves_table(ds) -> str:
+    names = json.loads(ds.attrs["parameters"])
+    lines = [f"geardyn curves   {ds.sizes['curve']} curves in ({names[0]}, {names[1]})"]
+    for i in range(ds.sizes["curve"]):
+        k = int(ds["npoints"].values[i])
+        x, y = ds[names[0]].values[i, :k], ds[names[1]].values[i, :k]
+        kind = str(ds["type"].values[i]) + (f" {ds['surface'].values[i]}" if ds["surface"].values[i] else "")
+        lines.append(f"  {i:3d}  {kind:11s} P{int(ds['period'].values[i]):<3d} {k:5d} points  "
+                     f"{names[0]} {x.min():.5f} .. {x.max():.5f}  {names[1]} {y.min():.5f} .. {y.max():.5f}")
+    for q in range(ds.sizes["codim2"]):
+        lines.append(f"  codim-2 {ds['codim2_type'].values[q]:11s} on curve {int(ds['codim2_curve'].values[q])}: "
+                     f"{names[0]} = {ds[f'codim2_{names[0]}'].values[q]:.7f}, "
+                     f"{names[1]} = {ds[f'codim2_{names[1]}'].values[q]:.7f}")
+    return "\n".join(lines)
 
 
 def _cmd_export(args) -> int:

@@ -473,9 +473,10 @@ def _map_axes(ds) -> list[tuple[str, str]]:
     return out
 
 
-def map_figures(ds, outdir, fmt: str = "png") -> list[Path]:
+def map_figures(ds, outdir, fmt: str = "png", curves=None) -> list[Path]:
     """I/P map and pseudo-colour maps of DC1, DC2, DLC and RMS, one file each (per sweep when
-    both were computed); returns the paths written."""
+    both were computed); returns the paths written. ``curves`` (a
+    `geardyn.curves.compute_curves` Dataset) are drawn over every map."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     x_name = _map_axes(ds)[0][0]
@@ -485,7 +486,45 @@ def map_figures(ds, outdir, fmt: str = "png") -> list[Path]:
         part = ds.sel(sweep=sw)
         suffix = f"_{sw}" if len(sweeps) > 1 else ""
         title_sweep = f", {_SHORT.get(x_name, x_name)} swept {sw}"
-        written.append(_save(draw_ip_map(part, title_sweep), outdir / f"ip{suffix}.{fmt}"))
+        written.append(_save(_overlay(draw_ip_map(part, title_sweep), curves, part),
+                             outdir / f"ip{suffix}.{fmt}"))
         for var in FIELDS:
-            written.append(_save(draw_field_map(part, var, title_sweep), outdir / f"{var}{suffix}.{fmt}"))
+            written.append(_save(_overlay(draw_field_map(part, var, title_sweep), curves, part),
+                                 outdir / f"{var}{suffix}.{fmt}"))
     return written
+
+
+@_styled
+def _overlay(fig, curves, part):
+    """The bifurcation curves over a map's axes, inside the map's extent.
+
+    The curves are in the map's parameters (its dimensions); a map drawn in
+    physical coordinates gets them through the same linear scale (rpm per
+    Omega, um per b), read off the map's own coordinates.
+    """
+    if curves is None:
+        return fig
+    import json
+
+    from geardyn.errors import GeardynError
+    from geardyn.plotting_curves import draw_curves
+
+    ydim, xdim = [d for d in part["label"].dims][-2:]
+    names = json.loads(curves.attrs["parameters"])
+    if list(names) != [xdim, ydim]:
+        raise GeardynError(f"--curves: the curves are in ({', '.join(names)}), the map in "
+                           f"({xdim}, {ydim})")
+    (xname, _), (yname, _) = _map_axes(part)
+
+    def linear(dim, name):
+        a, c = part[dim].values, part[name].values
+        if name == dim or len(a) < 2:
+            return lambda v: v
+        return lambda v: c[0] + (np.asarray(v) - a[0]) * (c[-1] - c[0]) / (a[-1] - a[0])
+
+    fx, fy = linear(xdim, xname), linear(ydim, yname)
+    ax = fig.axes[0]
+    draw_curves(ax, curves, transform=lambda x, y: (fx(x), fy(y)))
+    ax.set(xlim=(part[xname].values[0], part[xname].values[-1]),
+           ylim=(part[yname].values[0], part[yname].values[-1]))
+    return fig
