@@ -1,16 +1,18 @@
 # Set-up is part of every target: the virtual environment is created and the
-# package installed (editable, with test extras) the first time it is needed.
+# package installed (editable, with test extras) the first time it is needed,
+# with the versions pinned in constraints.txt (those the tests and the README
+# figures were made with; bit-identical maps depend on numpy and numba).
 PYTHON ?= python3
 VENV   ?= .venv
 BIN     = $(VENV)/bin
 STAMP   = $(VENV)/.installed
 
-.PHONY: demo demo-physical test bench clean
+.PHONY: demo demo-physical test lint bench constraints clean
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m pip install --quiet -c constraints.txt -e '.[test]'
 	touch $(STAMP)
 
 # The main job: the default (Omega, b) map into results/map.zarr and its figures
@@ -26,8 +28,16 @@ demo-physical: $(STAMP)
 		--resume --out results/pair.zarr --figures figures/pair
 	$(BIN)/geardyn summary results/pair.zarr | tee results/pair_summary.txt
 
-test: $(STAMP)
+test: lint
 	$(BIN)/python -m pytest -q
+
+lint: $(STAMP)
+	$(BIN)/ruff check src tests benchmarks
+
+# After changing a dependency range in pyproject.toml: install the new versions
+# into the venv (pip install -U -e '.[test]'), run make test, then pin them here.
+constraints: $(STAMP)
+	$(BIN)/python -m pip freeze --exclude-editable > constraints.txt
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_core.py

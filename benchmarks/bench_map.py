@@ -100,7 +100,7 @@ def main():
         t_cpnf_sub = t_cpnf
     else:
         t_cpnf_sub, _ = timed(b=b_sub)
-    agree = float(np.mean((br["motion"].values == ds.sel(b=br["b"].values, method="nearest")["motion"].values)))
+    agree = float(np.mean(br["motion"].values == ds.sel(b=br["b"].values, method="nearest")["motion"].values))
     print(f"brute force, {nb} of 101 b lines: {t_brute:.1f} s wall; CPNF on the same lines: "
           f"{t_cpnf_sub:.1f} s")
     print(f"ratio brute / CPNF: {t_brute / t_cpnf_sub:.1f}x  (motion class agrees at {agree:.1%} of the points)")

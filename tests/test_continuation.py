@@ -116,7 +116,7 @@ def test_pd_of_model_md_and_period_bubbling(diagram_b01):
     periods = [b.period for b in d.branches]
     assert {1, 2, 4} <= set(periods)
     for b in d.branches[1:]:
-        assert b.end.startswith("merges into the period-%d" % (b.period // 2)), b.end
+        assert b.end.startswith(f"merges into the period-{b.period // 2}"), b.end
     p2 = next(b for b in d.branches if b.period == 2 and len(b.points) > 50)
     lam = p2.column("values")
     assert lam.min() < 1.35 and 1.5275 < lam.max() < 1.53

@@ -11,8 +11,7 @@ import xarray as xr
 from geardyn.cli import main
 from geardyn.errors import GeardynError
 from geardyn.explore import orbit as orb
-from geardyn.explore.store import (categories, codes, curve_paths, load_curves, map_variables, stride,
-                                   title)
+from geardyn.explore.store import categories, codes, curve_paths, load_curves, map_variables, stride, title
 from geardyn.integrate import flow
 from geardyn.maps import compute_map, load_map
 from geardyn.status import Status

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 import test_explore  # the small store both test files share
+
 from geardyn.explore.orbit import SAMPLES_PER_PERIOD
 from geardyn.explore.store import title
 from geardyn.status import Status

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
+from test_units import assert_one_line_error
 
 from geardyn.attractor import find_attractor
 from geardyn.cli import main
@@ -15,7 +16,6 @@ from geardyn.gearpair import GearPair
 from geardyn.mapaxes import prepare_map
 from geardyn.maps import load_map
 from geardyn.summary import runs, summary_text
-from test_units import assert_one_line_error
 
 PAIR = Path(__file__).parents[1] / "examples" / "pair.toml"
 

@@ -37,7 +37,7 @@ from geardyn.floquet import Floquet, floquet  # noqa: E402
 from geardyn.integrate import Tolerances, flow  # noqa: E402
 from geardyn.metrics import OrbitMetrics, orbit_metrics  # noqa: E402
 from geardyn.params import GearParams  # noqa: E402
-from geardyn.shooting import Shot, ShootingOptions, shoot, shoot_or_raise  # noqa: E402
+from geardyn.shooting import ShootingOptions, Shot, shoot, shoot_or_raise  # noqa: E402
 from geardyn.status import Status  # noqa: E402
 
 __all__ = ["Attractor", "AttractorOptions", "ConvergenceError", "Floquet", "GearParams",

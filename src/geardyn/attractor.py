@@ -36,7 +36,7 @@ from geardyn.integrate import DEFAULT_TOL, Tolerances, flow, tangent_growth
 from geardyn.kernel import layout as L
 from geardyn.metrics import OrbitMetrics, label, metrics_from_stats
 from geardyn.params import GearParams
-from geardyn.shooting import Shot, ShootingOptions, shoot
+from geardyn.shooting import ShootingOptions, Shot, shoot
 from geardyn.status import MESSAGES, Status
 
 PERIODIC, QUASI_PERIODIC, CHAOTIC, UNRESOLVED = "periodic", "QP", "CH", "unresolved"

@@ -21,8 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from geardyn import __version__, mapaxes, models, physical
-from geardyn.attractor import (AttractorOptions, PERIODIC, find_attractor, periodic_attractor,
-                               static_equilibrium)
+from geardyn.attractor import PERIODIC, AttractorOptions, find_attractor, periodic_attractor, static_equilibrium
 from geardyn.errors import ConvergenceError, GeardynError
 from geardyn.integrate import flow
 from geardyn.maps import Interrupted
@@ -154,7 +153,7 @@ def build_parser() -> argparse.ArgumentParser:
     physical.add_convert_command(sub)
     physical.add_summary_command(sub)
 
-    from geardyn.explore import add_parser as add_explore_parser   # the page's options live with it
+    from geardyn.explore import add_parser as add_explore_parser  # the page's options live with it
     add_explore_parser(sub)
     return parser
 

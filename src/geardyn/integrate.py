@@ -95,7 +95,7 @@ class Flow:
     def end(self) -> np.ndarray:
         return self.strobe[-1]
 
-    def raise_on_failure(self) -> "Flow":
+    def raise_on_failure(self) -> Flow:
         if not self.success:
             raise ConvergenceError(f"integration failed: {self.message}")
         return self

@@ -89,7 +89,7 @@ class Axis:
         return f"{_exact(self.start)}:{_exact(self.stop)}:{self.count}"
 
     @classmethod
-    def parse(cls, name: str, text: str) -> "Axis":
+    def parse(cls, name: str, text: str) -> Axis:
         try:
             start, stop, count = text.split(":")
             return cls(name, float(start), float(stop), int(count))

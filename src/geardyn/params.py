@@ -99,7 +99,7 @@ class GearParams:
         """Trace of the Jacobian, the same in every region (docs/model.md section 3)."""
         return -2.0 * (self.z11 + self.z22 + self.z33 + self.z13 + self.z23)
 
-    def replace(self, **changes) -> "GearParams":
+    def replace(self, **changes) -> GearParams:
         """A copy with ``changes`` applied (and checked)."""
         return dataclasses.replace(self, **changes)
 
@@ -126,7 +126,7 @@ class GearParams:
 
     # -- construction from files ---------------------------------------------
     @classmethod
-    def from_mapping(cls, values: dict, base: "GearParams | None" = None) -> "GearParams":
+    def from_mapping(cls, values: dict, base: GearParams | None = None) -> GearParams:
         """Parameters from a name -> value mapping; unknown names are refused."""
         known = {f.name for f in dataclasses.fields(cls) if f.name != "_array"}
         for key in values:
@@ -135,7 +135,7 @@ class GearParams:
         return dataclasses.replace(base or cls(), **values)
 
     @classmethod
-    def from_toml(cls, path: str | Path, base: "GearParams | None" = None) -> "GearParams":
+    def from_toml(cls, path: str | Path, base: GearParams | None = None) -> GearParams:
         """Parameters from a TOML file of ``name = value`` lines, or of a ``[params]`` table.
 
         Every key is read or refused: an unknown name, a table other than

@@ -21,12 +21,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from geardyn.attractor import PERIODIC, Attractor, find_attractor, periodic_attractor, static_equilibrium
-from geardyn.status import Status
 from geardyn.errors import GeardynError
 from geardyn.explore.store import grid, line_parameter, pixel_parameters
 from geardyn.integrate import flow
 from geardyn.params import GearParams
 from geardyn.shooting import shoot
+from geardyn.status import Status
 from geardyn.sweep import MapOptions
 
 #: Periods of the time history shown for non-periodic motion.

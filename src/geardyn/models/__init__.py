@@ -18,8 +18,8 @@ sits in the flat array; the layers above ask `of(params)`.
 from __future__ import annotations
 
 import importlib
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
