@@ -22,6 +22,7 @@ within ``chaos_threshold`` of zero, and unresolved when it is clearly negative
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -172,7 +173,52 @@ def find_attractor(params: GearParams, x0=None, *, options: AttractorOptions = A
         fl = flow(params, strobe[-1], step, tol=tol).raise_on_failure()
         strobe = np.concatenate([strobe, fl.strobe[1:]])[-(2 * options.max_period + 1):]
         done += step
-    return _non_periodic(params, strobe[-1], options, tol)
+    att = _non_periodic(params, strobe[-1], options, tol)
+    if att.kind in (QUASI_PERIODIC, UNRESOLVED):
+        att = slow_transient_orbit(params, att.strobe[-1], options, shooting, tol) or att
+    return att
+
+
+def slow_transient_orbit(params: GearParams, x, options: AttractorOptions,
+                         shooting: ShootingOptions = ShootingOptions(),
+                         tol: Tolerances = DEFAULT_TOL) -> Attractor | None:
+    """The stable orbit that a seemingly non-periodic motion through ``x`` still converges to.
+
+    A stable orbit whose leading multiplier is close to the unit circle (the
+    P2 at b = 0.025, Omega = 1.5 has max|mu| = 0.966) is approached so slowly
+    that period detection fails within ``max_transient`` and the window looks
+    quasi-periodic. Newton is tried from ``x`` at every period up to
+    ``max_period``; a stable orbit found wins only when the trajectory,
+    integrated on for up to ``max_transient`` periods, comes within
+    ``candidate_tol`` of it and stays there (a stable orbit nearby that the
+    motion does not reach is another attractor). None when none is reached.
+    """
+    found: list[int] = []
+    for n in range(1, options.max_period + 1):
+        if any(n % d == 0 for d in found):      # its multiples give the same orbit again
+            continue
+        shot = shoot(params, x, n, options=shooting, tol=tol)
+        if not (shot.success and shot.floquet.stable):
+            continue
+        shot = at_minimal_period(params, shot, shooting, tol)
+        if not (shot.success and shot.floquet.stable):
+            continue
+        found.append(shot.period)
+        orbit = flow(params, shot.state, shot.period, tol=tol).raise_on_failure().strobe[:-1]
+        y, done = np.array(x, dtype=float), 0
+        while done < options.max_transient:
+            step = min(options.chunk, options.max_transient - done)
+            fl = flow(params, y, step, tol=tol)
+            if not fl.success:
+                break
+            y, done = fl.end, done + step
+            tail = fl.strobe[-min(len(fl.strobe), 2 * shot.period + 1):]
+            gap = np.abs(tail[:, None, :] - orbit[None, :, :]).max(axis=2).min(axis=1)
+            if gap.max() <= options.candidate_tol * (1.0 + float(np.max(np.abs(y)))):
+                att = periodic_attractor(params, shot, tol)
+                return dataclasses.replace(att, message=f"{att.message}; reached after a slow "
+                                           f"transient (max|mu| {shot.floquet.max_modulus:.4f})")
+    return None
 
 
 def _non_periodic(params, x, options, tol) -> Attractor:
