@@ -21,3 +21,99 @@ def test_a_slow_transient_to_a_stable_p2_is_not_called_quasi_periodic():
     end = flow(p, static_equilibrium(p), 4000).raise_on_failure().end
     orbit = flow(p, att.state, 2).strobe[:2]
     assert np.min(np.max(np.abs(orbit - end), axis=1)) < 1e-6
+
+
+# -- census at a point ------------------------------------------------------------------------
+
+import pytest  # noqa: E402
+
+from geardyn import census as census_mod  # noqa: E402
+from geardyn.census import FAILED, CensusOptions, census, initial_box  # noqa: E402
+from geardyn.shooting import shoot  # noqa: E402
+
+
+def _on_orbit(p, att, x, periods):
+    """Distance from the end of a plain integration of ``periods`` from x to the orbit."""
+    end = flow(p, x, periods).raise_on_failure().end
+    return np.min(np.max(np.abs(att.strobe - end), axis=1))
+
+
+@pytest.fixture(scope="module")
+def coexisting():
+    """b = 0.2, Omega = 1.36: a single-sided and a double-sided P2 coexist."""
+    p = GearParams(b=0.2, omega=1.36)
+    return p, census(p, options=CensusOptions(samples=16))
+
+
+def test_census_finds_both_coexisting_p2_orbits_as_shooting_does(coexisting):
+    p, c = coexisting
+    assert sorted(a.label for a in c.attractors) == ["1/2", "2/2"]
+    for i, m in enumerate(c.members):
+        att = m.attractor
+        shot = shoot(p, att.state + 1e-3, 2)           # Newton from a perturbed state
+        assert shot.success and shot.floquet.stable
+        assert np.max(np.abs(shot.state - att.state)) < 1e-8
+        # a start counted for it really goes there (plain integration, no proximity shortcut)
+        first = int(np.flatnonzero(c.reached == i)[-1])
+        assert _on_orbit(p, att, c.starts[first], 1500) < 1e-6
+    assert c.failed == 0
+    f = np.array([m.basin_fraction for m in c.members])
+    se = np.array([m.basin_stderr for m in c.members])
+    assert np.all(f > 0) and abs(f.sum() - 1) <= max(np.sqrt(np.sum(se ** 2)), 1e-12)
+
+
+def test_census_inside_the_p1_p2_hysteresis_window():
+    """b = 0.1: `geardyn diagram` reports the P2 fold at Omega 1.3292 and the P1 fold at 1.3434;
+    between them the stable P1 and P2 coexist."""
+    p = GearParams(b=0.1, omega=1.335)
+    c = census(p, options=CensusOptions(samples=16))
+    assert sorted((a.period, a.label) for a in c.attractors) == [(1, "0/1"), (2, "2/2")]
+    for att in c.attractors:
+        shot = shoot(p, att.state + 1e-3, att.period)
+        assert shot.floquet.stable and np.max(np.abs(shot.state - att.state)) < 1e-8
+    assert sum(m.hits for m in c.members) == 16
+
+
+def test_every_sample_reaches_the_single_attractor():
+    p = GearParams(b=0.1, omega=1.0)
+    c = census(p, options=CensusOptions(samples=16))
+    (m,) = c.members
+    assert m.attractor.label == "0/1" and m.hits == 16 and m.basin_fraction == 1.0
+    assert max(_on_orbit(p, m.attractor, x, 600) for x in c.starts[[1, 8, -1]]) < 1e-6
+
+
+def test_proximity_mapping_matches_full_identification_and_saves_searches(coexisting, monkeypatch):
+    """Without the proximity shortcut every start is identified by a full search; the basin
+    counts must be the same within the sampling error, with far fewer searches."""
+    p, fast = coexisting
+    calls = []
+    real = census_mod.find_attractor
+    monkeypatch.setattr(census_mod, "find_attractor", lambda *a, **k: calls.append(1) or real(*a, **k))
+    slow = census(p, options=CensusOptions(samples=16, proximity=False))
+    assert len(calls) == len(slow.starts)
+    by_label = {m.attractor.label: m for m in slow.members}
+    for m in fast.members:
+        ref = by_label[m.attractor.label]
+        assert abs(m.basin_fraction - ref.basin_fraction) <= 2 * max(ref.basin_stderr, 1 / 16)
+    calls.clear()
+    census(p, options=CensusOptions(samples=16))
+    assert len(calls) <= 4
+
+
+def test_census_repeats_and_the_box_is_as_large_as_the_issue_asks():
+    p = GearParams(b=0.1, omega=1.0)
+    lo, hi = initial_box(p)
+    assert lo[4] <= -1 and hi[4] >= 1.5 and lo[5] <= -1 and hi[5] >= 1
+    a = census(p, options=CensusOptions(samples=8, seed=3))
+    b = census(p, options=CensusOptions(samples=8, seed=3))
+    assert np.array_equal(a.starts, b.starts) and np.array_equal(a.reached, b.reached)
+    assert not np.array_equal(a.starts, census(p, options=CensusOptions(samples=8, seed=4)).starts)
+    assert np.all((a.starts[1:] >= lo) & (a.starts[1:] <= hi)) and FAILED not in a.reached
+
+
+@pytest.mark.parametrize("kw", [dict(samples=0), dict(seed=-1), dict(capture_tol=0.0),
+                                dict(confirm=9, probe=5), dict(max_attractors=0)])
+def test_bad_census_options_are_refused(kw):
+    from geardyn.errors import GeardynError
+    with pytest.raises(GeardynError):
+        CensusOptions(**kw)

@@ -1,0 +1,298 @@
+"""Every attractor at one point: a census of the attractors reached from many initial states.
+
+One sweep shows one attractor per point, the one it carried there; this model
+has coexisting attractors (a harmless single-sided orbit next to a
+double-sided one of large amplitude). `census` starts trajectories from
+
+* the static equilibrium and any given states (e.g. the section points of
+  the attractors a sweep carried to the point), and
+* K points of a scrambled Sobol sequence (seeded, so the census repeats) in
+  a box of initial states as large as the impacting motions of the plane
+  (`initial_box`), not as the local orbit: hidden attractors of large
+  amplitude are missed by a box sized by a small orbit.
+
+Each trajectory is identified as early as possible. It is integrated a few
+periods at a time; once ``confirm`` consecutive section points lie within
+the capture radius of an attractor already found (proximity mapping) it is
+counted for that attractor and stopped. Otherwise, after ``settle``
+periods, it is identified from where it is by `find_attractor` (period
+detection, Newton and Floquet; QP / CH by the Lyapunov exponent). A new
+attractor is compared with those found (`same_attractor`): a periodic orbit
+is the same when it has the same period and a section point on the known
+orbit; non-periodic motions are the same when their section-point clouds
+overlap. The basin fraction of an attractor is the share of the K Sobol
+states that reach it (the equilibrium and the given states are extra starts
+that find attractors, they are not a sample of the box), with the binomial
+standard error sqrt(f (1 - f) / K).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from geardyn.attractor import (PERIODIC, Attractor, AttractorOptions, find_attractor,
+                               static_equilibrium)
+from geardyn.errors import GeardynError
+from geardyn.integrate import DEFAULT_TOL, Tolerances, flow
+from geardyn.params import GearParams
+from geardyn.shooting import ShootingOptions
+
+#: The attractor search of a census: the map's budget (transient 100, at most 600 periods to
+#: find a period, a 300-period window for non-periodic motion).
+CENSUS_SEARCH = AttractorOptions(max_period=32, transient=100, chunk=100, max_transient=600,
+                                 window=300)
+#: A trajectory that neither reached a known attractor nor could be identified.
+FAILED = -1
+
+
+@dataclass(frozen=True, slots=True)
+class CensusOptions:
+    """Settings of a census (counts in forcing periods).
+
+    ``capture_tol``: radius (max-norm, relative to 1 + |x|) within which a
+    section point counts as on a known periodic orbit. ``probe``: periods
+    integrated between proximity checks; ``settle``: periods of proximity
+    mapping before a full identification; ``confirm``: consecutive section
+    points that must be captured.
+    """
+
+    samples: int = 32
+    seed: int = 0
+    capture_tol: float = 1e-3
+    probe: int = 5
+    settle: int = 200
+    confirm: int = 3
+    max_attractors: int = 8
+    proximity: bool = True
+    search: AttractorOptions = CENSUS_SEARCH
+
+    def __post_init__(self):
+        for name in ("samples", "probe", "settle", "confirm", "max_attractors"):
+            if int(getattr(self, name)) != getattr(self, name) or getattr(self, name) < 1:
+                raise GeardynError(f"{name} must be a whole number >= 1, got {getattr(self, name)!r}")
+        if self.seed < 0 or int(self.seed) != self.seed:
+            raise GeardynError(f"seed must be a whole number >= 0, got {self.seed!r}")
+        if not 0 < self.capture_tol < 1:
+            raise GeardynError(f"capture_tol must be in (0, 1), got {self.capture_tol!r}")
+        if self.confirm > self.probe + 1:
+            raise GeardynError(f"confirm must be <= probe + 1, got confirm={self.confirm}, "
+                               f"probe={self.probe}")
+
+
+@dataclass(frozen=True, slots=True)
+class Member:
+    """One attractor of a census: the attractor and how many starts reached it."""
+
+    attractor: Attractor
+    hits: int
+    seed_hits: int
+    samples: int
+
+    @property
+    def basin_fraction(self) -> float:
+        """Share of the Sobol sample that reaches this attractor."""
+        return self.hits / self.samples
+
+    @property
+    def basin_stderr(self) -> float:
+        f = self.basin_fraction
+        return math.sqrt(f * (1.0 - f) / self.samples)
+
+
+@dataclass(frozen=True, slots=True)
+class Census:
+    """The attractors found at a point, in the order they were found.
+
+    ``starts`` are the initial states (seeds first, then the Sobol sample),
+    ``reached`` the index of the attractor each reached (FAILED: none),
+    ``messages`` why a start failed ("" otherwise).
+    """
+
+    params: GearParams
+    members: tuple[Member, ...]
+    starts: np.ndarray
+    reached: np.ndarray
+    n_seeds: int
+    messages: tuple[str, ...] = field(default=())
+
+    @property
+    def attractors(self) -> list[Attractor]:
+        return [m.attractor for m in self.members]
+
+    @property
+    def failed(self) -> int:
+        return int(np.sum(self.reached == FAILED))
+
+
+def initial_box(params: GearParams) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper corners of the box the Sobol starts fill.
+
+    The mesh coordinates scale with the mean load fm and the backlash b:
+    x5 in [-(b + 4.5 fm), b + 7 fm] and x6 in [-5 fm, 5 fm], which is
+    [-1, 1.5] x [-1, 1] at the default fm = 0.2, b = 0.1 and covers the
+    double-sided impacting motions of the plane b <= 0.5 (their x5 stays
+    within about [-0.9, 1.3] at the defaults). The bearings, driven by
+    k1q f(x5) through springs k_qq, get the static displacement plus
+    +-5 fm k13 / k11 (x1, x3) and that times sqrt(k11) for their velocities
+    (x2, x4); 5 fm when a bearing has no spring.
+    """
+    p = params
+    eq = static_equilibrium(p)
+    half = np.empty(6)
+    for q, (kc, kq) in enumerate(((p.k13, p.k11), (p.k23, p.k22))):
+        disp = 5 * p.fm * kc / kq if kq > 0 else 5 * p.fm
+        half[2 * q] = disp
+        half[2 * q + 1] = disp * math.sqrt(kq) if kq > 0 else disp
+    lo, hi = eq - half, eq + half
+    lo[4], hi[4] = -(p.b + 4.5 * p.fm), p.b + 7 * p.fm
+    lo[5], hi[5] = -5 * p.fm, 5 * p.fm
+    return lo, hi
+
+
+def sobol_states(params: GearParams, count: int, seed: int) -> np.ndarray:
+    """``count`` scrambled Sobol points of `initial_box` (seeded: the same every time)."""
+    from scipy.stats import qmc
+
+    lo, hi = initial_box(params)
+    with warnings.catch_warnings():   # counts that are not powers of 2 are fine for a census
+        warnings.simplefilter("ignore", UserWarning)
+        u = qmc.Sobol(d=6, scramble=True, seed=np.random.default_rng(seed)).random(count)
+    return qmc.scale(u, lo, hi)
+
+
+class Known:
+    """Attractors found so far, with the section points and radius that capture a trajectory."""
+
+    def __init__(self, capture_tol: float):
+        self.capture_tol = capture_tol
+        self.attractors: list[Attractor] = []
+        self._points: list[np.ndarray] = []
+        self._radius: list[float] = []
+
+    def __len__(self):
+        return len(self.attractors)
+
+    def radius_of(self, att: Attractor) -> float:
+        """The capture radius: capture_tol (relative) for an orbit, the cloud's spacing otherwise."""
+        r = self.capture_tol * (1.0 + float(np.max(np.abs(att.strobe))))
+        if att.kind != PERIODIC and len(att.strobe) > 1:
+            d = _distances(att.strobe, att.strobe)
+            np.fill_diagonal(d, np.inf)
+            r = max(r, 2.0 * float(np.median(d.min(axis=1))))
+        return r
+
+    def add(self, att: Attractor) -> int:
+        self.attractors.append(att)
+        self._points.append(np.asarray(att.strobe))
+        self._radius.append(self.radius_of(att))
+        return len(self.attractors) - 1
+
+    def match(self, points: np.ndarray) -> int:
+        """Index of the known attractor within whose radius all ``points`` lie, else FAILED."""
+        for i, (pts, r) in enumerate(zip(self._points, self._radius)):
+            if _distances(points, pts).min(axis=1).max() <= r:
+                return i
+        return FAILED
+
+    def same(self, att: Attractor) -> int:
+        """Index of the known attractor that ``att`` is (`same_attractor`), else FAILED."""
+        for i, old in enumerate(self.attractors):
+            if same_attractor(old, att, self._radius[i]):
+                return i
+        return FAILED
+
+
+def _distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Max-norm distances between the rows of a and of b."""
+    return np.abs(a[:, None, :] - b[None, :, :]).max(axis=2)
+
+
+def same_attractor(old: Attractor, new: Attractor, radius: float) -> bool:
+    """Periodic: same period and a section point of the same orbit. Non-periodic: the clouds
+    overlap (most of the new section points lie within ``radius`` of the old cloud)."""
+    if (old.kind == PERIODIC) != (new.kind == PERIODIC):
+        return False
+    if old.kind == PERIODIC:
+        return old.period == new.period and _distances(new.state[None], old.strobe).min() <= radius
+    near = _distances(new.strobe, old.strobe).min(axis=1) <= radius
+    return bool(near.mean() >= 0.5)
+
+
+def settle(params: GearParams, x0, known: Known, options: CensusOptions,
+           tol: Tolerances = DEFAULT_TOL) -> tuple[int, np.ndarray]:
+    """Integrate from ``x0`` until it is captured by a known attractor or ``settle`` periods pass.
+
+    Returns (index of the attractor or FAILED, the state reached). Raises
+    ConvergenceError when the integration fails.
+    """
+    y = np.asarray(x0, dtype=float)
+    done = 0
+    while done < options.settle and len(known):
+        step = min(options.probe, options.settle - done)
+        fl = flow(params, y, step, tol=tol).raise_on_failure()
+        y, done = fl.end, done + step
+        hit = known.match(fl.strobe[-options.confirm:])
+        if hit != FAILED:
+            return hit, y
+    return FAILED, y
+
+
+def classify(params: GearParams, x0, known: Known, options: CensusOptions,
+             shooting: ShootingOptions = ShootingOptions(),
+             tol: Tolerances = DEFAULT_TOL) -> tuple[int, Attractor | None, str]:
+    """Which attractor ``x0`` reaches: (known index, None, "") by proximity, or (FAILED, the
+    attractor identified by `find_attractor`, "") when it is none of the known ones, or
+    (FAILED, None, message) when the integration failed. ``known`` is not changed."""
+    try:
+        hit, y = settle(params, x0, known, options, tol) if options.proximity else (FAILED, x0)
+        if hit != FAILED:
+            return hit, None, ""
+        att = find_attractor(params, y, options=options.search, shooting=shooting, tol=tol)
+    except GeardynError as exc:
+        return FAILED, None, str(exc)
+    same = known.same(att)
+    return (same, None, "") if same != FAILED else (FAILED, att, "")
+
+
+def census(params: GearParams, seeds=(), options: CensusOptions = CensusOptions(), *,
+           shooting: ShootingOptions = ShootingOptions(), tol: Tolerances = DEFAULT_TOL) -> Census:
+    """The attractors reached from the static equilibrium, ``seeds`` and the Sobol sample.
+
+    Parameters
+    ----------
+    params : the model at the point.
+    seeds : extra initial states (e.g. section points of the attractors a
+        sweep found here); they find attractors but do not count in the
+        basin fractions.
+    options : sample size, seed, capture radius, attractor search.
+
+    At most ``options.max_attractors`` attractors are kept; starts that
+    reach a further one are counted as FAILED with a message saying so.
+    """
+    seeds = [static_equilibrium(params), *[np.asarray(s, dtype=float) for s in seeds]]
+    starts = np.vstack([np.vstack(seeds), sobol_states(params, options.samples, options.seed)])
+    known = Known(options.capture_tol)
+    reached = np.full(len(starts), FAILED, dtype=np.int64)
+    messages = [""] * len(starts)
+    for s, x0 in enumerate(starts):
+        hit, new, msg = classify(params, x0, known, options, shooting, tol)
+        if new is not None:
+            if len(known) < options.max_attractors:
+                hit = known.add(new)
+            else:
+                msg = f"more than max_attractors = {options.max_attractors} attractors"
+        reached[s], messages[s] = hit, msg
+    return tally(params, known.attractors, starts, reached, len(seeds), tuple(messages))
+
+
+def tally(params, attractors, starts, reached, n_seeds, messages) -> Census:
+    """The Census of ``attractors`` given which start reached which."""
+    k = len(starts) - n_seeds
+    members = tuple(Member(att, int(np.sum(reached[n_seeds:] == i)),
+                           int(np.sum(reached[:n_seeds] == i)), k)
+                    for i, att in enumerate(attractors))
+    return Census(params, members, starts, reached, n_seeds, messages)
