@@ -62,6 +62,10 @@ def build_parser() -> argparse.ArgumentParser:
     point.add_argument("--max-period", type=int, default=32, metavar="N", help="largest period detected (32)")
     point.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     point.add_argument("--plot", metavar="FILE", help="write the figure (.png, .pdf or .svg)")
+    point.add_argument("--all", action="store_true",
+                       help="every attractor reached from the equilibrium, --guess and --samples states")
+    point.add_argument("--samples", type=int, default=32, metavar="K",
+                       help="with --all: Sobol initial states in the box of docs/attractors.md (32)")
     point.set_defaults(run=_cmd_point)
 
     diag = sub.add_parser("diagram", help="bifurcation diagram along one parameter (continuation + brute force)")
@@ -179,6 +183,8 @@ def _cmd_point(args) -> int:
     if args.period is not None and args.period < 1:
         raise GeardynError(f"--period must be >= 1, got {args.period}")
     guess = _parse_state(args.guess) if args.guess else None
+    if args.all:
+        return _point_census(args, params, guess)
     if args.period is not None:
         if guess is None:  # a point of the attractor's basin after a short transient
             guess = flow(params, static_equilibrium(params), 100).raise_on_failure().end
@@ -194,6 +200,22 @@ def _cmd_point(args) -> int:
         print(point_table(params, att))
         if args.plot:
             print(f"figure written to {args.plot}")
+    return 0
+
+
+def _point_census(args, params, guess) -> int:
+    from geardyn.census import CensusOptions, census
+    from geardyn.census_report import census_record, census_table
+
+    if args.period is not None or args.plot:
+        raise GeardynError("--all finds every attractor: it takes neither --period nor --plot "
+                           "(geardyn basins draws them)")
+    if args.samples < 1:
+        raise GeardynError(f"--samples must be >= 1, got {args.samples}")
+    options = CensusOptions(samples=args.samples, search=dataclasses.replace(
+        CensusOptions().search, max_period=args.max_period))
+    c = census(params, () if guess is None else (guess,), options)
+    print(json.dumps(census_record(c, point_record)) if args.json else census_table(c))
     return 0
 
 
