@@ -150,8 +150,12 @@ def periodic_attractor(params: GearParams, shot: Shot, tol: Tolerances = DEFAULT
 
 def find_attractor(params: GearParams, x0=None, *, options: AttractorOptions = AttractorOptions(),
                    shooting: ShootingOptions = ShootingOptions(),
-                   tol: Tolerances = DEFAULT_TOL) -> Attractor:
-    """The attractor reached from ``x0`` (default: the static equilibrium)."""
+                   tol: Tolerances = DEFAULT_TOL, slow: bool = True) -> Attractor:
+    """The attractor reached from ``x0`` (default: the static equilibrium).
+
+    With ``slow``, a motion that looks QP or unresolved is checked for a slow
+    transient to a stable orbit first (`slow_transient_orbit`).
+    """
     x = static_equilibrium(params) if x0 is None else np.array(x0, dtype=float)
     fl = flow(params, x, options.transient, tol=tol).raise_on_failure()
     strobe = fl.strobe
@@ -174,7 +178,7 @@ def find_attractor(params: GearParams, x0=None, *, options: AttractorOptions = A
         strobe = np.concatenate([strobe, fl.strobe[1:]])[-(2 * options.max_period + 1):]
         done += step
     att = _non_periodic(params, strobe[-1], options, tol)
-    if att.kind in (QUASI_PERIODIC, UNRESOLVED):
+    if slow and att.kind in (QUASI_PERIODIC, UNRESOLVED):
         att = slow_transient_orbit(params, att.strobe[-1], options, shooting, tol) or att
     return att
 
@@ -184,41 +188,73 @@ def slow_transient_orbit(params: GearParams, x, options: AttractorOptions,
                          tol: Tolerances = DEFAULT_TOL) -> Attractor | None:
     """The stable orbit that a seemingly non-periodic motion through ``x`` still converges to.
 
-    A stable orbit whose leading multiplier is close to the unit circle (the
-    P2 at b = 0.025, Omega = 1.5 has max|mu| = 0.966) is approached so slowly
-    that period detection fails within ``max_transient`` and the window looks
-    quasi-periodic. Newton is tried from ``x`` at every period up to
-    ``max_period``; a stable orbit found wins only when the trajectory,
+    Two slow transients look quasi-periodic over a search window: the
+    approach to a stable orbit whose leading multiplier is close to the unit
+    circle, and the slow spiral away from an unstable orbit with |mu| just
+    above 1 (at b = 0.025, Omega = 1.5 the map's sweep arrives next to an
+    unstable P2, |mu| 1.007, and leaves it for a stable P2, max|mu| 0.966,
+    after about 2500 periods). Newton is tried from ``x`` at every period up
+    to ``max_period``. A stable orbit found wins when the trajectory,
     integrated on for up to ``max_transient`` periods, comes within
-    ``candidate_tol`` of it and stays there (a stable orbit nearby that the
-    motion does not reach is another attractor). None when none is reached.
+    ``candidate_tol`` of it and stays there (one it does not reach is another
+    attractor). Failing that, the trajectory is integrated on for the
+    estimated time to leave the nearest unstable orbit found,
+    n log(scale / distance) / log|mu| periods (at most 4 max_transient),
+    and searched again (`find_attractor` without this check); a periodic
+    attractor found there wins. None when neither gives one.
     """
+    scale = 1.0 + float(np.max(np.abs(x)))
     found: list[int] = []
+    departures = []                              # (periods to leave, unstable orbit)
     for n in range(1, options.max_period + 1):
         if any(n % d == 0 for d in found):      # its multiples give the same orbit again
             continue
         shot = shoot(params, x, n, options=shooting, tol=tol)
+        if shot.success and not shot.floquet.stable:
+            gap = float(np.max(np.abs(shot.state - x)))
+            if 0 < gap < scale:
+                departures.append((math.ceil(n * math.log(scale / gap) /
+                                             math.log(shot.floquet.max_modulus)), n))
         if not (shot.success and shot.floquet.stable):
             continue
         shot = at_minimal_period(params, shot, shooting, tol)
         if not (shot.success and shot.floquet.stable):
             continue
         found.append(shot.period)
-        orbit = flow(params, shot.state, shot.period, tol=tol).raise_on_failure().strobe[:-1]
-        y, done = np.array(x, dtype=float), 0
-        while done < options.max_transient:
-            step = min(options.chunk, options.max_transient - done)
-            fl = flow(params, y, step, tol=tol)
-            if not fl.success:
-                break
-            y, done = fl.end, done + step
-            tail = fl.strobe[-min(len(fl.strobe), 2 * shot.period + 1):]
-            gap = np.abs(tail[:, None, :] - orbit[None, :, :]).max(axis=2).min(axis=1)
-            if gap.max() <= options.candidate_tol * (1.0 + float(np.max(np.abs(y)))):
-                att = periodic_attractor(params, shot, tol)
-                return dataclasses.replace(att, message=f"{att.message}; reached after a slow "
-                                           f"transient (max|mu| {shot.floquet.max_modulus:.4f})")
+        if _reaches(params, x, shot, options, tol):
+            att = periodic_attractor(params, shot, tol)
+            return dataclasses.replace(att, message=f"{att.message}; reached after a slow "
+                                       f"transient (max|mu| {shot.floquet.max_modulus:.4f})")
+    for periods, n in sorted(departures)[:1]:
+        if periods > 4 * options.max_transient:
+            break
+        fl = flow(params, x, periods, tol=tol)
+        if not fl.success:
+            break
+        att = find_attractor(params, fl.end, options=options, shooting=shooting, tol=tol,
+                             slow=False)
+        if att.kind == PERIODIC:
+            return dataclasses.replace(att, message=f"{att.message}; reached after {periods} "
+                                       f"periods near an unstable period-{n} orbit")
     return None
+
+
+def _reaches(params, x, shot, options, tol) -> bool:
+    """Whether the trajectory from x comes within candidate_tol of the orbit of ``shot`` and
+    stays there (its last 2n + 1 section points) within max_transient periods."""
+    orbit = flow(params, shot.state, shot.period, tol=tol).raise_on_failure().strobe[:-1]
+    y, done = np.array(x, dtype=float), 0
+    while done < options.max_transient:
+        step = min(options.chunk, options.max_transient - done)
+        fl = flow(params, y, step, tol=tol)
+        if not fl.success:
+            return False
+        y, done = fl.end, done + step
+        tail = fl.strobe[-min(len(fl.strobe), 2 * shot.period + 1):]
+        gap = np.abs(tail[:, None, :] - orbit[None, :, :]).max(axis=2).min(axis=1)
+        if gap.max() <= options.candidate_tol * (1.0 + float(np.max(np.abs(y)))):
+            return True
+    return False
 
 
 def _non_periodic(params, x, options, tol) -> Attractor:

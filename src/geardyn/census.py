@@ -176,6 +176,13 @@ class Known:
     def __len__(self):
         return len(self.attractors)
 
+    @classmethod
+    def copy_of(cls, other: "Known") -> "Known":
+        new = cls(other.capture_tol)
+        new.attractors, new._points, new._radius = (list(other.attractors), list(other._points),
+                                                    list(other._radius))
+        return new
+
     def radius_of(self, att: Attractor) -> float:
         """The capture radius: capture_tol (relative) for an orbit, the cloud's spacing otherwise."""
         r = self.capture_tol * (1.0 + float(np.max(np.abs(att.strobe))))
