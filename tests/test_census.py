@@ -1,5 +1,7 @@
 """Every attractor at a point: slow transients, census, basin fractions."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -13,13 +15,16 @@ from geardyn.sweep import MapOptions
 SWEEP_STATE = [-0.07733317, -0.14280411, 0.07733317, 0.14280411, 0.40844179, -0.53994527]
 
 
-@pytest.mark.parametrize("x0", [None, SWEEP_STATE], ids=["equilibrium", "sweep-state"])
-def test_a_slow_transient_to_a_stable_p2_is_not_called_quasi_periodic(x0):
+@pytest.mark.parametrize("x0, max_transient", [(None, 600), (SWEEP_STATE, 600), (SWEEP_STATE, 200)],
+                         ids=["equilibrium", "sweep-state", "sweep-short-search"])
+def test_a_slow_transient_to_a_stable_p2_is_not_called_quasi_periodic(x0, max_transient):
     """Issue 10 item 4: at b = 0.025, Omega = 1.5 the map's search (600 periods) ends before
     the trajectory settles on a P2 with max|mu| 0.966: from the equilibrium it approaches it
-    slowly, from the sweep's state it first spirals away from an unstable P2. Both looked 2/QP."""
+    slowly, from the sweep's state it first spirals away from an unstable P2. Both looked 2/QP,
+    also with the short search (200 periods) that the sweep tries after a non-periodic point."""
     p = GearParams(b=0.025, omega=1.5)
-    att = find_attractor(p, x0, options=MapOptions().attractor_options())
+    options = dataclasses.replace(MapOptions().attractor_options(), max_transient=max_transient)
+    att = find_attractor(p, x0, options=options)
     assert att.kind == PERIODIC and att.period == 2 and att.label == "2/2"
     assert abs(att.floquet.max_modulus - 0.966) < 1e-3
     m = att.metrics

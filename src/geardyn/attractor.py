@@ -40,7 +40,11 @@ PERIODIC, QUASI_PERIODIC, CHAOTIC, UNRESOLVED = "periodic", "QP", "CH", "unresol
 
 @dataclass(frozen=True, slots=True)
 class AttractorOptions:
-    """Settings of the attractor search (all counts in forcing periods)."""
+    """Settings of the attractor search (all counts in forcing periods).
+
+    ``max_escape``: the longest slow departure from an unstable orbit that
+    `slow_transient_orbit` integrates through.
+    """
 
     max_period: int = 32
     transient: int = 100
@@ -50,11 +54,14 @@ class AttractorOptions:
     window: int = 2000
     lyapunov_blocks: int = 10
     chaos_threshold: float = 5e-3
+    max_escape: int = 5000
 
     def __post_init__(self):
         for name in ("max_period", "transient", "chunk", "max_transient", "window"):
             if getattr(self, name) < 1:
                 raise GeardynError(f"{name} must be >= 1, got {getattr(self, name)!r}")
+        if self.max_escape < 0:
+            raise GeardynError(f"max_escape must be >= 0, got {self.max_escape!r}")
         if self.window < 2 * self.lyapunov_blocks:
             raise GeardynError(f"window must be >= {2 * self.lyapunov_blocks}, got {self.window!r}")
         if not self.candidate_tol > 0 or not self.chaos_threshold > 0:
@@ -199,7 +206,7 @@ def slow_transient_orbit(params: GearParams, x, options: AttractorOptions,
     ``candidate_tol`` of it and stays there (one it does not reach is another
     attractor). Failing that, the trajectory is integrated on for the
     estimated time to leave the nearest unstable orbit found,
-    n log(scale / distance) / log|mu| periods (at most 4 max_transient),
+    n log(scale / distance) / log|mu| periods (at most ``max_escape``),
     and searched again (`find_attractor` without this check); a periodic
     attractor found there wins. None when neither gives one.
     """
@@ -226,7 +233,7 @@ def slow_transient_orbit(params: GearParams, x, options: AttractorOptions,
             return dataclasses.replace(att, message=f"{att.message}; reached after a slow "
                                        f"transient (max|mu| {shot.floquet.max_modulus:.4f})")
     for periods, n in sorted(departures)[:1]:
-        if periods > 4 * options.max_transient:
+        if periods > options.max_escape:
             break
         fl = flow(params, x, periods, tol=tol)
         if not fl.success:
