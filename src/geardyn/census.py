@@ -249,13 +249,15 @@ def settle(params: GearParams, x0, known: Known, options: CensusOptions,
 
 
 def classify(params: GearParams, x0, known: Known, options: CensusOptions,
-             shooting: ShootingOptions = ShootingOptions(),
-             tol: Tolerances = DEFAULT_TOL) -> tuple[int, Attractor | None, str]:
+             shooting: ShootingOptions = ShootingOptions(), tol: Tolerances = DEFAULT_TOL,
+             settle_tol: Tolerances | None = None) -> tuple[int, Attractor | None, str]:
     """Which attractor ``x0`` reaches: (known index, None, "") by proximity, or (FAILED, the
     attractor identified by `find_attractor`, "") when it is none of the known ones, or
-    (FAILED, None, message) when the integration failed. ``known`` is not changed."""
+    (FAILED, None, message) when the integration failed. ``known`` is not changed.
+    ``settle_tol``: tolerances of the proximity phase (default ``tol``); the identification
+    always uses ``tol``."""
     try:
-        hit, y = settle(params, x0, known, options, tol) if options.proximity else (FAILED, x0)
+        hit, y = settle(params, x0, known, options, settle_tol or tol) if options.proximity else (FAILED, x0)
         if hit != FAILED:
             return hit, None, ""
         att = find_attractor(params, y, options=options.search, shooting=shooting, tol=tol)

@@ -109,6 +109,19 @@ def build_parser() -> argparse.ArgumentParser:
     _add_figure_options(mp_)
     mp_.set_defaults(run=_cmd_map)
 
+    bs = sub.add_parser("basins", help="basin portrait: a 2-D slice of initial states coloured by attractor")
+    _add_param_options(bs)
+    bs.add_argument("--plane", default="x5,x6", metavar="xI,xJ", help="the two components varied (x5,x6)")
+    bs.add_argument("--range", default="-0.5:1.5,-1.5:1.5", metavar="LO:HI,LO:HI",
+                    help="their ranges (-0.5:1.5,-1.5:1.5)")
+    bs.add_argument("--grid", default="201x201", metavar="NXxNY", help="pixels (201x201)")
+    bs.add_argument("--at", metavar="x1,...,x6", help="the other components (default: static equilibrium)")
+    bs.add_argument("--samples", type=int, default=32, metavar="K", help="census states that find the attractors (32)")
+    bs.add_argument("--workers", type=int, metavar="N", help="local processes (default: all cores)")
+    bs.add_argument("--out", default="results/basins.nc", metavar="PATH", help="dataset, .nc or .zarr (results/basins.nc)")
+    bs.add_argument("--plot", default="figures/basins.png", metavar="FILE", help="figure (figures/basins.png)")
+    bs.set_defaults(run=_cmd_basins)
+
     pl = sub.add_parser("plot", help="figures of a map store")
     pl.add_argument("store", help="Zarr store written by geardyn map")
     _add_figure_options(pl)
@@ -353,6 +366,28 @@ def map_summary(ds, store) -> str:
     return (f"geardyn map   {ds.sizes['omega']} x {ds.sizes['b']} points, method {ds.attrs['method']}, "
             f"sweep {ds.attrs['sweep']}, stored in {store}\n  I/P: {parts}\n"
             f"  unresolved points: {unresolved}")
+
+
+def _cmd_basins(args) -> int:
+    from geardyn.basins import (BASIN_OPTIONS, basin_portrait, portrait_dataset, save_portrait,
+                                slice_from_text)
+
+    params = params_from_args(args)
+    sl = slice_from_text(args.plane, args.range, args.grid, args.at)
+    if Path(args.out).suffix not in (".nc", ".zarr"):   # refuse a bad name before the work
+        raise GeardynError(f"--out: use a .nc or .zarr path, got {args.out!r}")
+    if args.samples < 1:
+        raise GeardynError(f"--samples must be >= 1, got {args.samples}")
+    pt = basin_portrait(params, sl, dataclasses.replace(BASIN_OPTIONS, samples=args.samples),
+                        workers=args.workers)
+    save_portrait(pt, args.out)
+    from geardyn.plotting_census import basins_figure
+    basins_figure(portrait_dataset(pt), args.plot)
+    parts = ", ".join(f"{a.label} {100 * f:.1f}%" for a, f in zip(pt.attractors, pt.fractions()))
+    print(f"geardyn basins   b = {params.b:g}   Omega = {params.omega:g}   {sl.grid[0]} x {sl.grid[1]} "
+          f"states: {parts}; not identified {int((pt.labels < 0).sum())}\n"
+          f"  dataset written to {args.out}, figure to {args.plot}")
+    return 0
 
 
 def _cmd_plot(args) -> int:
