@@ -33,14 +33,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from geardyn.attractor import static_equilibrium
-from geardyn.census import FAILED, CensusOptions, Known, census, classify
+from geardyn.census import FAILED, SETTLE_TOL, CensusOptions, Known, census, classify
 from geardyn.errors import GeardynError
 from geardyn.integrate import Tolerances
 from geardyn.params import GearParams
 
 COMPONENTS = ("x1", "x2", "x3", "x4", "x5", "x6")
-#: Integration tolerances of the pixels' trajectories until they are captured.
-PIXEL_TOL = Tolerances(rtol=1e-8, atol=1e-9)
 #: Census options of a portrait: the wider capture radius of the module docstring.
 BASIN_OPTIONS = CensusOptions(capture_tol=1e-2)
 
@@ -131,7 +129,7 @@ def _row_task(params: dict, sl: BasinSlice, row: int, known: Known, options: Cen
 
 def basin_portrait(params: GearParams, sl: BasinSlice = BasinSlice(),
                    options: CensusOptions = BASIN_OPTIONS, workers: int | None = None,
-                   tol: Tolerances = PIXEL_TOL) -> Portrait:
+                   tol: Tolerances = SETTLE_TOL) -> Portrait:
     """The basin portrait of ``sl`` at ``params`` (``workers`` processes, default all cores)."""
     if workers is not None and workers < 1:
         raise GeardynError(f"--workers must be >= 1, got {workers}")

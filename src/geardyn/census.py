@@ -45,6 +45,9 @@ from geardyn.shooting import ShootingOptions
 #: find a period, a 300-period window for non-periodic motion).
 CENSUS_SEARCH = AttractorOptions(max_period=32, transient=100, chunk=100, max_transient=600,
                                  window=300)
+#: Tolerances for the proximity phase of many starts (basins, census maps): a trajectory's fate
+#: until it is captured, not an orbit's accuracy (the attractors are identified with DEFAULT_TOL).
+SETTLE_TOL = Tolerances(rtol=1e-8, atol=1e-9)
 #: A trajectory that neither reached a known attractor nor could be identified.
 FAILED = -1
 
@@ -268,7 +271,8 @@ def classify(params: GearParams, x0, known: Known, options: CensusOptions,
 
 
 def census(params: GearParams, seeds=(), options: CensusOptions = CensusOptions(), *,
-           shooting: ShootingOptions = ShootingOptions(), tol: Tolerances = DEFAULT_TOL) -> Census:
+           attractors=(), shooting: ShootingOptions = ShootingOptions(),
+           tol: Tolerances = DEFAULT_TOL, settle_tol: Tolerances | None = None) -> Census:
     """The attractors reached from the static equilibrium, ``seeds`` and the Sobol sample.
 
     Parameters
@@ -278,6 +282,10 @@ def census(params: GearParams, seeds=(), options: CensusOptions = CensusOptions(
         sweep found here); they find attractors but do not count in the
         basin fractions.
     options : sample size, seed, capture radius, attractor search.
+    attractors : attractors already known at this point (e.g. carried from
+        the neighbour by continuation); they head the list, duplicates
+        dropped, and are kept even when no start reaches them.
+    settle_tol : tolerances of the proximity phase (`classify`).
 
     At most ``options.max_attractors`` attractors are kept; starts that
     reach a further one are counted as FAILED with a message saying so.
@@ -285,10 +293,13 @@ def census(params: GearParams, seeds=(), options: CensusOptions = CensusOptions(
     seeds = [static_equilibrium(params), *[np.asarray(s, dtype=float) for s in seeds]]
     starts = np.vstack([np.vstack(seeds), sobol_states(params, options.samples, options.seed)])
     known = Known(options.capture_tol)
+    for att in attractors:
+        if len(known) < options.max_attractors and known.same(att) == FAILED:
+            known.add(att)
     reached = np.full(len(starts), FAILED, dtype=np.int64)
     messages = [""] * len(starts)
     for s, x0 in enumerate(starts):
-        hit, new, msg = classify(params, x0, known, options, shooting, tol)
+        hit, new, msg = classify(params, x0, known, options, shooting, tol, settle_tol)
         if new is not None:
             if len(known) < options.max_attractors:
                 hit = known.add(new)

@@ -105,6 +105,10 @@ def build_parser() -> argparse.ArgumentParser:
     mp_.add_argument("--max-period", type=int, default=32, metavar="N", help="largest period (32)")
     mp_.add_argument("--window", type=int, default=300, metavar="N",
                      help="periods of the statistics window of non-periodic motion (300)")
+    mp_.add_argument("--census", type=int, default=0, metavar="K",
+                     help="also find every attractor: follow each along the line, K Sobol states per point (0: off)")
+    mp_.add_argument("--max-attractors", type=int, default=8, metavar="N",
+                     help="with --census: attractors kept per point (8)")
     mp_.add_argument("--no-plot", action="store_true", help="do not write the figures")
     _add_figure_options(mp_)
     mp_.set_defaults(run=_cmd_map)
@@ -344,7 +348,8 @@ def _cmd_map(args) -> int:
     b = Axis("b", *parse_range("b", ranges["b"], count=True))
     if args.resume and args.overwrite:
         raise GeardynError("--resume and --overwrite exclude each other")
-    options = MapOptions(max_period=args.max_period, window=args.window)
+    options = MapOptions(max_period=args.max_period, window=args.window, census=args.census,
+                         max_attractors=args.max_attractors)
     # --resume on a store that does not exist yet simply starts it
     ds = compute_map(params, omega, b, method=args.method, sweep=args.sweep, options=options,
                      store=args.out, resume=args.resume and Path(args.out).exists(),

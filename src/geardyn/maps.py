@@ -65,7 +65,11 @@ def _line_task(params: dict, b: float, omegas: np.ndarray, direction: str, metho
     base = GearParams.from_mapping({k: v for k, v in params.items() if k not in ("b", "omega")})
     order = omegas if direction == "up" else omegas[::-1]
     line = [base.replace(b=float(b), omega=float(w)) for w in order]
-    out = METHODS[method](line, MapOptions(**options))
+    opts = MapOptions(**options)
+    out = METHODS[method](line, opts)
+    if opts.census:
+        from geardyn.census_line import census_line
+        out.update(census_line(line, opts, opts.census, opts.max_attractors))
     if direction == "down":
         out = {k: v[::-1] for k, v in out.items()}
     return out
@@ -94,6 +98,10 @@ def _empty_dataset(omega, b, sweeps, attrs):
         else:
             data[f] = (dims, np.full(shape, np.nan))
     data["done"] = (("sweep", "b"), np.zeros(shape[:2], dtype=bool))
+    options = json.loads(attrs["options"])
+    if options.get("census"):
+        from geardyn.census_line import store_variables
+        data.update(store_variables(shape, options["max_attractors"]))
     ds = xr.Dataset(data, coords={"sweep": list(sweeps), "b": b.values, "omega": omega.values},
                     attrs={**attrs, "geardyn_version": __version__})
     ds["omega"].attrs["long_name"] = "mesh frequency ratio Omega"
@@ -119,7 +127,7 @@ def _open_or_create(store: Path, omega, b, sweeps, attrs, resume: bool, overwrit
     if store.exists():
         shutil.rmtree(store)
     ds = _empty_dataset(omega, b, sweeps, attrs)
-    encoding = {v: {"chunks": (1, 1, omega.count)} for v in FIELDS}
+    encoding = {v: {"chunks": (1, 1, omega.count) + ds[v].shape[3:]} for v in _line_vars(ds)}
     encoding["done"] = {"chunks": (1, 1)}
     # Zarr format 2: fixed-width strings (motion, label, status) have a
     # specification there, so other Zarr readers can open the store
@@ -127,12 +135,18 @@ def _open_or_create(store: Path, omega, b, sweeps, attrs, resume: bool, overwrit
     return ds
 
 
+def _line_vars(ds) -> list[str]:
+    """The variables a line writes: FIELDS, and the census variables of a census map."""
+    return [v for v in ds.data_vars if v != "done"]
+
+
 def _write_line(store: Path, k: int, j: int, line: dict, omega_count: int):
     import xarray as xr
 
     dims = ("sweep", "b", "omega")
     region = {"sweep": slice(k, k + 1), "b": slice(j, j + 1), "omega": slice(0, omega_count)}
-    part = xr.Dataset({f: (dims, np.asarray(line[f])[None, None, :]) for f in FIELDS})
+    part = xr.Dataset({f: (dims + (("attractor",) if np.ndim(v) == 2 else ()),
+                           np.asarray(v)[None, None]) for f, v in line.items()})
     part.to_zarr(store, region=region, consolidated=False)
     # the flag last: a line killed half-written is computed again on resume
     flag = xr.Dataset({"done": (("sweep", "b"), np.ones((1, 1), dtype=bool))})
@@ -200,8 +214,8 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
     if store is not None:
         return xr.open_zarr(store, consolidated=False).load()
     for (k, j), line in results.items():
-        for f in FIELDS:
-            ds[f].values[k, j] = line[f]
+        for f, v in line.items():
+            ds[f].values[k, j] = v
         ds["done"].values[k, j] = True
     return ds
 

@@ -253,4 +253,7 @@ def map_figures(ds, outdir, fmt: str = "png") -> list[Path]:
                 fig.savefig(path)
                 plt.close(fig)
                 written.append(path)
+    if "n_attractors" in ds:   # a census map (geardyn map --census K)
+        from geardyn.plotting_census import census_figures
+        written += census_figures(ds, outdir, fmt)
     return written

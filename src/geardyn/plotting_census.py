@@ -48,3 +48,43 @@ def basins_figure(ds, path) -> Path:
         fig.savefig(path)
         plt.close(fig)
     return path
+
+
+def census_figures(ds, outdir, fmt: str = "png") -> list[Path]:
+    """Maps of a census store, per sweep: the number of attractors, the worst-case impact state
+    and the worst-case DLC over every attractor found at each point."""
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+
+    outdir = Path(outdir)
+    om, bb = ds["omega"].values, ds["b"].values
+    sweeps = list(ds["sweep"].values)
+    written = []
+    for sw in sweeps:
+        part = ds.sel(sweep=sw)
+        suffix = f"_{sw}" if len(sweeps) > 1 else ""
+        n_max = max(int(part["n_attractors"].max()), 1)
+        impact = part["worst_impact"].values.astype(float)
+        impact[impact < 0] = np.nan
+        panels = (
+            ("n_attractors", part["n_attractors"].values.astype(float), "number of attractors",
+             ListedColormap(plt.get_cmap("YlGnBu")(np.linspace(0.15, 1.0, n_max + 1))),
+             BoundaryNorm(np.arange(n_max + 2) - 0.5, n_max + 1), range(n_max + 1)),
+            ("worst_impact", impact, "worst-case impact state (0 none, 1 single-, 2 double-sided)",
+             ListedColormap(["#9ecae1", "#fdae6b", "#de2d26"]),
+             BoundaryNorm(np.arange(4) - 0.5, 3), range(3)),
+            ("worst_dlc", part["worst_dlc"].values, "worst-case DLC over the attractors", "inferno",
+             None, None),
+        )
+        with plt.rc_context(_STYLE):
+            for name, values, title, cmap, norm, ticks in panels:
+                fig, ax = plt.subplots(figsize=(6.8, 5.0), layout="constrained")
+                mesh = ax.pcolormesh(om, bb, values, cmap=cmap, norm=norm, shading="nearest",
+                                     rasterized=True)
+                fig.colorbar(mesh, ax=ax, ticks=ticks)
+                ax.set(xlabel=r"mesh frequency ratio $\Omega$", ylabel="backlash $b$",
+                       title=f"{title} (Omega swept {sw})")
+                path = outdir / f"{name}{suffix}.{fmt}"
+                fig.savefig(path)
+                plt.close(fig)
+                written.append(path)
+    return written

@@ -58,11 +58,16 @@ class MapOptions:
     window: int = 300
     brute_transient: int = 400
     chaos_threshold: float = 5e-3
+    census: int = 0            # K > 0: also a census of K Sobol states per point (census_line)
+    max_attractors: int = 8
 
     def __post_init__(self):
-        for name in ("max_period", "transient", "max_transient", "window", "brute_transient"):
+        for name in ("max_period", "transient", "max_transient", "window", "brute_transient",
+                     "max_attractors"):
             if getattr(self, name) < 1:
                 raise GeardynError(f"{name} must be >= 1, got {getattr(self, name)!r}")
+        if self.census < 0:
+            raise GeardynError(f"--census must be >= 0, got {self.census!r}")
         if self.window < 20:
             raise GeardynError(f"window must be >= 20 periods, got {self.window}")
 

@@ -1,0 +1,105 @@
+"""One line of a census map: every attractor found, each followed along the line.
+
+At each point of the line every attractor of the previous point is carried
+to this one by its own continuation step (a periodic orbit by the CPNF step
+of `geardyn.sweep`, Newton from its section point with the exact monodromy
+and period-doubling switching; a non-periodic motion by a short search from
+its last section point), duplicates dropped. Then a census of the point
+(`geardyn.census.census`, K Sobol states and the static equilibrium, with
+the carried attractors already known) finds new attractors and the basin
+fractions. The Sobol seed of a point is derived from its (b, Omega) and the
+census seed only, so a line gives the same result on any worker, and the
+same point the same sample in both sweep directions.
+
+The line's arrays: per point ``n_attractors`` and the worst case over its
+attractors (``worst_impact``, ``worst_dlc``, ``worst_dc1``); per point and
+attractor (second axis, up to ``max_attractors``, padded) ``att_motion``,
+``att_period``, ``att_impact``, ``att_dc1``, ``att_dc2``, ``att_dlc``,
+``att_basin`` and ``att_basin_se``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from geardyn.attractor import PERIODIC, UNRESOLVED, find_attractor
+from geardyn.census import SETTLE_TOL, CensusOptions, census
+from geardyn.errors import GeardynError
+from geardyn.params import GearParams
+from geardyn.sweep import MapOptions, _continue_periodic
+
+#: Per-point fields of a census line, with their fill values.
+POINT_FIELDS = {"n_attractors": 0, "worst_impact": -1, "worst_dlc": np.nan, "worst_dc1": np.nan}
+#: Per-point-and-attractor fields, with their fill values.
+ATTRACTOR_FIELDS = {"att_motion": "", "att_period": 0, "att_impact": -1, "att_dc1": np.nan,
+                    "att_dc2": np.nan, "att_dlc": np.nan, "att_basin": np.nan,
+                    "att_basin_se": np.nan}
+
+
+def point_seed(seed: int, b: float, omega: float) -> int:
+    """The Sobol seed of the point (b, Omega): from the census seed and the two values' bits."""
+    bits = np.array([b, omega], dtype=np.float64).view(np.uint64)
+    return int(np.random.SeedSequence([seed, *map(int, bits)]).generate_state(1)[0])
+
+
+def empty_fields(m: int, max_attractors: int) -> dict:
+    """The census arrays of a line of m points, filled with their fill values."""
+    out = {k: np.full(m, v) for k, v in POINT_FIELDS.items()}
+    for k, v in ATTRACTOR_FIELDS.items():
+        out[k] = np.full((m, max_attractors), v, dtype="<U16" if isinstance(v, str) else None)
+    return out
+
+
+def carry(p: GearParams, att, options: MapOptions):
+    """The attractor ``att`` of the neighbour continued to ``p``, or None when it is lost."""
+    try:
+        if att.kind == PERIODIC:
+            return _continue_periodic(p, att.state, att.period, options)
+        short = dataclasses.replace(options.attractor_options(), max_transient=2 * options.transient)
+        new = find_attractor(p, att.strobe[-1], options=short)
+        return None if new.kind == UNRESOLVED else new
+    except GeardynError:          # lost: the census may find it again
+        return None
+
+
+def census_line(line_params: list[GearParams], options: MapOptions, samples: int,
+                max_attractors: int = 8, seed: int = 0) -> dict:
+    """The census fields of the line over ``line_params`` (in order)."""
+    out = empty_fields(len(line_params), max_attractors)
+    followed = []
+    for i, p in enumerate(line_params):
+        carried = [a for a in (carry(p, att, options) for att in followed) if a is not None]
+        copts = CensusOptions(samples=samples, seed=point_seed(seed, p.b, p.omega),
+                              capture_tol=1e-2, max_attractors=max_attractors,
+                              search=options.attractor_options())
+        c = census(p, options=copts, attractors=carried, settle_tol=SETTLE_TOL)
+        followed = [a for a in c.attractors if a.kind != UNRESOLVED]
+        _put(out, i, c)
+    return out
+
+
+def _put(out: dict, i: int, c) -> None:
+    members = c.members
+    out["n_attractors"][i] = len(members)
+    for a, m in enumerate(members):
+        att, met = m.attractor, m.attractor.metrics
+        out["att_motion"][i, a] = f"P{att.period}" if att.kind == PERIODIC else att.kind
+        out["att_period"][i, a] = att.period if att.kind == PERIODIC else 0
+        out["att_impact"][i, a] = met.impact
+        out["att_dc1"][i, a], out["att_dc2"][i, a], out["att_dlc"][i, a] = met.dc1, met.dc2, met.dlc
+        out["att_basin"][i, a], out["att_basin_se"][i, a] = m.basin_fraction, m.basin_stderr
+    if members:
+        out["worst_impact"][i] = max(m.attractor.metrics.impact for m in members)
+        out["worst_dlc"][i] = max(m.attractor.metrics.dlc for m in members)
+        out["worst_dc1"][i] = max(m.attractor.metrics.dc1 for m in members)
+
+
+def store_variables(shape: tuple, max_attractors: int) -> dict:
+    """The census variables of a map store of ``shape`` (sweep, b, omega), filled."""
+    data = {k: (("sweep", "b", "omega"), np.full(shape, v)) for k, v in POINT_FIELDS.items()}
+    for k, v in ATTRACTOR_FIELDS.items():
+        data[k] = (("sweep", "b", "omega", "attractor"),
+                   np.full(shape + (max_attractors,), v, dtype="<U16" if isinstance(v, str) else None))
+    return data
