@@ -44,3 +44,24 @@ def test_basins_mistakes_are_one_line(capsys, argv, fragment):
     assert main(["basins", *argv]) == 2
     err = capsys.readouterr().err
     assert err.startswith("geardyn: error: ") and fragment in err and err.count("\n") == 1
+
+
+def test_map_census_store_and_its_figures(tmp_path, capsys):
+    store, figs = tmp_path / "c.zarr", tmp_path / "figs"
+    assert main(["map", "--omega", "1.3:1.4:2", "--b", "0.1:0.2:2", "--census", "2",
+                 "--max-attractors", "3", "--workers", "1", "--out", str(store),
+                 "--figures", str(figs)]) == 0
+    out = capsys.readouterr().out
+    for name in ("n_attractors.png", "worst_impact.png", "worst_dlc.png", "ip.png"):
+        assert name in out and (figs / name).stat().st_size > 0
+    import xarray as xr
+    ds = xr.open_zarr(store, consolidated=False)
+    assert ds.sizes["attractor"] == 3 and ds["att_basin"].dims[-1] == "attractor"
+
+
+@pytest.mark.parametrize("argv, fragment", [(["--census", "-1"], "--census must be >= 0, got -1"),
+                                            (["--max-attractors", "0"], "max_attractors must be >= 1")])
+def test_map_census_mistakes_are_one_line(tmp_path, capsys, argv, fragment):
+    assert main(["map", "--out", str(tmp_path / "x.zarr"), *argv]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("geardyn: error: ") and fragment in err and err.count("\n") == 1
