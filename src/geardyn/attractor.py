@@ -200,7 +200,7 @@ def slow_transient_orbit(params: GearParams, x, options: AttractorOptions,
     circle, and the slow spiral away from an unstable orbit with |mu| just
     above 1 (at b = 0.025, Omega = 1.5 the map's sweep arrives next to an
     unstable P2, |mu| 1.007, and leaves it for a stable P2, max|mu| 0.966,
-    after about 2500 periods). Newton is tried from ``x`` at every period up
+    after some 2000 periods). Newton is tried from ``x`` at every period up
     to ``max_period``. A stable orbit found wins when the trajectory,
     integrated on for up to ``max_transient`` periods, comes within
     ``candidate_tol`` of it and stays there (one it does not reach is another
@@ -212,7 +212,7 @@ def slow_transient_orbit(params: GearParams, x, options: AttractorOptions,
     """
     scale = 1.0 + float(np.max(np.abs(x)))
     found: list[int] = []
-    departures = []                              # (periods to leave, unstable orbit)
+    departures = []                              # (periods to leave it, its period)
     for n in range(1, options.max_period + 1):
         if any(n % d == 0 for d in found):      # its multiples give the same orbit again
             continue

@@ -1,0 +1,64 @@
+"""Coexisting attractors: basin-portrait wall time and the census-map / plain-map ratio.
+
+    .venv/bin/python benchmarks/bench_census.py
+
+1. `geardyn basins` at b = 0.2, Omega = 1.36 (a single-sided and a
+   double-sided P2 coexist), 201 x 201 states of the (x5, x6) plane, on all
+   local cores; target under 60 s on 2 cores.
+2. The 41 x 21 map of the default plane, plain (CPNF) and with a census of
+   K = 16 Sobol states per point (``--census 16``), both on all cores;
+   target: the census map within 10 times the plain one.
+
+Wall times, and CPU seconds of this process and its workers (on a shared
+machine the CPU time divided by the cores says more than the wall time);
+numba is warmed up first.
+"""
+
+import os
+import time
+
+import numpy as np
+
+from geardyn.basins import BasinSlice, basin_portrait
+from geardyn.maps import compute_map
+from geardyn.params import GearParams
+from geardyn.sweep import MapOptions
+
+
+def cpu_seconds():
+    """CPU time of this process and of its finished worker processes."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
+def timed(f, *a, **kw):
+    t0, c0 = time.perf_counter(), cpu_seconds()
+    out = f(*a, **kw)
+    return time.perf_counter() - t0, cpu_seconds() - c0, out
+
+
+def main():
+    compute_map(omega=(1.3, 1.5, 4), b=(0.1, 0.3, 2), options=MapOptions(census=2), workers=1,
+                progress=False)                                    # warm-up
+    print(f"cpus: {os.cpu_count()}")
+    wall, cpu, pt = timed(basin_portrait, GearParams(b=0.2, omega=1.36), BasinSlice())
+    shares = ", ".join(f"{a.label} {f:.1%}" for a, f in zip(pt.attractors, pt.fractions()))
+    print(f"basins 201 x 201, b = 0.2, Omega = 1.36: {wall:.1f} s wall, {cpu:.1f} CPU s "
+          f"({cpu / os.cpu_count():.1f} s per core)  [target < 60 s: "
+          f"{'met' if wall < 60 else 'MISSED'}]; {shares}; not identified "
+          f"{int((pt.labels < 0).sum())}")
+    grid = dict(omega=(1.0, 2.0, 41), b=(0.0, 0.5, 21), progress=False)
+    t_plain, c_plain, plain = timed(compute_map, **grid)
+    t_census, c_census, cen = timed(compute_map, **grid, options=MapOptions(census=16))
+    n = cen["n_attractors"].values
+    ratio = t_census / t_plain
+    print(f"map 41 x 21: plain {t_plain:.1f} s wall ({c_plain:.1f} CPU s), census K = 16 "
+          f"{t_census:.1f} s wall ({c_census:.1f} CPU s); ratio {ratio:.1f} wall, "
+          f"{c_census / c_plain:.1f} CPU  [target <= 10: {'met' if ratio <= 10 else 'MISSED'}]")
+    print(f"  points with more than one attractor: {np.mean(n > 1):.1%}; where the sweep's "
+          f"impact state is below the worst case: "
+          f"{np.mean(plain['impact'].values < cen['worst_impact'].values):.1%}")
+
+
+if __name__ == "__main__":
+    main()
