@@ -48,17 +48,22 @@ def main():
           f"{'met' if wall < 60 else 'MISSED'}]; {shares}; not identified "
           f"{int((pt.labels < 0).sum())}")
     grid = dict(omega=(1.0, 2.0, 41), b=(0.0, 0.5, 21), progress=False)
-    t_plain, c_plain, plain = timed(compute_map, **grid)
-    t_census, c_census, cen = timed(compute_map, **grid, options=MapOptions(census=16))
+    t_plain, _, plain = timed(compute_map, **grid)
+    t_census, _, cen = timed(compute_map, **grid, options=MapOptions(census=16))
     n = cen["n_attractors"].values
     ratio = t_census / t_plain
-    print(f"map 41 x 21: plain {t_plain:.1f} s wall ({c_plain:.1f} CPU s), census K = 16 "
-          f"{t_census:.1f} s wall ({c_census:.1f} CPU s); ratio {ratio:.1f} wall, "
-          f"{c_census / c_plain:.1f} CPU  [target <= 10: {'met' if ratio <= 10 else 'MISSED'}]")
+    print(f"map 41 x 21 on all cores: plain {t_plain:.1f} s, census K = 16 {t_census:.1f} s wall; "
+          f"ratio {ratio:.1f}  [target <= 10: {'met' if ratio <= 10 else 'MISSED'}]")
     print(f"  points with more than one attractor: {np.mean(n > 1):.1%}; where the sweep's "
           f"impact state is below the worst case: "
           f"{np.mean(plain['impact'].values < cen['worst_impact'].values):.1%}")
-
+    # the pool's workers are not waited for, so their CPU time is not counted above: the CPU
+    # ratio from every 4th line in this process
+    sub = dict(grid, b=(0.0, 0.5, 6), workers=1)
+    _, c_plain, _ = timed(compute_map, **sub)
+    _, c_census, _ = timed(compute_map, **sub, options=MapOptions(census=16))
+    print(f"  in one process, 6 of the 21 lines: plain {c_plain:.1f} CPU s, census "
+          f"{c_census:.1f} CPU s; ratio {c_census / c_plain:.1f}")
 
 if __name__ == "__main__":
     main()

@@ -25,10 +25,12 @@ near) propagate errors along the rows of this model's thin basins.
 
 from __future__ import annotations
 
+import json
 import math
 import os
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -184,8 +186,6 @@ def slice_from_text(plane: str, ranges: str, grid: str, at: str | None) -> Basin
 def portrait_dataset(pt: Portrait):
     """The portrait as an xarray Dataset: ``basin`` over the slice, the attractors' labels,
     periods, basin fractions and section points (padded with NaN) along ``attractor``."""
-    import json
-
     import xarray as xr
 
     from geardyn import __version__
@@ -212,10 +212,8 @@ def portrait_dataset(pt: Portrait):
     return xr.Dataset(data, coords={cu: u, cv: v, "component": list(COMPONENTS)}, attrs=attrs)
 
 
-def save_portrait(pt: Portrait, path) -> "Path":
+def save_portrait(pt: Portrait, path) -> Path:
     """Write the portrait's Dataset to .nc (NetCDF-4) or .zarr."""
-    from pathlib import Path
-
     path = Path(path)
     if path.suffix not in (".nc", ".zarr"):
         raise GeardynError(f"--out: use a .nc or .zarr path, got {str(path)!r}")

@@ -25,11 +25,17 @@ import dataclasses
 import numpy as np
 
 from geardyn.attractor import PERIODIC, UNRESOLVED, find_attractor
-from geardyn.census import SETTLE_TOL, CensusOptions, census
+from geardyn.census import CensusOptions, census
 from geardyn.errors import GeardynError
+from geardyn.integrate import Tolerances
 from geardyn.params import GearParams
 from geardyn.sweep import MapOptions, _continue_periodic
 
+#: Tolerances of the Sobol starts until they are captured. Their fate only counts in a sample
+#: (the starts are random), so a start's trajectory may be followed more coarsely than a basin
+#: portrait's pixel (rtol 1e-8, `geardyn.census.SETTLE_TOL`); the attractors are identified
+#: with the default tolerances.
+LINE_SETTLE_TOL = Tolerances(rtol=1e-6, atol=1e-7)
 #: Per-point fields of a census line, with their fill values.
 POINT_FIELDS = {"n_attractors": 0, "worst_impact": -1, "worst_dlc": np.nan, "worst_dc1": np.nan}
 #: Per-point-and-attractor fields, with their fill values.
@@ -74,7 +80,7 @@ def census_line(line_params: list[GearParams], options: MapOptions, samples: int
         copts = CensusOptions(samples=samples, seed=point_seed(seed, p.b, p.omega),
                               capture_tol=1e-2, max_attractors=max_attractors,
                               search=options.attractor_options())
-        c = census(p, options=copts, attractors=carried, settle_tol=SETTLE_TOL)
+        c = census(p, options=copts, attractors=carried, settle_tol=LINE_SETTLE_TOL)
         followed = [a for a in c.attractors if a.kind != UNRESOLVED]
         _put(out, i, c)
     return out
