@@ -35,6 +35,10 @@ def test_basins_writes_the_dataset_and_the_figure(tmp_path, capsys):
     ds = xr.open_dataset(out, engine="h5netcdf")
     assert ds["basin"].dims == ("x6", "x5") and ds["basin"].shape == (3, 4)
     assert (ds["basin"].values == 0).all() and list(ds["att_label"].values) == ["0/1"]
+    ds.close()
+    # the dataset is not replaced without --overwrite, and nothing is computed first
+    assert main(["basins", "--out", str(out), "--plot", str(fig)]) == 2
+    assert "exists; add --overwrite" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("argv, fragment", [

@@ -26,7 +26,7 @@ from geardyn.attractor import (AttractorOptions, PERIODIC, find_attractor, perio
 from geardyn.errors import ConvergenceError, GeardynError
 from geardyn.integrate import flow
 from geardyn.maps import Interrupted
-from geardyn.outputs import figure_dir, figure_file, output_file
+from geardyn.outputs import figure_dir, figure_file, output_file, writable_dir
 from geardyn.params import DESCRIPTIONS, HARMONIC_FIELDS, GearParams
 from geardyn.shooting import shoot_or_raise
 from geardyn.sweep import MapOptions
@@ -140,6 +140,7 @@ def build_parser() -> argparse.ArgumentParser:
     bs.add_argument("--workers", type=int, metavar="N", help="local processes (default: all cores)")
     bs.add_argument("--out", default="results/basins.nc", metavar="PATH", help="dataset, .nc or .zarr (results/basins.nc)")
     bs.add_argument("--plot", default="figures/basins.png", metavar="FILE", help="figure (figures/basins.png)")
+    bs.add_argument("--overwrite", action="store_true", help="replace an existing --out dataset")
     bs.set_defaults(run=_cmd_basins)
 
     pl = sub.add_parser("plot", help="figures of a map store")
@@ -276,7 +277,8 @@ def _point_census(args, params, guess) -> int:
     if args.samples < 1:
         raise GeardynError(f"--samples must be >= 1, got {args.samples}")
     options = CensusOptions(samples=args.samples, search=dataclasses.replace(
-        CensusOptions().search, max_period=args.max_period))
+        CensusOptions().search, **_given(args, max_period="max_period",
+                                         max_transient="max_transient", window="window")))
     c = census(params, () if guess is None else (guess,), options)
     print(json.dumps(census_record(c, point_record)) if args.json else census_table(c))
     return 0
@@ -477,8 +479,13 @@ def _cmd_basins(args) -> int:
 
     params = params_from_args(args)
     sl = slice_from_text(args.plane, args.range, args.grid, args.at)
-    if Path(args.out).suffix not in (".nc", ".zarr"):   # refuse a bad name before the work
+    out = Path(args.out)   # refuse bad outputs before the work, not after
+    if out.suffix not in (".nc", ".zarr"):
         raise GeardynError(f"--out: use a .nc or .zarr path, got {args.out!r}")
+    if out.exists() and not args.overwrite:
+        raise GeardynError(f"--out: {args.out!r} exists; add --overwrite to replace it")
+    writable_dir("--out", out.parent)
+    replaces = figure_file("--plot", args.plot)
     if args.samples < 1:
         raise GeardynError(f"--samples must be >= 1, got {args.samples}")
     pt = basin_portrait(params, sl, dataclasses.replace(BASIN_OPTIONS, samples=args.samples),
@@ -486,10 +493,11 @@ def _cmd_basins(args) -> int:
     save_portrait(pt, args.out)
     from geardyn.plotting_census import basins_figure
     basins_figure(portrait_dataset(pt), args.plot)
+    print(_written(args.plot, replaces))
     parts = ", ".join(f"{a.label} {100 * f:.1f}%" for a, f in zip(pt.attractors, pt.fractions()))
     print(f"geardyn basins   b = {params.b:g}   Omega = {params.omega:g}   {sl.grid[0]} x {sl.grid[1]} "
           f"states: {parts}; not identified {int((pt.labels < 0).sum())}\n"
-          f"  dataset written to {args.out}, figure to {args.plot}")
+          f"  dataset written to {args.out}")
     return 0
 
 
