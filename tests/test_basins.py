@@ -20,6 +20,7 @@ def small():
 def test_portrait_fractions_match_a_full_identification_of_every_pixel(small):
     """No proximity shortcut: every pixel searched by find_attractor at default tolerances."""
     import dataclasses
+
     from geardyn.integrate import DEFAULT_TOL
     full = basin_portrait(POINT, SMALL, dataclasses.replace(BASIN_OPTIONS, proximity=False),
                           workers=1, tol=DEFAULT_TOL)

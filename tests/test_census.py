@@ -10,7 +10,6 @@ from geardyn.integrate import flow
 from geardyn.params import GearParams
 from geardyn.sweep import MapOptions
 
-
 #: The state the default map's up-sweep at b = 0.025 hands to Omega = 1.5 (next to an unstable P2).
 SWEEP_STATE = [-0.07733317, -0.14280411, 0.07733317, 0.14280411, 0.40844179, -0.53994527]
 
@@ -38,9 +37,9 @@ def test_a_slow_transient_to_a_stable_p2_is_not_called_quasi_periodic(x0, max_tr
 
 # -- census at a point ------------------------------------------------------------------------
 
-from geardyn import census as census_mod  # noqa: E402
-from geardyn.census import FAILED, CensusOptions, census, initial_box  # noqa: E402
-from geardyn.shooting import shoot  # noqa: E402
+from geardyn import census as census_mod
+from geardyn.census import FAILED, CensusOptions, census, initial_box
+from geardyn.shooting import shoot
 
 
 def _on_orbit(p, att, x, periods):

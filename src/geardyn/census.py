@@ -34,8 +34,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from geardyn.attractor import (PERIODIC, Attractor, AttractorOptions, find_attractor,
-                               static_equilibrium)
+from geardyn.attractor import (
+    PERIODIC,
+    Attractor,
+    AttractorOptions,
+    find_attractor,
+    static_equilibrium,
+)
 from geardyn.errors import GeardynError
 from geardyn.integrate import DEFAULT_TOL, Tolerances, flow
 from geardyn.params import GearParams
@@ -180,7 +185,7 @@ class Known:
         return len(self.attractors)
 
     @classmethod
-    def copy_of(cls, other: "Known") -> "Known":
+    def copy_of(cls, other: Known) -> Known:
         new = cls(other.capture_tol)
         new.attractors, new._points, new._radius = (list(other.attractors), list(other._points),
                                                     list(other._radius))

@@ -24,17 +24,17 @@ def census_table(c: Census) -> str:
     """One block per attractor: label, basin fraction, stability, duty cycles, section point."""
     p = c.params
     k = len(c.starts) - c.n_seeds
-    lines = [f"geardyn point --all   b = {p.b:g}   Omega = {p.omega:g}   "
-             f"{len(c.members)} attractor(s) from the static equilibrium, {c.n_seeds - 1} given "
-             f"state(s) and {k} Sobol states", ""]
+    lines = [(f"geardyn point --all   b = {p.b:g}   Omega = {p.omega:g}   "
+              f"{len(c.members)} attractor(s) from the static equilibrium, {c.n_seeds - 1} given "
+              f"state(s) and {k} Sobol states"), ""]
     for i, m in enumerate(c.members):
         a, met = m.attractor, m.attractor.metrics
         what = f"max|mu| {a.floquet.max_modulus:.6f}" if a.floquet is not None else \
             f"Lyapunov {a.lyapunov:.4g} +- {a.lyapunov_stderr:.1g}"
-        lines += [f"  [{i}] I/P {a.label:<8s} basin {m.basin_fraction:.3f} +- {m.basin_stderr:.3f}"
-                  f"   ({m.hits} of {k}; {what})",
-                  f"      DC1 {met.dc1:.6f}   DC2 {met.dc2:.6f}   DLC {met.dlc:.6f}   "
-                  f"RMS {met.rms:.6f}",
+        lines += [(f"  [{i}] I/P {a.label:<8s} basin {m.basin_fraction:.3f} +- "
+                   f"{m.basin_stderr:.3f}   ({m.hits} of {k}; {what})"),
+                  (f"      DC1 {met.dc1:.6f}   DC2 {met.dc2:.6f}   DLC {met.dlc:.6f}   "
+                   f"RMS {met.rms:.6f}"),
                   "      section point " + "  ".join(f"{v:+.8f}" for v in a.state)]
     if c.failed:
         lines.append(f"  {c.failed} start(s) failed: " + "; ".join(sorted({m for m in c.messages if m})))
