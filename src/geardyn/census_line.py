@@ -31,6 +31,10 @@ from geardyn.integrate import Tolerances
 from geardyn.params import GearParams
 from geardyn.sweep import MapOptions, _continue_periodic
 
+#: Capture radius of the census at each point (relative): twice the basin portraits' 1e-2, for
+#: the same reason as the coarser tolerances below (the same attractor counts on the b = 0.2,
+#: 0.3 and 0.5 lines of the 41 x 21 map, in 15-20 % less time).
+CAPTURE_TOL = 2e-2
 #: Tolerances of the Sobol starts until they are captured. Their fate only counts in a sample
 #: (the starts are random), so a start's trajectory may be followed more coarsely than a basin
 #: portrait's pixel (rtol 1e-8, `geardyn.census.SETTLE_TOL`); the attractors are identified
@@ -92,7 +96,7 @@ def census_line(line_params: list[GearParams], options: MapOptions, samples: int
     for i, p in enumerate(line_params):
         carried = [a for a in (carry(p, att, options) for att in followed) if a is not None]
         copts = CensusOptions(samples=samples, seed=point_seed(seed, p.b, p.omega),
-                              capture_tol=1e-2, max_attractors=max_attractors,
+                              capture_tol=CAPTURE_TOL, max_attractors=max_attractors,
                               search=options.attractor_options())
         c = census(p, options=copts, attractors=carried, settle_tol=LINE_SETTLE_TOL)
         followed = [a for a in c.attractors if a.kind != UNRESOLVED]
