@@ -15,6 +15,11 @@ Which module owns what (each calls only the ones above it):
 ``bifurcations`` PD / SN / NS / grazing test functions and their location
 ``diagram``      `continue_orbits` (with PD branch switching), `brute_force`
 ``sweep``        one map line: the CPNF strategy, or plain simulation
+``census``       every attractor at a point: Sobol starts, proximity mapping, basin
+                 fractions (``census_report``: its table and JSON)
+``basins``       basin portraits of a 2-D slice of initial states
+``census_line``  a census map line: every attractor followed, worst cases (figures of
+                 both in ``plotting_census``)
 ``maps``         `compute_map`: lines as tasks (processes, Dask), Zarr store
 ``results``      diagrams as xarray Datasets, NetCDF / CSV
 ``plotting``     figures (matplotlib; never imported by the numerics)
