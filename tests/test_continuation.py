@@ -11,6 +11,8 @@ from geardyn.diagram import brute_force, continue_orbits
 from geardyn.errors import GeardynError
 from geardyn.floquet import floquet
 from geardyn.integrate import Tolerances, flow
+from geardyn.kernel.layout import extremum_slot
+from geardyn.models.gear6 import MODEL as GEAR6
 from geardyn.params import GearParams
 from geardyn.shooting import shoot
 
@@ -52,7 +54,7 @@ def _assert_located_to_the_promise(d):
             dist = np.min(np.abs(np.abs(mu[np.abs(mu.imag) > 1e-9]) - 1))
         else:
             level = p.b if "= b" in bif.detail else -p.b
-            ext = fl.stats[6] if "min x5" in bif.detail else fl.stats[7]
+            ext = fl.stats[extremum_slot(GEAR6.contact, "min" if "min x5" in bif.detail else "max")]
             dist = abs(ext - level)
         promise = 1e-7 if bif.type == "grazing" else 1e-6
         assert bif.located and dist < promise and bif.residual < promise, (bif.type, bif.value, dist)

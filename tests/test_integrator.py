@@ -4,8 +4,10 @@ import math
 
 import numpy as np
 import pytest
+from conftest import impact_oscillator_crossings
 
 from geardyn.integrate import Tolerances, flow
+from geardyn.kernel.layout import ST_BACK
 from geardyn.params import GearParams
 
 
@@ -28,11 +30,7 @@ def test_crossing_times_of_an_impact_oscillator_solved_by_hand():
     # 1e-12 to which each crossing is located on the dense output.
     fl = flow(p, bearing_rest(p) + [b + A, 0.0], 1, max_events=20,
               tol=Tolerances(rtol=1e-14, atol=1e-15))
-    flight = 2 * b / A
-    expected = [math.pi / 2]
-    while expected[-1] < p.period:
-        expected.append(expected[-1] + (flight if len(expected) % 2 else math.pi))
-    expected = expected[:-1]
+    expected = impact_oscillator_crossings(b, A, p.period)
     ev = fl.crossings
     assert ev.total == len(expected) == 14
     np.testing.assert_allclose(ev.time, expected, atol=1e-12, rtol=0)
@@ -111,7 +109,7 @@ def test_b_independence_while_in_contact():
     p = GearParams(b=0.0, omega=1.2, fah=0.01)
     t = np.linspace(0, p.period, 9)
     a = flow(p, x, 1, t_eval=t, stats=True)
-    assert a.stats[1] == 0  # no back-side time: contact throughout
+    assert a.stats[ST_BACK] == 0  # no back-side time: contact throughout
     for b in (0.05, 0.2):
         xb = x.copy()
         xb[4] += b

@@ -84,8 +84,8 @@ def _failing_tangent(monkeypatch):
     real = attractor.tangent_growth
 
     def fail(*args, **kw):
-        _, strobe, growth, st = real(*args, **kw)
-        return Status.NOT_FINITE, strobe, np.full_like(growth, np.nan), st
+        _, strobe, growth, st, v = real(*args, **kw)
+        return Status.NOT_FINITE, strobe, np.full_like(growth, np.nan), st, v
 
     monkeypatch.setattr(attractor, "tangent_growth", fail)
 

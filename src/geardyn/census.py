@@ -148,6 +148,9 @@ def initial_box(params: GearParams) -> tuple[np.ndarray, np.ndarray]:
     +-5 fm k13 / k11 (x1, x3) and that times sqrt(k11) for their velocities
     (x2, x4); 5 fm when a bearing has no spring.
     """
+    if not isinstance(params, GearParams):   # the box is sized by the gear model's loads
+        raise GeardynError(f"the census box is defined for the gear model only, got "
+                           f"{type(params).__name__}")
     p = params
     eq = static_equilibrium(p)
     half = np.empty(6)

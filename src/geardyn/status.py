@@ -12,7 +12,7 @@ from enum import StrEnum
 
 import numpy as np
 
-from geardyn import _layout as L
+from geardyn.kernel import layout as L
 
 
 class Status(StrEnum):

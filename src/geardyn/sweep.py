@@ -33,6 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from geardyn import models
 from geardyn.attractor import (
     PERIODIC,
     UNRESOLVED,
@@ -64,10 +65,10 @@ FIELDS = {
     "status": (np.int8, Status.PENDING.code), "message": (object, ""),
     "state": (np.float64, np.nan),
 }
-#: Fields with a trailing dimension: name -> (dimension, length). ``state`` is the
-#: section point of a periodic attractor, the last section point of a non-periodic
-#: one: enough to compute the point's attractor again.
-VECTOR_FIELDS = {"state": ("component", 6)}
+#: Fields with a trailing dimension (of the model's state size): name -> dimension.
+#: ``state`` is the section point of a periodic attractor, the last section point
+#: of a non-periodic one: enough to compute the point's attractor again.
+VECTOR_FIELDS = {"state": "component"}
 _NEWTON = ShootingOptions(max_iter=10)
 
 
@@ -103,9 +104,9 @@ class MapOptions:
 class _Line:
     """Column storage for one line."""
 
-    def __init__(self, m: int):
+    def __init__(self, m: int, n: int):
         for name, (dtype, fill) in FIELDS.items():
-            shape = (m, VECTOR_FIELDS[name][1]) if name in VECTOR_FIELDS else m
+            shape = (m, n) if name in VECTOR_FIELDS else m
             setattr(self, name, np.full(shape, fill, dtype=dtype))
 
     def put(self, i, att):
@@ -163,7 +164,7 @@ def _continue_periodic(p, x, n, options):
 def cpnf_line(line_params: list[GearParams], options: MapOptions = MapOptions(), x0=None) -> dict:
     """The CPNF line over ``line_params`` (in order); returns the FIELDS as arrays."""
     m = len(line_params)
-    out = _Line(m)
+    out = _Line(m, models.of(line_params[0]).dimension)
     x = static_equilibrium(line_params[0]) if x0 is None else np.asarray(x0, float)
     prev = None          # (period or None, section point) of the neighbour
     history = []         # section points of consecutive same-period neighbours, for prediction
@@ -205,7 +206,7 @@ def cpnf_line(line_params: list[GearParams], options: MapOptions = MapOptions(),
 def brute_line(line_params: list[GearParams], options: MapOptions = MapOptions(), x0=None) -> dict:
     """The same line by plain simulation: transient, window, period from the section points."""
     m = len(line_params)
-    out = _Line(m)
+    out = _Line(m, models.of(line_params[0]).dimension)
     x = static_equilibrium(line_params[0]) if x0 is None else np.asarray(x0, float)
     for i, p in enumerate(line_params):
         fl = flow(p, x, options.brute_transient)
