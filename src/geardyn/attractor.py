@@ -24,6 +24,7 @@ cannot be computed (the tangent integration failed) is a failure, not a class.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -44,7 +45,11 @@ PERIODIC, QUASI_PERIODIC, CHAOTIC, UNRESOLVED = "periodic", "QP", "CH", "unresol
 
 @dataclass(frozen=True, slots=True)
 class AttractorOptions:
-    """Settings of the attractor search (all counts in forcing periods)."""
+    """Settings of the attractor search (all counts in forcing periods).
+
+    ``max_escape``: the longest slow departure from an unstable orbit that
+    `slow_transient_orbit` integrates through.
+    """
 
     max_period: int = 32
     transient: int = 100
@@ -54,11 +59,14 @@ class AttractorOptions:
     window: int = 2000
     lyapunov_blocks: int = 10
     chaos_threshold: float = 5e-3
+    max_escape: int = 5000
 
     def __post_init__(self):
         for name in ("max_period", "transient", "chunk", "max_transient", "window"):
             if getattr(self, name) < 1:
                 raise GeardynError(f"{name} must be >= 1, got {getattr(self, name)!r}")
+        if self.max_escape < 0:
+            raise GeardynError(f"max_escape must be >= 0, got {self.max_escape!r}")
         if self.window < 2 * self.lyapunov_blocks:
             raise GeardynError(f"window must be >= {2 * self.lyapunov_blocks}, got {self.window!r}")
         if not self.candidate_tol > 0 or not self.chaos_threshold > 0:
@@ -162,8 +170,12 @@ def periodic_attractor(params: GearParams, shot: Shot, tol: Tolerances = DEFAULT
 
 def find_attractor(params: GearParams, x0=None, *, options: AttractorOptions = AttractorOptions(),
                    shooting: ShootingOptions = ShootingOptions(),
-                   tol: Tolerances = DEFAULT_TOL) -> Attractor:
-    """The attractor reached from ``x0`` (default: the static equilibrium)."""
+                   tol: Tolerances = DEFAULT_TOL, slow: bool = True) -> Attractor:
+    """The attractor reached from ``x0`` (default: the static equilibrium).
+
+    With ``slow``, a motion that looks QP or unresolved is checked for a slow
+    transient to a stable orbit first (`slow_transient_orbit`).
+    """
     x = static_equilibrium(params) if x0 is None else np.array(x0, dtype=float)
     fl = flow(params, x, options.transient, tol=tol).raise_on_failure()
     strobe = fl.strobe
@@ -185,7 +197,84 @@ def find_attractor(params: GearParams, x0=None, *, options: AttractorOptions = A
         fl = flow(params, strobe[-1], step, tol=tol).raise_on_failure()
         strobe = np.concatenate([strobe, fl.strobe[1:]])[-(2 * options.max_period + 1):]
         done += step
-    return _non_periodic(params, strobe[-1], options, tol)
+    att = _non_periodic(params, strobe[-1], options, tol)
+    if slow and att.kind in (QUASI_PERIODIC, UNRESOLVED):
+        att = slow_transient_orbit(params, att.strobe[-1], options, shooting, tol) or att
+    return att
+
+
+def slow_transient_orbit(params: GearParams, x, options: AttractorOptions,
+                         shooting: ShootingOptions = ShootingOptions(),
+                         tol: Tolerances = DEFAULT_TOL) -> Attractor | None:
+    """The stable orbit that a seemingly non-periodic motion through ``x`` still converges to.
+
+    Two slow transients look quasi-periodic over a search window: the
+    approach to a stable orbit whose leading multiplier is close to the unit
+    circle, and the slow spiral away from an unstable orbit with |mu| just
+    above 1 (at b = 0.025, Omega = 1.5 the map's sweep arrives next to an
+    unstable P2, |mu| 1.007, and leaves it for a stable P2, max|mu| 0.966,
+    after some 2000 periods). Newton is tried from ``x`` at every period up
+    to ``max_period``. A stable orbit found wins when the trajectory,
+    integrated on for up to ``max_transient`` periods, comes within
+    ``candidate_tol`` of it and stays there (one it does not reach is another
+    attractor). Failing that, the trajectory is integrated on for the
+    estimated time to leave the nearest unstable orbit found,
+    n log(scale / distance) / log|mu| periods (at most ``max_escape``),
+    and searched again (`find_attractor` without this check); a periodic
+    attractor found there wins. None when neither gives one.
+    """
+    scale = 1.0 + float(np.max(np.abs(x)))
+    found: list[int] = []
+    departures = []                              # (periods to leave it, its period)
+    for n in range(1, options.max_period + 1):
+        if any(n % d == 0 for d in found):      # its multiples give the same orbit again
+            continue
+        shot = shoot(params, x, n, options=shooting, tol=tol)
+        if shot.success and not shot.floquet.stable:
+            gap = float(np.max(np.abs(shot.state - x)))
+            if 0 < gap < scale:
+                departures.append((math.ceil(n * math.log(scale / gap) /
+                                             math.log(shot.floquet.max_modulus)), n))
+        if not (shot.success and shot.floquet.stable):
+            continue
+        shot = at_minimal_period(params, shot, shooting, tol)
+        if not (shot.success and shot.floquet.stable):
+            continue
+        found.append(shot.period)
+        if _reaches(params, x, shot, options, tol):
+            att = periodic_attractor(params, shot, tol)
+            return dataclasses.replace(att, message=f"{att.message}; reached after a slow "
+                                       f"transient (max|mu| {shot.floquet.max_modulus:.4f})")
+    for periods, n in sorted(departures)[:1]:
+        if periods > options.max_escape:
+            break
+        fl = flow(params, x, periods, tol=tol)
+        if not fl.success:
+            break
+        att = find_attractor(params, fl.end, options=options, shooting=shooting, tol=tol,
+                             slow=False)
+        if att.kind == PERIODIC:
+            return dataclasses.replace(att, message=f"{att.message}; reached after {periods} "
+                                       f"periods near an unstable period-{n} orbit")
+    return None
+
+
+def _reaches(params, x, shot, options, tol) -> bool:
+    """Whether the trajectory from x comes within candidate_tol of the orbit of ``shot`` and
+    stays there (its last 2n + 1 section points) within max_transient periods."""
+    orbit = flow(params, shot.state, shot.period, tol=tol).raise_on_failure().strobe[:-1]
+    y, done = np.array(x, dtype=float), 0
+    while done < options.max_transient:
+        step = min(options.chunk, options.max_transient - done)
+        fl = flow(params, y, step, tol=tol)
+        if not fl.success:
+            return False
+        y, done = fl.end, done + step
+        tail = fl.strobe[-min(len(fl.strobe), 2 * shot.period + 1):]
+        gap = np.abs(tail[:, None, :] - orbit[None, :, :]).max(axis=2).min(axis=1)
+        if gap.max() <= options.candidate_tol * (1.0 + float(np.max(np.abs(y)))):
+            return True
+    return False
 
 
 def _non_periodic(params, x, options, tol) -> Attractor:

@@ -25,7 +25,7 @@ from geardyn.attractor import PERIODIC, AttractorOptions, find_attractor, period
 from geardyn.errors import ConvergenceError, GeardynError
 from geardyn.integrate import flow
 from geardyn.maps import Interrupted
-from geardyn.outputs import figure_dir, figure_file, output_file
+from geardyn.outputs import figure_dir, figure_file, output_file, writable_dir
 from geardyn.params import DESCRIPTIONS, HARMONIC_FIELDS, GearParams
 from geardyn.shooting import shoot_or_raise
 from geardyn.sweep import MapOptions
@@ -97,6 +97,10 @@ def build_parser() -> argparse.ArgumentParser:
     point.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     point.add_argument("--plot", metavar="FILE", help="write the figure (.png, .pdf or .svg)")
     physical.add_gear_options(point)
+    point.add_argument("--all", action="store_true",
+                       help="every attractor reached from the equilibrium, --guess and --samples states")
+    point.add_argument("--samples", type=int, default=32, metavar="K",
+                       help="with --all: Sobol initial states in the box of docs/attractors.md (32)")
     point.set_defaults(run=_cmd_point)
 
     diag = sub.add_parser("diagram", help="bifurcation diagram along one parameter (continuation + brute force)")
@@ -122,9 +126,28 @@ def build_parser() -> argparse.ArgumentParser:
 
     mp_ = sub.add_parser("map", help="(Omega, b) map of motion, impact, DC1, DC2, DLC, RMS (the main job)")
     _add_map_options(mp_)
+    mp_.add_argument("--census", type=int, metavar="K",
+                     help="also find every attractor: follow each along the line, K Sobol states per point (0: off)")
+    mp_.add_argument("--max-attractors", type=int, metavar="N",
+                     help="with --census: attractors kept per point (8)")
     _add_figure_options(mp_)
     mapaxes.add_map_options(mp_)
     mp_.set_defaults(run=_cmd_map)
+
+    bs = sub.add_parser("basins", help="basin portrait: a 2-D slice of initial states coloured by attractor")
+    _add_param_options(bs)
+    bs.add_argument("--plane", default="x5,x6", metavar="xI,xJ", help="the two components varied (x5,x6)")
+    bs.add_argument("--range", default="-0.5:1.5,-1.5:1.5", metavar="LO:HI,LO:HI",
+                    help="their ranges (-0.5:1.5,-1.5:1.5)")
+    bs.add_argument("--grid", default="201x201", metavar="NXxNY", help="pixels (201x201)")
+    bs.add_argument("--at", metavar="x1,...,x6", help="the other components (default: static equilibrium)")
+    bs.add_argument("--samples", type=int, default=32, metavar="K", help="census states that find the attractors (32)")
+    bs.add_argument("--workers", type=int, metavar="N", help="local processes (default: all cores)")
+    bs.add_argument("--out", default="results/basins.nc", metavar="PATH",
+                    help="dataset, .nc or .zarr (results/basins.nc)")
+    bs.add_argument("--plot", default="figures/basins.png", metavar="FILE", help="figure (figures/basins.png)")
+    bs.add_argument("--overwrite", action="store_true", help="replace an existing --out dataset")
+    bs.set_defaults(run=_cmd_basins)
 
     pl = sub.add_parser("plot", help="figures of a map store")
     pl.add_argument("store", help="Zarr store written by geardyn map")
@@ -252,6 +275,8 @@ def _cmd_point(args) -> int:
     if args.period is not None and args.period < 1:
         raise GeardynError(f"--period must be >= 1, got {args.period}")
     guess = _parse_state(args.guess, models.of(params).dimension) if args.guess else None
+    if args.all:
+        return _point_census(args, params, guess)
     options = AttractorOptions(**_given(args, max_period="max_period", max_transient="max_transient",
                                         window="window"))
     replaces = figure_file("--plot", args.plot) if args.plot else False
@@ -271,6 +296,23 @@ def _cmd_point(args) -> int:
         print(point_table(params, att) + (f"\n{physical.physical_table(phys)}" if phys else ""))
     if args.plot:   # on stderr with --json, so that stdout stays one JSON object
         print(_written(args.plot, replaces), file=sys.stderr if args.json else sys.stdout)
+    return 0
+
+
+def _point_census(args, params, guess) -> int:
+    from geardyn.census import CensusOptions, census
+    from geardyn.census_report import census_record, census_table
+
+    if args.period is not None or args.plot:
+        raise GeardynError("--all finds every attractor: it takes neither --period nor --plot "
+                           "(geardyn basins draws them)")
+    if args.samples < 1:
+        raise GeardynError(f"--samples must be >= 1, got {args.samples}")
+    options = CensusOptions(samples=args.samples, search=dataclasses.replace(
+        CensusOptions().search, **_given(args, max_period="max_period",
+                                         max_transient="max_transient", window="window")))
+    c = census(params, () if guess is None else (guess,), options)
+    print(json.dumps(census_record(c, point_record)) if args.json else census_table(c))
     return 0
 
 
@@ -398,7 +440,8 @@ def _cmd_map(args) -> int:
     settings = _map_settings(args)
     curves = _load_curves(args.curves)   # a bad file is refused before the map is computed
     if not args.no_plot:
-        figure_dir("--figures", args.figures, _map_figure_names(settings["sweep"], args.format))
+        figure_dir("--figures", args.figures, _map_figure_names(settings["sweep"], args.format,
+                                                                settings["options"].census > 0))
     # --resume on a store that does not exist yet simply starts it
     ds = compute_map(**settings, store=args.out, resume=args.resume and Path(args.out).exists(),
                      overwrite=args.overwrite, workers=args.workers, scheduler=args.scheduler)
@@ -422,7 +465,8 @@ def _map_settings(args) -> dict:
     params = params_from_args(args, ranges, base=stored["params"] if stored else None)
     axes = mapaxes.typed_axes(args, ranges)    # {"omega": x Axis, "b": y Axis} of the axes typed
     typed = {**_given(args, method="method", sweep="sweep"), **axes}
-    options = _given(args, max_period="max_period", max_transient="max_transient", window="window")
+    options = _given(args, max_period="max_period", max_transient="max_transient", window="window",
+                     census="census", max_attractors="max_attractors")
     if stored:
         return {**stored, **typed, "params": params,
                 "options": dataclasses.replace(stored["options"], **options)}
@@ -431,9 +475,11 @@ def _map_settings(args) -> dict:
     return {**defaults, **typed, "params": params, "options": MapOptions(**options)}
 
 
-def _map_figure_names(sweep: str, fmt: str) -> list[str]:
+def _map_figure_names(sweep: str, fmt: str, census: bool = False) -> list[str]:
     suffixes = ("_up", "_down") if sweep == "both" else ("",)
-    return [f"{v}{s}.{fmt}" for s in suffixes for v in ("ip", "dc1", "dc2", "dlc", "rms")]
+    names = ("ip", "dc1", "dc2", "dlc", "rms") + (("n_attractors", "worst_impact", "worst_dlc")
+                                                   if census else ())
+    return [f"{v}{s}.{fmt}" for s in suffixes for v in names]
 
 
 def _map_figures(ds, args, curves=None) -> None:
@@ -460,12 +506,41 @@ def map_summary(ds, store) -> str:
             f"  unresolved points: {unresolved} ({_share(unresolved, total)})")
 
 
+def _cmd_basins(args) -> int:
+    from geardyn.basins import (BASIN_OPTIONS, basin_portrait, portrait_dataset, save_portrait,
+                                slice_from_text)
+
+    params = params_from_args(args)
+    sl = slice_from_text(args.plane, args.range, args.grid, args.at)
+    out = Path(args.out)   # refuse bad outputs before the work, not after
+    if out.suffix not in (".nc", ".zarr"):
+        raise GeardynError(f"--out: use a .nc or .zarr path, got {args.out!r}")
+    if out.exists() and not args.overwrite:
+        raise GeardynError(f"--out: {args.out!r} exists; add --overwrite to replace it")
+    writable_dir("--out", out.parent)
+    replaces = figure_file("--plot", args.plot)
+    if args.samples < 1:
+        raise GeardynError(f"--samples must be >= 1, got {args.samples}")
+    pt = basin_portrait(params, sl, dataclasses.replace(BASIN_OPTIONS, samples=args.samples),
+                        workers=args.workers)
+    save_portrait(pt, args.out)
+    from geardyn.plotting_census import basins_figure
+    basins_figure(portrait_dataset(pt), args.plot)
+    print(_written(args.plot, replaces))
+    parts = ", ".join(f"{a.label} {100 * f:.1f}%" for a, f in zip(pt.attractors, pt.fractions()))
+    print(f"geardyn basins   b = {params.b:g}   Omega = {params.omega:g}   {sl.grid[0]} x {sl.grid[1]} "
+          f"states: {parts}; not identified {int((pt.labels < 0).sum())}\n"
+          f"  dataset written to {args.out}")
+    return 0
+
+
 def _cmd_plot(args) -> int:
     from geardyn.maps import load_map
 
     curves = _load_curves(args.curves)
     ds = load_map(args.store)
-    figure_dir("--figures", args.figures, _map_figure_names(ds.attrs.get("sweep", "up"), args.format))
+    figure_dir("--figures", args.figures, _map_figure_names(ds.attrs.get("sweep", "up"), args.format,
+                                                            "n_attractors" in ds))
     _map_figures(ds, args, curves)
     return 0
 

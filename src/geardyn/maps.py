@@ -118,7 +118,11 @@ def _line_task(params: dict, b: float, omegas: np.ndarray, direction: str, metho
         {k: v for k, v in params.items() if k not in (*names, "model")})
     order = omegas if direction == "up" else omegas[::-1]
     line = [base.replace(**{names[0]: float(b), names[1]: float(w)}) for w in order]
-    out = METHODS[method](line, MapOptions(**options))
+    opts = MapOptions(**options)
+    out = METHODS[method](line, opts)
+    if opts.census:
+        from geardyn.census_line import census_line
+        out.update(census_line(line, opts, opts.census, opts.max_attractors))
     if direction == "down":
         out = {k: v[::-1] for k, v in out.items()}
     return out
@@ -152,6 +156,10 @@ def _empty_dataset(omega, b, sweeps, attrs):
         ds[name].attrs.update(long_name=_LONG_NAMES.get(name, f"parameter {name}"), units="1")
     ds["status"].attrs.update(flag_attrs(_LONG_NAMES["status"]))
     ds["impact"].attrs.update(_IMPACT_FLAGS)
+    options = json.loads(attrs["options"])
+    if options.get("census"):   # a census map: the attractor dimension (census_line)
+        from geardyn.census_line import store_variables
+        ds = ds.assign(store_variables(shape, options["max_attractors"], dims))
     return ds
 
 
@@ -274,9 +282,7 @@ def _open_or_create(store: Path, omega, b, sweeps, attrs, resume: bool, overwrit
     if ours:
         shutil.rmtree(store)
     ds = _empty_dataset(omega, b, sweeps, attrs)
-    encoding = {v: {"chunks": (1, 1, omega.count)} for v in FIELDS}
-    for f in VECTOR_FIELDS:
-        encoding[f] = {"chunks": (1, 1, omega.count, ds.sizes["component"])}
+    encoding = {v: {"chunks": (1, 1, omega.count) + ds[v].shape[3:]} for v in _line_vars(ds)}
     encoding["done"] = {"chunks": (1, 1)}
     # Zarr format 2: fixed-width strings (motion, label, status) have a
     # specification there, so other Zarr readers can open the store. The
@@ -284,6 +290,11 @@ def _open_or_create(store: Path, omega, b, sweeps, attrs, resume: bool, overwrit
     # metadata, so it stays valid through every write, a kill and a resume.
     ds.to_zarr(store, mode="w", encoding=encoding, consolidated=True, zarr_format=2)
     return ds
+
+
+def _line_vars(ds) -> list[str]:
+    """The variables a line writes: FIELDS, and the census variables of a census map."""
+    return [v for v in ds.data_vars if v != "done"]
 
 
 def _write_line(store: Path, k: int, j: int, line: dict, omega_count: int,
@@ -294,6 +305,9 @@ def _write_line(store: Path, k: int, j: int, line: dict, omega_count: int,
     part = xr.Dataset({f: (dims + ((VECTOR_FIELDS[f],) if f in VECTOR_FIELDS else ()),
                            np.asarray(line[f], dtype=dtype)[None, None, :])
                        for f, (dtype, _) in FIELDS.items()})
+    for f, v in line.items():   # the census variables of a census map
+        if f not in FIELDS:
+            part[f] = (dims + (("attractor",) if np.ndim(v) == 2 else ()), np.asarray(v)[None, None])
     part.to_zarr(store, region=region, consolidated=False)
     # the flag last: a line killed half-written is computed again on resume
     flag = xr.Dataset({"done": (dims[:2], np.ones((1, 1), dtype=bool))})
@@ -365,8 +379,8 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
     if store is not None:
         return _typed_flags(xr.open_zarr(store).load())
     for (k, j), line in results.items():
-        for f in FIELDS:
-            ds[f].values[k, j] = line[f]
+        for f, v in line.items():
+            ds[f].values[k, j] = v
         ds["done"].values[k, j] = True
     return ds
 

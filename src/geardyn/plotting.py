@@ -491,6 +491,9 @@ def map_figures(ds, outdir, fmt: str = "png", curves=None) -> list[Path]:
         for var in FIELDS:
             written.append(_save(_overlay(draw_field_map(part, var, title_sweep), curves, part),
                                  outdir / f"{var}{suffix}.{fmt}"))
+    if "n_attractors" in ds:   # a census map (geardyn map --census K)
+        from geardyn.plotting_census import census_figures
+        written += census_figures(ds, outdir, fmt)
     return written
 
 

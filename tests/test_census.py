@@ -1,0 +1,129 @@
+"""Every attractor at a point: slow transients, census, basin fractions."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from geardyn import census as census_mod
+from geardyn.attractor import PERIODIC, find_attractor, static_equilibrium
+from geardyn.census import FAILED, CensusOptions, census, initial_box
+from geardyn.integrate import flow
+from geardyn.params import GearParams
+from geardyn.shooting import shoot
+from geardyn.sweep import MapOptions
+
+#: The state the default map's up-sweep at b = 0.025 hands to Omega = 1.5 (next to an unstable P2).
+SWEEP_STATE = [-0.07733317, -0.14280411, 0.07733317, 0.14280411, 0.40844179, -0.53994527]
+
+
+@pytest.mark.parametrize("x0, max_transient", [(None, 600), (SWEEP_STATE, 600), (SWEEP_STATE, 200)],
+                         ids=["equilibrium", "sweep-state", "sweep-short-search"])
+def test_a_slow_transient_to_a_stable_p2_is_not_called_quasi_periodic(x0, max_transient):
+    """Issue 10 item 4: at b = 0.025, Omega = 1.5 the map's search (600 periods) ends before
+    the trajectory settles on a P2 with max|mu| 0.966: from the equilibrium it approaches it
+    slowly, from the sweep's state it first spirals away from an unstable P2. Both looked 2/QP,
+    also with the short search (200 periods) that the sweep tries after a non-periodic point."""
+    p = GearParams(b=0.025, omega=1.5)
+    options = dataclasses.replace(MapOptions().attractor_options(), max_transient=max_transient)
+    att = find_attractor(p, x0, options=options)
+    assert att.kind == PERIODIC and att.period == 2 and att.label == "2/2"
+    assert abs(att.floquet.max_modulus - 0.966) < 1e-3
+    m = att.metrics
+    assert np.allclose([m.dc1, m.dc2, m.dlc], [0.072, 0.353, 5.68], atol=[1e-3, 1e-3, 1e-2])
+    # plain integration, no Newton: 4000 periods from the static equilibrium end on that orbit
+    start = static_equilibrium(p) if x0 is None else x0
+    end = flow(p, start, 4000).raise_on_failure().end
+    orbit = flow(p, att.state, 2).strobe[:2]
+    assert np.min(np.max(np.abs(orbit - end), axis=1)) < 1e-6
+
+
+# -- census at a point ------------------------------------------------------------------------
+
+
+
+def _on_orbit(p, att, x, periods):
+    """Distance from the end of a plain integration of ``periods`` from x to the orbit."""
+    end = flow(p, x, periods).raise_on_failure().end
+    return np.min(np.max(np.abs(att.strobe - end), axis=1))
+
+
+@pytest.fixture(scope="module")
+def coexisting():
+    """b = 0.2, Omega = 1.36: a single-sided and a double-sided P2 coexist."""
+    p = GearParams(b=0.2, omega=1.36)
+    return p, census(p, options=CensusOptions(samples=16))
+
+
+def test_census_finds_both_coexisting_p2_orbits_as_shooting_does(coexisting):
+    p, c = coexisting
+    assert sorted(a.label for a in c.attractors) == ["1/2", "2/2"]
+    for i, m in enumerate(c.members):
+        att = m.attractor
+        shot = shoot(p, att.state + 1e-3, 2)           # Newton from a perturbed state
+        assert shot.success and shot.floquet.stable
+        assert np.max(np.abs(shot.state - att.state)) < 1e-8
+        # a start counted for it really goes there (plain integration, no proximity shortcut)
+        first = int(np.flatnonzero(c.reached == i)[-1])
+        assert _on_orbit(p, att, c.starts[first], 1500) < 1e-6
+    assert c.failed == 0
+    f = np.array([m.basin_fraction for m in c.members])
+    se = np.array([m.basin_stderr for m in c.members])
+    assert np.all(f > 0) and abs(f.sum() - 1) <= max(np.sqrt(np.sum(se ** 2)), 1e-12)
+
+
+def test_census_inside_the_p1_p2_hysteresis_window():
+    """b = 0.1: `geardyn diagram` reports the P2 fold at Omega 1.3292 and the P1 fold at 1.3434;
+    between them the stable P1 and P2 coexist."""
+    p = GearParams(b=0.1, omega=1.335)
+    c = census(p, options=CensusOptions(samples=16))
+    assert sorted((a.period, a.label) for a in c.attractors) == [(1, "0/1"), (2, "2/2")]
+    for att in c.attractors:
+        shot = shoot(p, att.state + 1e-3, att.period)
+        assert shot.floquet.stable and np.max(np.abs(shot.state - att.state)) < 1e-8
+    assert sum(m.hits for m in c.members) == 16
+
+
+def test_every_sample_reaches_the_single_attractor():
+    p = GearParams(b=0.1, omega=1.0)
+    c = census(p, options=CensusOptions(samples=16))
+    (m,) = c.members
+    assert m.attractor.label == "0/1" and m.hits == 16 and m.basin_fraction == 1.0
+    assert max(_on_orbit(p, m.attractor, x, 600) for x in c.starts[[1, 8, -1]]) < 1e-6
+
+
+def test_proximity_mapping_matches_full_identification_and_saves_searches(coexisting, monkeypatch):
+    """Without the proximity shortcut every start is identified by a full search; the basin
+    counts must be the same within the sampling error, with far fewer searches."""
+    p, fast = coexisting
+    calls = []
+    real = census_mod.find_attractor
+    monkeypatch.setattr(census_mod, "find_attractor", lambda *a, **k: calls.append(1) or real(*a, **k))
+    slow = census(p, options=CensusOptions(samples=16, proximity=False))
+    assert len(calls) == len(slow.starts)
+    by_label = {m.attractor.label: m for m in slow.members}
+    for m in fast.members:
+        ref = by_label[m.attractor.label]
+        assert abs(m.basin_fraction - ref.basin_fraction) <= 2 * max(ref.basin_stderr, 1 / 16)
+    calls.clear()
+    census(p, options=CensusOptions(samples=16))
+    assert len(calls) <= 4
+
+
+def test_census_repeats_and_the_box_is_as_large_as_the_issue_asks():
+    p = GearParams(b=0.1, omega=1.0)
+    lo, hi = initial_box(p)
+    assert lo[4] <= -1 and hi[4] >= 1.5 and lo[5] <= -1 and hi[5] >= 1
+    a = census(p, options=CensusOptions(samples=8, seed=3))
+    b = census(p, options=CensusOptions(samples=8, seed=3))
+    assert np.array_equal(a.starts, b.starts) and np.array_equal(a.reached, b.reached)
+    assert not np.array_equal(a.starts, census(p, options=CensusOptions(samples=8, seed=4)).starts)
+    assert np.all((a.starts[1:] >= lo) & (a.starts[1:] <= hi)) and FAILED not in a.reached
+
+
+@pytest.mark.parametrize("kw", [dict(samples=0), dict(seed=-1), dict(capture_tol=0.0),
+                                dict(confirm=9, probe=5), dict(max_attractors=0)])
+def test_bad_census_options_are_refused(kw):
+    from geardyn.errors import GeardynError
+    with pytest.raises(GeardynError):
+        CensusOptions(**kw)
