@@ -262,20 +262,24 @@ def test_spawned_workers_give_the_same_map():
 
 def test_workers_fork_before_the_progress_bar_starts_a_thread():
     # in a fresh interpreter (this one has threads of earlier tests): with a progress
-    # bar shown, the workers still fork from a process that runs no other thread
+    # bar shown, the workers still fork from a process that runs no other thread, and
+    # so does a second map after it (a bar leaves no monitor thread behind); a script
+    # without a __main__ guard (this one) would break under spawn
     code = """if True:
         import multiprocessing, threading
-        import geardyn.maps as maps
+        import geardyn.executors as executors
+        from geardyn.maps import compute_map
         seen, real = [], multiprocessing.get_context
         def spy(method=None):
             seen.append((method, threading.active_count()))
             return real(method)
-        maps.multiprocessing.get_context = spy
-        ds = maps.compute_map(omega=(1.4, 1.5, 3), b=(0.1, 0.2, 2), workers=2, progress=True)
+        executors.multiprocessing.get_context = spy
+        for _ in range(2):
+            ds = compute_map(omega=(1.4, 1.5, 3), b=(0.1, 0.2, 2), workers=2, progress=True)
         print(seen, bool(ds["done"].values.all()))
         """
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
-    assert r.stdout.strip() == "[('fork', 1)] True", r.stdout + r.stderr
+    assert r.stdout.strip() == "[('fork', 1), ('fork', 1)] True", r.stdout + r.stderr
     assert "map cpnf" in r.stderr                     # the bar was shown
 
 

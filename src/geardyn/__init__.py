@@ -21,14 +21,21 @@ Which module owns what (each calls only the ones above it):
 ``basins``       basin portraits of a 2-D slice of initial states
 ``census_line``  a census map line: every attractor followed, worst cases (figures of
                  both in ``plotting_census``)
+``executors``    local process pools (start method chosen, not defaulted), progress bars
 ``maps``         `compute_map`: lines as tasks (processes, Dask), Zarr store
+``curves``       two-parameter curves of PD, SN, NS and grazing points (``curves_check``:
+                 do the curves explain a map's boundaries)
 ``results``      diagrams as xarray Datasets, NetCDF / CSV
 ``units``        values with units (pint) -> SI numbers, refused naming the key
 ``geometry``     base radius, disc mass and inertia, ISO 6336-1 mesh stiffness
 ``gearpair``     `GearPair` in SI units -> `GearParams` and `Scales`, and back
 ``gearfile``     the [pinion] [gear] [mesh] [load] [scale] file -> `GearPair`
 ``summary``      a map in sentences: impact ranges and worst DLC along each axis
-``plotting``     figures (matplotlib; never imported by the numerics)
+``plotting``     figures (matplotlib; never imported by the numerics; curves drawn by
+                 ``plotting_curves``)
+``outputs``      output paths checked before any work (writable, ours to replace)
+``mapaxes``      the map's two axes from the command line (any two parameters)
+``explore``      ``geardyn explore``: the map as a Panel page, orbits on a click
 ``physical``     the ``geardyn`` command's physical units: --gear, convert, summary
 ``cli``          the ``geardyn`` command
 ================ ============================================================

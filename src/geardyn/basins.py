@@ -28,7 +28,6 @@ from __future__ import annotations
 import json
 import math
 import os
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -36,6 +35,7 @@ import numpy as np
 
 from geardyn.attractor import static_equilibrium
 from geardyn.census import FAILED, SETTLE_TOL, CensusOptions, Known, census, classify
+from geardyn.executors import process_pool
 from geardyn.errors import GeardynError
 from geardyn.integrate import Tolerances
 from geardyn.params import GearParams
@@ -145,7 +145,7 @@ def basin_portrait(params: GearParams, sl: BasinSlice = BasinSlice(),
     if n == 1:
         results = [_row_task(*args, j, known, options, tol) for j in rows]
     else:
-        with ProcessPoolExecutor(max_workers=n) as pool:
+        with process_pool(n) as pool:
             results = list(pool.map(_row_task, *zip(*[(*args, j, known, options, tol)
                                                       for j in rows])))
     labels = np.empty((len(rows), int(sl.grid[0])), dtype=np.int64)

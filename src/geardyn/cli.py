@@ -383,7 +383,7 @@ def point_table(params: GearParams, att) -> str:
 
 
 def _cmd_diagram(args) -> int:
-    from tqdm import tqdm
+    from geardyn.executors import ProgressBar as tqdm
 
     from geardyn.continuation import ContinuationOptions
     from geardyn.diagram import brute_force, continue_orbits

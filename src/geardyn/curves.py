@@ -800,8 +800,8 @@ def find_curves(params: GearParams, names: tuple[str, str], box, *, seeds: int =
     if workers == 1:
         results = [_line_seeds(*t) for t in tasks]
     else:
-        from concurrent.futures import ProcessPoolExecutor
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        from geardyn.executors import process_pool
+        with process_pool(workers) as pool:
             results = list(pool.map(_line_seeds, *zip(*tasks)))
     found: list[tuple[Curve, CurveProblem]] = []
     notes = [note for _, note in results if note]

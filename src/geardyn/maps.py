@@ -30,6 +30,7 @@ import numpy as np
 
 from geardyn import __version__, models
 from geardyn.errors import GeardynError
+from geardyn.executors import ProgressBar, process_pool
 from geardyn.params import HARMONIC_FIELDS, GearParams
 from geardyn.status import flag_attrs
 from geardyn.sweep import FIELDS, VECTOR_FIELDS, MapOptions, brute_line, cpnf_line
@@ -399,7 +400,6 @@ def _check_axes(x: Axis, y: Axis, params_class=GearParams) -> None:
 def _collect(todo, task, workers, client, start_method, store, omega_count, desc, progress,
              dims=("sweep", "b", "omega")):
     """Run the lines; write each to the store as it finishes (else return them by (k, j))."""
-    from tqdm import tqdm
 
     results, written = {}, 0
     kill_after = _test_kill_hook()
@@ -408,7 +408,7 @@ def _collect(todo, task, workers, client, start_method, store, omega_count, desc
         with stop, _lines(todo, task, workers, client, start_method) as lines:
             # the bar after the pool: tqdm's monitor thread must not run when workers fork;
             # progress=None: a bar on a terminal only
-            with tqdm(total=len(todo), unit="line", desc=desc,
+            with ProgressBar(total=len(todo), unit="line", desc=desc,
                       disable=None if progress is None else not progress) as bar:
                 for (k, j), line in lines:
                     if store is None:
@@ -499,16 +499,6 @@ def _connect(scheduler: str):
         client.close()
 
 
-def _start_method(requested: str | None) -> str:
-    """fork where it exists and this process runs no other thread (forking a threaded
-    process can deadlock the child); otherwise spawn, which works everywhere."""
-    if requested is not None:
-        return requested
-    if "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1:
-        return "fork"
-    return "spawn"
-
-
 def _worker_init():
     # Ctrl-C reaches the whole process group: the parent handles it and stops the
     # workers, which must not print tracebacks of their own. A forked worker
@@ -536,9 +526,7 @@ def _lines(todo, task, workers, client, start_method):
     if n == 1 or len(todo) <= 1:
         yield (((k, j), _line_task(*task(k, j))) for k, j in todo)
         return
-    context = multiprocessing.get_context(_start_method(start_method))
-    pool = ProcessPoolExecutor(max_workers=min(n, len(todo)), mp_context=context,
-                               initializer=_worker_init)
+    pool = process_pool(min(n, len(todo)), start_method, initializer=_worker_init)
     try:
         futures = {pool.submit(_line_task, *task(k, j)): (k, j) for k, j in todo}
         yield ((futures[f], f.result()) for f in as_completed(futures))
