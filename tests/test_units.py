@@ -23,7 +23,7 @@ PAIR = Path(__file__).parents[1] / "examples" / "pair.toml"
 
 
 def article_pair() -> GearPair:
-    """A pair built by hand from the table of docs/physical.md to give MODEL.md's defaults.
+    """A pair built by hand from the table of docs/physical.md to give the model's defaults (docs/model.md).
 
     r1 = r2 = 1 m, I1 = I2 = 2 kg m^2: m_e = 1 kg; k_m = 1 N/m: w_n = 1 rad/s; L = 1 m.
     m1 = m2 = 4 kg: k13 = k23 = 0.25; k_b = 1.25 m1 w_n^2 = 5; c_b = 2 z11 m1 w_n = 0.16;
