@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -254,17 +253,9 @@ class GearPair:
     @classmethod
     def from_toml(cls, path: str | Path) -> GearPair:
         """Read a gear-pair file (docs/physical.md); mistakes name the key and the value."""
-        path = Path(path)
-        try:
-            with path.open("rb") as fh:
-                data = tomllib.load(fh)
-        except FileNotFoundError:
-            raise ParameterError(f"--gear: no such file {str(path)!r}") from None
-        except OSError as exc:   # a directory, no permission
-            raise ParameterError(f"--gear {str(path)!r}: cannot read it ({exc.strerror})") from None
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-            raise ParameterError(f"--gear: {str(path)!r} is not valid TOML ({exc})") from None
         from geardyn.gearfile import pair_from_mapping
+        from geardyn.params import read_toml
+        data = read_toml(path, "--gear")
         return pair_from_mapping(data)
 
 

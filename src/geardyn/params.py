@@ -142,17 +142,8 @@ class GearParams:
         ``[params]``, or a key beside the ``[params]`` table is an error that
         names it (a misspelt key would otherwise leave its default in force).
         """
-        path = Path(path)
         where = f"--params {str(path)!r}"
-        try:
-            with path.open("rb") as fh:
-                data = tomllib.load(fh)
-        except FileNotFoundError:
-            raise ParameterError(f"--params: no such file {str(path)!r}") from None
-        except OSError as exc:   # a directory, no permission
-            raise ParameterError(f"{where}: cannot read it ({exc.strerror})") from None
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-            raise ParameterError(f"{where} is not valid TOML ({exc})") from None
+        data = read_toml(path, "--params")
         if "params" in data:
             others = [k for k in data if k != "params"]
             if not isinstance(data["params"], dict):
@@ -208,6 +199,21 @@ def check_fields(params, non_negative) -> None:
         raise ParameterError(
             f"alpha: sum of |alpha_j| must be < 1 so the mesh stiffness stays positive, "
             f"got alpha={params.alpha!r}")
+
+
+def read_toml(path: str | Path, option: str) -> dict:
+    """The TOML file given with ``option``; a missing, unreadable or malformed file is a
+    `ParameterError` that names the option and the file."""
+    path = Path(path)
+    try:
+        with path.open("rb") as fh:
+            return tomllib.load(fh)
+    except FileNotFoundError:
+        raise ParameterError(f"{option}: no such file {str(path)!r}") from None
+    except OSError as exc:   # a directory, no permission
+        raise ParameterError(f"{option} {str(path)!r}: cannot read it ({exc.strerror})") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ParameterError(f"{option} {str(path)!r} is not valid TOML ({exc})") from None
 
 
 def _as_float(name: str, value) -> float:
