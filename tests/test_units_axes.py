@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from geardyn.attractor import find_attractor
+from geardyn.cli import main
 from geardyn.errors import GeardynError
 from geardyn.maps import Axis, compute_map
 from geardyn.params import GearParams
@@ -58,3 +59,15 @@ def test_an_axis_of_one_value_makes_a_one_line_map(tmp_path):
     assert (tmp_path / "fig" / "ip.png").exists()
     with pytest.raises(GeardynError, match="need START < STOP"):
         Axis("b", 0.1, 0.1, 2)        # one value needs COUNT 1
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["--y", "bogus=0.1:0.3:3"], "--y: 'bogus' is not a scalar parameter of the model"),
+    (["--x", "alpha=0:0.3:3"], "--x: 'alpha' is not a scalar parameter of the model"),
+    (["--model", "sdof", "--y", "k11=1:2:3"], "--y: 'k11' is not a scalar parameter of the model"),
+])
+def test_an_axis_that_is_no_parameter_is_named_on_the_command_line(argv, fragment, tmp_path, capsys):
+    assert main(["map", *argv, "--out", str(tmp_path / "m.zarr"), "--no-plot"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("geardyn: error: ") and fragment in err[0]
+    assert not (tmp_path / "m.zarr").exists()

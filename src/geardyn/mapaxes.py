@@ -84,6 +84,10 @@ def prepare_map(args) -> None:
                 raise GeardynError(f"{origin[key]}: the physical axis {name} needs --gear FILE")
             where = origin[key] if origin[key] != f"--{key}" else f"--{key} {name}"
             name, grid = PHYSICAL[name][0], _to_dimensionless(where, name, grid, pair)
+        known = scalar_parameters(args)
+        if name not in known:
+            raise GeardynError(f"{origin[key]}: {name!r} is not a scalar parameter of the model "
+                               f"(one of {', '.join(known + sorted(PHYSICAL))})")
         setattr(args, name, grid)
         axes.append(name)
     if axes[0] == axes[1]:
@@ -92,6 +96,16 @@ def prepare_map(args) -> None:
         if name not in axes and default is not None and getattr(args, name, None) == default:
             setattr(args, name, None)
     args.map_axes = tuple(axes)
+
+
+def scalar_parameters(args) -> list[str]:
+    """The scalar parameters of ``--model``: the names a map axis can take."""
+    import dataclasses
+
+    from geardyn import models
+    from geardyn.params import HARMONIC_FIELDS
+    cls = models.get(getattr(args, "model", "gear6")).params_class
+    return [f.name for f in dataclasses.fields(cls) if f.name != "_array" and f.name not in HARMONIC_FIELDS]
 
 
 def typed_axes(args, ranges: dict) -> dict:
