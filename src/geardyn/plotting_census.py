@@ -7,12 +7,16 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.colors import BoundaryNorm, ListedColormap
-from matplotlib.patches import Patch
+from matplotlib.lines import Line2D
 
 from geardyn.plotting import OMEGA, _save, _styled
 
 _BASIN_COLOURS = ("#4c72b0", "#dd8452", "#55a868", "#c44e52", "#8172b3", "#937860", "#da8bc3",
                   "#8c8c8c", "#ccb974", "#64b5cd")
+
+
+#: Markers of the attractors' section points, one per attractor.
+_SECTION_MARKERS = "osD^vP*X"
 
 
 @_styled
@@ -30,16 +34,19 @@ def draw_basins(ds):
                       cmap=ListedColormap(colours), norm=BoundaryNorm(np.arange(n + 1) - 0.5, n))
     handles = []
     for i in range(n):
+        # each attractor's section points: a marker of its own, filled with its basin's colour
         sec = ds["att_section"].values[i]
         periodic = bool(ds["att_period"].values[i])
-        ax.plot(sec[:, iu], sec[:, iv], "o" if periodic else ".", ms=6 if periodic else 1.5,
-                mfc="white", mec="k", mew=1.2)
-        handles.append(Patch(color=colours[i], label=f"{ds['att_label'].values[i]}   "
-                             f"{100 * ds['att_fraction'].values[i]:.1f}% of the slice"))
-    ax.legend(handles=handles, title="attractor reached", loc="upper left",
+        marker = _SECTION_MARKERS[i % len(_SECTION_MARKERS)] if periodic else "."
+        ax.plot(sec[:, iu], sec[:, iv], marker, ls="none", ms=7 if periodic else 2.5,
+                mfc=colours[i], mec="k", mew=1.0)
+        handles.append(Line2D([], [], marker=marker, ls="none", ms=9, mfc=colours[i], mec="k",
+                              label=f"{ds['att_label'].values[i]}   "
+                                    f"{100 * ds['att_fraction'].values[i]:.1f}% of the slice"))
+    ax.legend(handles=handles, title="attractor reached (its section points)", loc="upper left",
               bbox_to_anchor=(1.01, 1.0), frameon=False)
     ax.set(xlabel=f"initial ${cu[0]}_{cu[1:]}$", ylabel=f"initial ${cv[0]}_{cv[1:]}$",
-           title="basins of attraction (section points of each attractor: circles)")
+           title="basins of attraction and the attractors' section points")
     return fig
 
 
