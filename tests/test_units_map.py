@@ -196,7 +196,7 @@ def test_dimensionless_y_axis_from_the_command_line(tmp_path):
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["map", "--y", "alpha=0:0.3:3"], "map axis 'alpha': not a scalar parameter"),
+    (["map", "--y", "alpha=0:0.3:3"], "--y: 'alpha' is not a scalar parameter"),
     (["map", "--y", "torque=1:2Nm:3"], "--y: the physical axis torque needs --gear FILE"),
     (["map", "--gear", "PAIR", "--speed-rpm", "1:2:3", "--x", "omega=1:2:3"], "--speed-rpm and --x both set"),
     (["map", "--x", "omega1:2:3"], "--x: expected NAME=START:STOP:COUNT, got 'omega1:2:3'"),
