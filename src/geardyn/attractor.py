@@ -119,6 +119,24 @@ def detect_period(strobe: np.ndarray, max_period: int, tol: float) -> int | None
     return None
 
 
+def simulate(params: GearParams, x0, transient: int, window: int, max_period: int,
+             tol: Tolerances = DEFAULT_TOL):
+    """Plain simulation at one point, the brute-force picture: ``transient`` periods from ``x0``,
+    then a ``window`` of periods with statistics, its period read off the section points.
+
+    Returns (window flow, period or None when none <= ``max_period`` repeats); a failed
+    integration is returned as its flow (check ``success``), with no period.
+    """
+    fl = flow(params, x0, transient, tol=tol)
+    if not fl.success:
+        return fl, None
+    win = flow(params, fl.end, window, stats=True, tol=tol)
+    if not win.success:
+        return win, None
+    scale = 1.0 + float(np.max(np.abs(win.end)))
+    return win, detect_period(win.strobe, max_period, 1e-6 * scale)
+
+
 def minimal_period(orbit_strobe: np.ndarray, tol: float = 1e-7) -> int:
     """Least d dividing n = len(orbit_strobe) - 1 with x_d = x_0 (the true period of an n-cycle)."""
     n = len(orbit_strobe) - 1

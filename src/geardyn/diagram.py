@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from geardyn import models
-from geardyn.attractor import PERIODIC, detect_period, find_attractor, static_equilibrium
+from geardyn.attractor import PERIODIC, find_attractor, simulate, static_equilibrium
 from geardyn.bifurcations import Bifurcation, BranchPoint, changes, locate, locate_bifurcation, point
 from geardyn.continuation import ContinuationOptions, OrbitProblem, pseudo_arclength
 from geardyn.errors import ConvergenceError, GeardynError
@@ -238,18 +238,13 @@ def brute_force(params: GearParams, name: str, values, *, x0=None, transient: in
     dc1, dc2, dlc, rms = (np.full(m, np.nan) for _ in range(4))
     for i, v in enumerate(values):
         p = params.replace(**{name: float(v)})
-        fl = flow(p, x, transient, tol=tol)
-        if not fl.success:   # restart from rest; the point stays NaN
-            x = static_equilibrium(p)
-            continue
-        fr = flow(p, fl.end, record, stats=True, tol=tol)
-        if not fr.success:
+        fr, n = simulate(p, x, transient, record, max_period, tol)
+        if not fr.success:   # restart from rest; the point stays NaN
             x = static_equilibrium(p)
             continue
         x = fr.end
         sec[i] = fr.strobe[1:, models.of(p).contact_component]
-        scale = 1.0 + float(np.max(np.abs(fr.strobe[-1])))
-        per[i] = detect_period(fr.strobe, max_period, 1e-6 * scale) or 0
+        per[i] = n or 0
         met = metrics_from_stats(p, fr.stats)
         imp[i], dc1[i], dc2[i], dlc[i], rms[i] = met.impact, met.dc1, met.dc2, met.dlc, met.rms
         if progress is not None:

@@ -40,15 +40,15 @@ from geardyn.attractor import (
     AttractorOptions,
     at_minimal_period,
     classify_non_periodic,
-    detect_period,
     find_attractor,
     lyapunov_exponent,
     periodic_attractor,
+    simulate,
     static_equilibrium,
 )
 from geardyn.bifurcations import critical_eigenvector
 from geardyn.errors import GeardynError
-from geardyn.integrate import DEFAULT_TOL, flow
+from geardyn.integrate import DEFAULT_TOL
 from geardyn.metrics import label, metrics_from_stats
 from geardyn.params import GearParams
 from geardyn.shooting import ShootingOptions, shoot
@@ -209,16 +209,13 @@ def brute_line(line_params: list[GearParams], options: MapOptions = MapOptions()
     out = _Line(m, models.of(line_params[0]).dimension)
     x = static_equilibrium(line_params[0]) if x0 is None else np.asarray(x0, float)
     for i, p in enumerate(line_params):
-        fl = flow(p, x, options.brute_transient)
-        win = flow(p, fl.end, options.window, stats=True) if fl.success else fl
+        win, n = simulate(p, x, options.brute_transient, options.window, options.max_period)
         if not win.success:
             out.fail(i, win.status, f"failed: integration: {win.message}")
             x = static_equilibrium(p)
             continue
         x = out.state[i] = win.end
         met = metrics_from_stats(p, win.stats)
-        scale = 1.0 + float(np.max(np.abs(x)))
-        n = detect_period(win.strobe, options.max_period, 1e-6 * scale)
         out.impact[i] = met.impact
         out.dc1[i], out.dc2[i], out.dlc[i], out.rms[i] = met.dc1, met.dc2, met.dlc, met.rms
         if n is not None:
