@@ -5,8 +5,9 @@ derivatives G_x = M - I (monodromy) and G_lam = dP^n/dlam (an extra
 sensitivity column of the kernel for b and omega, where the change of the
 period T = 2 pi / Omega is included; a central difference of the flow for
 other parameters). PALC: predict along the unit tangent of the branch in
-(x, lam), correct by Newton on [G; t . (u - u_pred)] = 0, adapt the step by
-the Newton count. That passes folds and follows unstable orbits alike.
+(x, lam), correct by Newton on [G; t . (u - u_pred)] = 0 (`geardyn.newton`),
+adapt the step by the Newton count. That passes folds and follows unstable
+orbits alike.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import numpy as np
 from geardyn import models
 from geardyn.errors import GeardynError
 from geardyn.integrate import DEFAULT_TOL, Tolerances, flow
+from geardyn.newton import Linearization, NewtonSettings, newton
 from geardyn.params import GearParams
 
 
@@ -118,30 +120,21 @@ def tangent(ev: Evaluation, previous: np.ndarray) -> np.ndarray:
 
 def correct(problem: OrbitProblem, u_pred: np.ndarray, t: np.ndarray,
             options: ContinuationOptions, max_update: float = np.inf) -> tuple[Evaluation | None, int]:
-    """Newton on [G(u); t . (u - u_pred)] = 0 from u_pred; (evaluation, iterations).
+    """Newton on [G(u); t . (u - u_pred)] = 0 from u_pred; (evaluation, Newton evaluations).
 
-    An update longer than ``max_update`` counts as divergence.
+    An update longer than ``max_update`` counts as divergence; a step below
+    1e-13 ends the iteration, accepted within 10 times the tolerances.
     """
-    u = u_pred.copy()
-    for it in range(1, options.max_newton + 1):
+    def evaluate(u):
         ev = problem.evaluate(u[:-1], u[-1])
-        if ev is None or not np.all(np.isfinite(ev.G)):
-            return None, it
-        F = np.append(ev.G, t @ (u - u_pred))
-        if ev.residual <= options.residual and abs(F[-1]) <= 1e-9:
-            return ev, it
-        J = np.vstack([ev.jacobian(), t])
-        try:
-            du = np.linalg.solve(J, -F)
-        except np.linalg.LinAlgError:
-            return None, it
-        if not np.linalg.norm(du) <= max_update:
-            return None, it
-        u = u + du
-        if np.max(np.abs(du)) < 1e-13:
-            ev = problem.evaluate(u[:-1], u[-1])
-            return (ev if ev is not None and ev.residual <= 10 * options.residual else None), it
-    return None, options.max_newton
+        if ev is None:
+            return None
+        return Linearization(np.append(ev.G, t @ (u - u_pred)), np.vstack([ev.jacobian(), t]), ev)
+
+    tol = np.append(np.full(len(u_pred) - 1, options.residual), 1e-9)
+    out = newton(evaluate, u_pred, NewtonSettings(tol=tol, max_steps=options.max_newton - 1,
+                                                  max_step=max_update, stall=1e-13))
+    return (out.last.data if out.success else None), out.steps + 1
 
 
 @dataclass

@@ -1,8 +1,9 @@
 """Poincare-Newton shooting for period-n orbits of the stroboscopic map.
 
 Solves G(x) = P^n(x) - x = 0, where P is the map over one forcing period,
-with Newton's method on the exact monodromy M = dP^n/dx (so DG = M - I). A
-backtracking line search on |G| keeps Newton from running away from a poor
+with Newton's method on the exact monodromy M = dP^n/dx (so DG = M - I), by
+the one solver of `geardyn.newton`: least-squares steps and a backtracking
+line search on max |G|, which keeps Newton from running away from a poor
 guess. Batch callers get a `Shot` with a status; `shoot_or_raise` is the
 interactive form.
 """
@@ -16,6 +17,7 @@ import numpy as np
 from geardyn.errors import ConvergenceError, GeardynError
 from geardyn.floquet import Floquet, floquet
 from geardyn.integrate import DEFAULT_TOL, Tolerances, flow
+from geardyn.newton import Linearization, NewtonSettings, newton
 from geardyn.params import GearParams
 from geardyn.status import Status
 
@@ -58,11 +60,10 @@ class Shot:
         return self.status.success
 
 
-def _residual(params, x, n, tol):
-    fl = flow(params, x, n, monodromy=True, tol=tol)
-    if not fl.success:
-        return None, None, fl
-    return fl.end - x, fl.monodromy, fl
+def _settings(options: ShootingOptions) -> NewtonSettings:
+    # least squares: at a fold M - I is singular and a step along its range still helps
+    return NewtonSettings(tol=options.residual, max_steps=options.max_iter,
+                          backtracks=options.max_backtracks, least_squares=True)
 
 
 def shoot(params: GearParams, guess, period: int = 1, *,
@@ -71,34 +72,31 @@ def shoot(params: GearParams, guess, period: int = 1, *,
     if int(period) != period or period < 1:
         raise GeardynError(f"period must be a whole number >= 1, got {period!r}")
     n = int(period)
-    x = np.array(guess, dtype=float)
-    G, M, fl = _residual(params, x, n, tol)
-    strobe = fl.strobe
-    if G is None:
-        return Shot(fl.status, f"integration failed: {fl.message}", x, n, np.inf, 0, None, None)
-    res = float(np.max(np.abs(G)))
-    for it in range(options.max_iter + 1):
-        if res <= options.residual:
-            return Shot(Status.OK, f"residual {res:.1e} after {it} Newton steps", x, n, res, it,
-                        M, floquet(M), strobe)
-        if it == options.max_iter:
-            break
-        dx = np.linalg.lstsq(M - np.eye(x.size), -G, rcond=None)[0]
-        lam = 1.0
-        for _ in range(options.max_backtracks + 1):
-            x_try = x + lam * dx
-            G_try, M_try, fl_try = _residual(params, x_try, n, tol)
-            if G_try is not None and np.max(np.abs(G_try)) < max(res, 10 * options.residual):
-                break
-            lam *= 0.5
-        else:
-            return Shot(Status.LINE_SEARCH_FAILED, f"line search failed at residual {res:.1e}; "
-                        "try a better guess or another period", x, n, res, it, M, floquet(M))
-        x, G, M, strobe = x_try, G_try, M_try, fl_try.strobe
-        res = float(np.max(np.abs(G)))
+    failed = []    # the flows that failed, for the status of a failure at the guess
+
+    def evaluate(x):
+        fl = flow(params, x, n, monodromy=True, tol=tol)
+        if not fl.success:
+            failed.append(fl)
+            return None
+        return Linearization(fl.end - x, fl.monodromy - np.eye(x.size), fl)
+
+    out = newton(evaluate, guess, _settings(options))
+    x = out.x
+    if out.last is None:
+        status, why = ((failed[-1].status, f"integration failed: {failed[-1].message}") if failed
+                       else (Status.NOT_FINITE, "P^n(x) is not finite at the guess"))
+        return Shot(status, why, x, n, np.inf, 0, None, None)
+    fl = out.last.data
+    M, res, it = fl.monodromy, out.residual, out.steps
+    if out.status is Status.OK:
+        return Shot(Status.OK, out.message, x, n, res, it, M, floquet(M), fl.strobe)
+    if out.status is Status.LINE_SEARCH_FAILED:
+        return Shot(Status.LINE_SEARCH_FAILED, f"line search failed at residual {res:.1e}; "
+                    "try a better guess or another period", x, n, res, it, M, floquet(M))
     return Shot(Status.NOT_CONVERGED, f"no convergence in {options.max_iter} Newton steps "
                 f"(residual {res:.1e}); try a better guess or another period", x, n, res,
-                options.max_iter, M, floquet(M))
+                it, M, floquet(M))
 
 
 def shoot_or_raise(params: GearParams, guess, period: int = 1, **kw) -> Shot:
