@@ -60,6 +60,7 @@ from geardyn.bifurcations import grazing_table, point
 from geardyn.continuation import ContinuationOptions, Evaluation, OrbitProblem
 from geardyn.errors import GeardynError
 from geardyn.integrate import DEFAULT_TOL, Tolerances, flow
+from geardyn.newton import Linearization, NewtonSettings, newton
 from geardyn.params import GearParams
 
 KINDS = ("PD", "SN", "NS", "grazing")
@@ -320,30 +321,23 @@ class CurveProblem:
 
 def correct(problem: CurveProblem, z0: np.ndarray, a: np.ndarray, c: float,
             max_update: float = np.inf) -> tuple[CurveEval | None, int]:
-    """Newton on [F(z); a . z - c] = 0 from z0; (evaluation, iterations), None on divergence."""
+    """Newton on [F(z); a . z - c] = 0 from z0; (evaluation, Newton evaluations), None on divergence.
+
+    An iteration past the second that does not halve max |F| gives up (the
+    caller halves its step rather than spend evaluations on a poor predictor).
+    """
     opt = problem.options
-    z = np.array(z0, dtype=float)
-    last = np.inf
-    for it in range(1, opt.max_newton + 1):
+
+    def evaluate(z):
         ev = problem.evaluate(z)
-        if ev is None or not (np.all(np.isfinite(ev.G)) and np.isfinite(ev.g)):
-            return None, it
-        extra = float(a @ z - c)
-        if ev.residual <= opt.residual and abs(ev.g) <= opt.condition and abs(extra) <= 1e-10:
-            return ev, it
-        size = max(ev.residual, abs(ev.g))
-        if it > 2 and size > 0.5 * last:   # not converging quadratically: give up early, halve the step
-            return None, it
-        last = size
-        J = np.vstack([ev.jacobian(), a])
-        try:
-            dz = np.linalg.solve(J, -np.concatenate([ev.G, [ev.g, extra]]))
-        except np.linalg.LinAlgError:
-            return None, it
-        if not np.linalg.norm(dz) <= max_update:
-            return None, it
-        z = z + dz
-    return None, opt.max_newton
+        if ev is None or not np.isfinite(ev.g):
+            return None
+        return Linearization(np.concatenate([ev.G, [ev.g, a @ z - c]]), np.vstack([ev.jacobian(), a]), ev)
+
+    tol = np.concatenate([np.full(len(z0) - 2, opt.residual), [opt.condition, 1e-10]])
+    out = newton(evaluate, z0, NewtonSettings(tol=tol, max_steps=opt.max_newton - 1,
+                                              max_step=max_update, contraction=0.5))
+    return (out.last.data if out.success else None), out.steps + 1
 
 
 def tangent(ev: CurveEval, previous: np.ndarray) -> np.ndarray:
@@ -610,26 +604,23 @@ def _stop_at_grazing(problem: CurveProblem, cp: CurvePoint, curve: Curve) -> Cur
     test = near[0][1]
     graze = CurveProblem(problem.params, problem.names, problem.period, "grazing", test,
                          problem.tol, problem.options)
-    z = cp.ev.z.copy()
     opt = problem.options
-    for _ in range(2 * opt.max_newton):
+
+    def evaluate(z):
         ev, gh = problem.evaluate(z), graze.evaluate(z)
         if ev is None or gh is None:
             return None
-        F = np.concatenate([ev.G, [ev.g, gh.g]])
-        if ev.residual <= opt.residual and abs(ev.g) <= opt.condition and abs(gh.g) <= opt.condition:
-            meet = _accept(problem, ev, tangent(ev, cp.t))
-            if meet is not None:
-                curve.codim2.append(Codim2(f"{problem.kind}-grazing", z, test))
-            return meet
-        try:
-            dz = np.linalg.solve(np.vstack([ev.jacobian(), gh.grad]), -F)
-        except np.linalg.LinAlgError:
-            return None
-        if np.linalg.norm(dz) > 0.05:
-            return None
-        z = z + dz
-    return None
+        return Linearization(np.concatenate([ev.G, [ev.g, gh.g]]), np.vstack([ev.jacobian(), gh.grad]), ev)
+
+    tol = np.concatenate([np.full(len(cp.ev.G), opt.residual), [opt.condition, opt.condition]])
+    # twice the corrector's budget: the start may be a creeping point, not a prediction
+    out = newton(evaluate, cp.ev.z, NewtonSettings(tol=tol, max_steps=2 * opt.max_newton - 1, max_step=0.05))
+    if not out.success:
+        return None
+    meet = _accept(problem, out.last.data, tangent(out.last.data, cp.t))
+    if meet is not None:
+        curve.codim2.append(Codim2(f"{problem.kind}-grazing", out.x, test))
+    return meet
 
 
 def continue_curve(problem: CurveProblem, z0, box, progress=None) -> Curve | None:
