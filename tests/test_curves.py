@@ -13,7 +13,7 @@ import json
 import numpy as np
 import pytest
 
-from geardyn import GearParams, flow, orbit_metrics, shoot
+from geardyn import GearParams, flow, models, orbit_metrics, shoot
 from geardyn.cli import main
 from geardyn.curves import (
     CurveOptions,
@@ -78,7 +78,7 @@ def test_curve_problem_refuses_bad_input():
     with pytest.raises(GeardynError, match="two different"):
         CurveProblem(P, ("omega", "omega"), 1, "PD")
     with pytest.raises(GeardynError, match="grazing test"):
-        _grazing_slot("x7min-b")
+        _grazing_slot("x7min-b", models.get("gear6"))
     with pytest.raises(GeardynError, match="ds_min"):
         CurveOptions(ds=1.0, ds_max=0.1)
 

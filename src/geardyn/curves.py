@@ -1,10 +1,12 @@
 """Two-parameter continuation of codimension-one bifurcation curves.
 
 A curve of PD, SN (fold), NS or grazing points of period-n orbits is a curve
-of zeros of F(z) = [P^n(x) - x; g(z)] in z = (x, lam1, lam2): six orbit
-equations and one scalar condition g, seven equations in eight unknowns,
-followed by pseudo-arclength continuation (predict along the null vector of
-DF, correct by Newton on [F; t . (z - z_pred)] = 0).
+of zeros of F(z) = [P^n(x) - x; g(z)] in z = (x, lam1, lam2): n orbit
+equations (n the model's state dimension, 6 for gear6, 2 for sdof) and one
+scalar condition g, n + 1 equations in n + 2 unknowns, followed by
+pseudo-arclength continuation (predict along the null vector of DF, correct
+by Newton on [F; t . (z - z_pred)] = 0 with the solver of `geardyn.newton`).
+The parameters are always the last two entries of z.
 
 The conditions (all zero exactly on the curve):
 
@@ -12,21 +14,25 @@ The conditions (all zero exactly on the curve):
   b, c (the critical left / right vectors of the previous point),
   [[A, b], [c^T, 0]] [v; g] = [0; 1] gives g, which vanishes exactly when A
   is singular and stays well scaled whatever the other multipliers do
-  (det(M +- I) would be the product of all six distances). Its gradient is
+  (det(M +- I) would be the product of all n distances). Its gradient is
   dg = -w^T dA v with the left vector w; dA v is a second derivative of
   P^n, taken as a central difference of the exact first derivatives along
   v: D2P[v, e_k] = (M(x + eps v) - M(x - eps v)) e_k / (2 eps), and
   d(M v)/dlam = (S(x + eps v) - S(x - eps v)) / (2 eps) with the exact
   parameter column S = dP^n/dlam (symmetry of second derivatives). Two
-  shifted flows per parameter, no 8-fold differencing.
-- NS: the same bordered determinant for C2(M) - I, the second compound
-  (bialternate) matrix, whose eigenvalues are the products mu_i mu_j: it is
-  singular when a pair has product 1, on a complex pair that is a point of
-  the unit circle. Gradient by forward differences of g along the eight
-  coordinates (each a flow with the exact monodromy).
-- grazing: an extremum of x5 (or x1, x3) over the orbit, which the kernel
-  locates exactly (x6 = 0 there), minus or plus the clearance. Gradient by
-  forward differences of that exact quantity along the eight coordinates.
+  shifted flows per parameter, no (n + 2)-fold differencing.
+- NS: the same bordered determinant for C2(M) - I, the n (n - 1) / 2 square
+  second compound (bialternate) matrix, whose eigenvalues are the products
+  mu_i mu_j: it is singular when a pair has product 1, on a complex pair
+  that is a point of the unit circle. Gradient by forward differences of g
+  along the n + 2 coordinates (each a flow with the exact monodromy). A
+  2-state model has none: C2(M) = det M = exp(trace n T) is the same for
+  every orbit (Liouville), below 1 with damping, so the NS problem is refused.
+- grazing: an extremum of a switching component (from the model's surfaces
+  table, `geardyn.bifurcations.grazing_table`: x5, x1, x3 for gear6, x for
+  sdof) over the orbit, which the kernel locates exactly where its rate
+  vanishes, minus or plus the clearance. Gradient by forward differences of
+  that exact quantity along the n + 2 coordinates.
 
 Along a curve the codimension-two points are detected as sign changes of
 monitor functions between accepted points and located by Brent's method on
@@ -49,6 +55,8 @@ when they close, or when the step falls below ``ds_min``.
 
 from __future__ import annotations
 
+import functools
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -67,7 +75,6 @@ KINDS = ("PD", "SN", "NS", "grazing")
 #: A seed whose orbit is this close (in (x, lam1, lam2)) to a computed curve is on it.
 MERGE_TOL = 5e-3
 DEFAULT_PARAMS = GearParams()
-_PAIRS = np.array([(i, j) for i in range(6) for j in range(i + 1, 6)])
 
 
 @dataclass(frozen=True, slots=True)
@@ -93,23 +100,44 @@ class CurveOptions:
                 raise GeardynError(f"{name} must be in (0, 1), got {getattr(self, name)!r}")
 
 
+#: A grazing test name of `geardyn.bifurcations.grazing_table`: surface, extremum, sign, clearance.
+_TEST_NAME = re.compile(r"^(.+)(min|max)([+-])(\w+)$")
+
+
 def grazing_surface(test: str) -> str:
     """The surface of a grazing test name: "x5min-b" (x5 - b = 0) touches "+b", "x5min+b" "-b"."""
-    return ("+" if test[5] == "-" else "-") + test[6:]
+    m = _TEST_NAME.match(test)
+    if m is None:
+        raise GeardynError(f"not a grazing test name: {test!r} (e.g. 'x5min-b')")
+    return ("+" if m.group(3) == "-" else "-") + m.group(4)
 
 
-def _grazing_slot(test: str) -> tuple[int, float, str]:
-    """(statistics slot, sign, clearance name) of a grazing test name such as "x5min-b"."""
-    gear6 = models.get("gear6")
-    for name, slot, sign, q, _ in grazing_table(gear6):
+def _grazing_slot(test: str, model: models.Model) -> tuple[int, float, str]:
+    """(statistics slot, sign, clearance name) of a grazing test of ``model``, e.g. "x5min-b"."""
+    for name, slot, sign, q, _ in grazing_table(model):
         if name == test:
-            return slot, float(sign), gear6.surfaces[q].clearance
-    raise GeardynError(f"not a grazing test name: {test!r} (e.g. 'x5min-b')")
+            return slot, float(sign), model.surfaces[q].clearance
+    example = grazing_table(model)[0][0]
+    raise GeardynError(f"not a grazing test name of the {model.name} model: {test!r} (e.g. {example!r})")
+
+
+@functools.cache
+def _pairs(n: int) -> np.ndarray:
+    """(n (n - 1) / 2, 2): the index pairs i < j, in the order of the second compound's rows."""
+    return np.array([(i, j) for i in range(n) for j in range(i + 1, n)], dtype=int).reshape(-1, 2)
+
+
+def _unit(size: int, k: int) -> np.ndarray:
+    e = np.zeros(size)
+    e[k] = 1.0
+    return e
 
 
 def second_compound(M: np.ndarray) -> np.ndarray:
-    """The 15 x 15 second compound matrix of a 6 x 6 matrix (eigenvalues mu_i mu_j, i < j)."""
-    i, j = _PAIRS[:, 0], _PAIRS[:, 1]
+    """The n (n - 1) / 2 square second compound matrix of an n x n matrix (eigenvalues
+    mu_i mu_j, i < j); for n = 2 it is [[det M]]."""
+    pairs = _pairs(len(M))
+    i, j = pairs[:, 0], pairs[:, 1]
     return M[i][:, i] * M[j][:, j] - M[i][:, j] * M[j][:, i]
 
 
@@ -127,10 +155,11 @@ def bordered(A: np.ndarray, b: np.ndarray, c: np.ndarray) -> tuple[float, np.nda
 
 def _condition_matrix(kind: str, M: np.ndarray) -> np.ndarray:
     if kind == "PD":
-        return M + np.eye(6)
+        return M + np.eye(len(M))
     if kind == "SN":
-        return M - np.eye(6)
-    return second_compound(M) - np.eye(15)
+        return M - np.eye(len(M))
+    C = second_compound(M)
+    return C - np.eye(len(C))
 
 
 def critical_borders(kind: str, M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -146,9 +175,9 @@ class CurveEval:
     z: np.ndarray
     G: np.ndarray            # P^n(x) - x
     M: np.ndarray
-    S: np.ndarray            # (6, 2) dP^n / d(lam1, lam2)
+    S: np.ndarray            # (n, 2) dP^n / d(lam1, lam2)
     g: float
-    grad: np.ndarray         # (8,) dg / dz
+    grad: np.ndarray         # (n + 2,) dg / dz
     v: np.ndarray | None = None   # right / left vectors of the bordered system (PD, SN, NS)
     w: np.ndarray | None = None
 
@@ -157,8 +186,8 @@ class CurveEval:
         return float(np.max(np.abs(self.G)))
 
     def jacobian(self) -> np.ndarray:
-        """(7, 8): [[M - I, S], [dg/dz]]."""
-        return np.vstack([np.column_stack([self.M - np.eye(6), self.S]), self.grad])
+        """(n + 1, n + 2): [[M - I, S], [dg/dz]]."""
+        return np.vstack([np.column_stack([self.M - np.eye(len(self.M)), self.S]), self.grad])
 
 
 class CurveProblem:
@@ -177,10 +206,17 @@ class CurveProblem:
             raise GeardynError(f"need two different parameters, got {names!r}")
         for name in names:
             OrbitProblem(params, name, period, tol)    # checks the name and the period
+        model = models.of(params)
+        if kind == "NS" and model.dimension < 3:
+            # the one pair of a 2-state map has the product det M = exp(rate n T) whatever the
+            # orbit (Liouville, the trace being the same in every region): 1 only without damping
+            raise GeardynError(f"the {model.name} model has no Neimark-Sacker curves: the product "
+                               f"of its {model.dimension} multipliers is det M = exp(trace n T), "
+                               "the same for every orbit")
         if kind == "grazing":
             if test is None:
-                raise GeardynError("a grazing curve needs its test, e.g. 'x5min-b'")
-            self.slot, self.sign, self.clearance = _grazing_slot(test)
+                raise GeardynError(f"a grazing curve needs its test, e.g. {grazing_table(model)[0][0]!r}")
+            self.slot, self.sign, self.clearance = _grazing_slot(test, model)
         self.params, self.names, self.period, self.kind, self.test = params, tuple(names), int(period), kind, test
         self.tol, self.options = tol, options
         self.borders: tuple[np.ndarray, np.ndarray] | None = None
@@ -192,7 +228,7 @@ class CurveProblem:
         The last few are kept: building and checking a GearParams costs as much
         as a short flow, and the difference quotients in x reuse the same one.
         """
-        key = (float(z[6]), float(z[7]))
+        key = (float(z[-2]), float(z[-1]))
         if key not in self._params:
             try:
                 p = self.params.replace(**dict(zip(self.names, key)))
@@ -211,12 +247,12 @@ class CurveProblem:
         cols = []
         for j, name in enumerate(self.names):
             if name in models.of(p).exact_sensitivity:   # the kernel's exact column, at these parameters
-                fl = flow(p, z[:6], self.period, monodromy=True, sensitivity=name, tol=self.tol)
+                fl = flow(p, z[:-2], self.period, monodromy=True, sensitivity=name, tol=self.tol)
                 if not fl.success:
                     return None
-                G, M, col = fl.end - z[:6], fl.monodromy, fl.sensitivity
+                G, M, col = fl.end - z[:-2], fl.monodromy, fl.sensitivity
             else:
-                ev = OrbitProblem(p, name, self.period, self.tol).evaluate(z[:6], float(z[6 + j]))
+                ev = OrbitProblem(p, name, self.period, self.tol).evaluate(z[:-2], float(z[-2 + j]))
                 if ev is None:
                     return None
                 G, M, col = ev.G, ev.M, ev.G_lam
@@ -227,14 +263,14 @@ class CurveProblem:
         p = self.at(z)
         if p is None:
             return None
-        fl = flow(p, z[:6], self.period, monodromy=True, tol=self.tol)
+        fl = flow(p, z[:-2], self.period, monodromy=True, tol=self.tol)
         return fl.monodromy if fl.success else None
 
     def grazing_value(self, z) -> float | None:
         p = self.at(z)
         if p is None:
             return None
-        fl = flow(p, z[:6], self.period, stats=True, tol=self.tol)
+        fl = flow(p, z[:-2], self.period, stats=True, tol=self.tol)
         if not fl.success:
             return None
         return float(fl.stats[self.slot] + self.sign * getattr(p, self.clearance))
@@ -281,7 +317,7 @@ class CurveProblem:
         shifted = []
         for sgn in (1.0, -1.0):
             y = z.copy()
-            y[:6] += sgn * eps * v
+            y[:-2] += sgn * eps * v
             out = self._orbit(y)
             if out is None:
                 return None
@@ -291,14 +327,14 @@ class CurveProblem:
         return -np.concatenate([w @ dM, w @ dS])
 
     def _difference(self, z, value, fn):
-        """Forward differences of the scalar fn (``value`` at z) along the eight coordinates.
+        """Forward differences of the scalar fn (``value`` at z) along the n + 2 coordinates.
 
         Only Newton's matrix uses them, never the residual, so their O(h)
         error slows the corrector's convergence slightly and moves no point.
         """
         steps = self._steps(z)
-        grad = np.empty(8)
-        for k in range(8):
+        grad = np.empty(z.size)
+        for k in range(z.size):
             y = z.copy()
             y[k] += steps[k]
             hi = fn(y)
@@ -316,7 +352,7 @@ class CurveProblem:
         """The same orbit as a one-parameter (lam1) problem, for `geardyn.bifurcations.point`."""
         p = self.at(ev.z)
         return (OrbitProblem(p, self.names[0], self.period, self.tol),
-                Evaluation(ev.z[:6].copy(), float(ev.z[6]), ev.G, ev.M, ev.S[:, 0]))
+                Evaluation(ev.z[:-2].copy(), float(ev.z[-2]), ev.G, ev.M, ev.S[:, 0]))
 
 
 def correct(problem: CurveProblem, z0: np.ndarray, a: np.ndarray, c: float,
@@ -344,7 +380,7 @@ def tangent(ev: CurveEval, previous: np.ndarray) -> np.ndarray:
     """Unit null vector of DF, oriented along ``previous``."""
     J = ev.jacobian()
     try:
-        t = np.linalg.solve(np.vstack([J, previous]), np.eye(8)[-1])
+        t = np.linalg.solve(np.vstack([J, previous]), _unit(previous.size, -1))
     except np.linalg.LinAlgError:
         t = np.linalg.svd(J)[2][-1]
     t /= np.linalg.norm(t)
@@ -359,7 +395,7 @@ class CurvePoint:
     t: np.ndarray
     tests: dict
     multipliers: np.ndarray
-    section: np.ndarray      # (n, 6)
+    section: np.ndarray      # (period, dimension)
 
 
 @dataclass
@@ -369,8 +405,8 @@ class Codim2:
     detail: str
 
     def record(self, names) -> dict:
-        return {"type": self.type, names[0]: float(self.z[6]), names[1]: float(self.z[7]),
-                "detail": self.detail, "state": [float(v) for v in self.z[:6]]}
+        return {"type": self.type, names[0]: float(self.z[-2]), names[1]: float(self.z[-1]),
+                "detail": self.detail, "state": [float(v) for v in self.z[:-2]]}
 
 
 @dataclass
@@ -389,10 +425,10 @@ class Curve:
         return grazing_surface(self.test) if self.test else ""
 
     def parameters(self) -> np.ndarray:
-        return np.array([p.ev.z[6:] for p in self.points]).reshape(-1, 2)
+        return np.array([p.ev.z[-2:] for p in self.points]).reshape(-1, 2)
 
     def states(self) -> np.ndarray:
-        return np.array([p.ev.z[:6] for p in self.points]).reshape(-1, 6)
+        return np.array([p.ev.z[:-2] for p in self.points])
 
 
 def _accept(problem: CurveProblem, ev: CurveEval, t: np.ndarray) -> CurvePoint | None:
@@ -410,8 +446,9 @@ def critical_pair_discriminant(mu: np.ndarray) -> tuple[float, float]:
     it changes sign where the pair meets the real axis (1:1 resonance at
     +1, 1:2 at -1 on the unit circle).
     """
-    prod = mu[_PAIRS[:, 0]] * mu[_PAIRS[:, 1]]
-    a, b = _PAIRS[int(np.argmin(np.abs(prod - 1.0)))]
+    pairs = _pairs(len(mu))
+    prod = mu[pairs[:, 0]] * mu[pairs[:, 1]]
+    a, b = pairs[int(np.argmin(np.abs(prod - 1.0)))]
     return float(((mu[a] - mu[b]) ** 2).real), float(mu[a].real)
 
 
@@ -479,21 +516,20 @@ def _to_edge(problem, a: CurvePoint, b: CurvePoint, box) -> CurvePoint | None:
     best = None
     for j in (0, 1):
         for edge in box[j]:
-            if (za[6 + j] - edge) * (zb[6 + j] - edge) < 0:
-                frac = (edge - za[6 + j]) / (zb[6 + j] - za[6 + j])
+            if (za[-2 + j] - edge) * (zb[-2 + j] - edge) < 0:
+                frac = (edge - za[-2 + j]) / (zb[-2 + j] - za[-2 + j])
                 if best is None or frac < best[0]:
                     best = (frac, j, edge)
     if best is None:
         return None
     frac, j, edge = best
-    e = np.zeros(8)
-    e[6 + j] = 1.0
+    e = _unit(za.size, -2 + j)
     ev, _ = correct(problem, za + frac * (zb - za), e, edge, max_update=2 * np.linalg.norm(zb - za))
     return None if ev is None else _accept(problem, ev, tangent(ev, a.t))
 
 
 def _inside(z, box) -> bool:
-    return all(box[j][0] <= z[6 + j] <= box[j][1] for j in (0, 1))
+    return all(box[j][0] <= z[-2 + j] <= box[j][1] for j in (0, 1))
 
 
 def _march(problem: CurveProblem, start: CurvePoint, direction: np.ndarray, box, curve: Curve,
@@ -523,7 +559,7 @@ def _march(problem: CurveProblem, start: CurvePoint, direction: np.ndarray, box,
                 meet = _stop_at_grazing(problem, cur, curve)
                 if meet is not None:
                     return pts + [meet], "meets a grazing curve"
-                return pts, f"step below ds_min at {names[0]} = {cur.ev.z[6]:.6g}, {names[1]} = {cur.ev.z[7]:.6g}"
+                return pts, f"step below ds_min at {names[0]} = {cur.ev.z[-2]:.6g}, {names[1]} = {cur.ev.z[-1]:.6g}"
         if ds < CRAWL * opt.ds:
             meet = _stop_at_grazing(problem, new, curve)
             if meet is not None:
@@ -533,8 +569,8 @@ def _march(problem: CurveProblem, start: CurvePoint, direction: np.ndarray, box,
             crawl += 1
             if crawl > MAX_CRAWL:
                 pts.append(new)
-                return pts, (f"the step collapsed at {names[0]} = {new.ev.z[6]:.6g}, "
-                             f"{names[1]} = {new.ev.z[7]:.6g}")
+                return pts, (f"the step collapsed at {names[0]} = {new.ev.z[-2]:.6g}, "
+                             f"{names[1]} = {new.ev.z[-1]:.6g}")
         else:
             crawl = 0
         if not _inside(new.ev.z, box):
@@ -561,9 +597,9 @@ def _march(problem: CurveProblem, start: CurvePoint, direction: np.ndarray, box,
                 return pts, f"{kind} resonance"
             detail = key.split(":")[1] if ":" in key else f"{problem.test} meets {name.split('-')[0]}"
             curve.codim2.append(Codim2(name, loc.ev.z.copy(), detail))
-        pp, pn = cur.t[6:] / (np.linalg.norm(cur.t[6:]) + 1e-300), new.t[6:]
+        pp, pn = cur.t[-2:] / (np.linalg.norm(cur.t[-2:]) + 1e-300), new.t[-2:]
         if pp @ pn < 0:                      # the direction in the parameter plane reversed
-            loc = _locate(problem, lambda c, d=pp: float(c.t[6:] @ d), cur, new) or new
+            loc = _locate(problem, lambda c, d=pp: float(c.t[-2:] @ d), cur, new) or new
             pts.append(loc)
             if problem.kind != "SN":    # elsewhere the turn is where the orbit family folds
                 return pts, "folds back"
@@ -594,7 +630,7 @@ def _stop_at_grazing(problem: CurveProblem, cp: CurvePoint, curve: Curve) -> Cur
     A codimension-one curve whose orbit grazes on one side meets the grazing
     curve tangentially (the multipliers move like the square root of the
     penetration), so no sign change of the grazing test is seen: the meeting
-    point is solved for directly, [G; g; h] = 0 in all eight unknowns.
+    point is solved for directly, [G; g; h] = 0 in all n + 2 unknowns.
     """
     if problem.kind == "grazing":
         return None
@@ -636,9 +672,7 @@ def continue_curve(problem: CurveProblem, z0, box, progress=None) -> Curve | Non
         return None
     guess = tangent(first, np.linalg.svd(first.jacobian())[2][-1])
     # a seed located on a one-parameter branch: correct it at fixed lam2
-    e = np.zeros(8)
-    e[7] = 1.0
-    ev, _ = correct(problem, z0, e, float(z0[7]), max_update=0.1)
+    ev, _ = correct(problem, z0, _unit(z0.size, -1), float(z0[-1]), max_update=0.1)
     if ev is None:
         return None
     problem.renew_borders(ev)
@@ -703,12 +737,12 @@ def _on_curve(seed: Seed, curve: Curve, problem: CurveProblem, tol: float) -> bo
     if curve.kind != seed.kind or curve.period != seed.period or curve.test != seed.test:
         return False
     p = problem.at(seed.z)
-    fl = flow(p, seed.z[:6], seed.period, tol=problem.tol)
+    fl = flow(p, seed.z[:-2], seed.period, tol=problem.tol)
     if not fl.success:
         return False
     Z = np.array([c.ev.z for c in curve.points])
     for x in fl.strobe[:-1]:
-        q = np.concatenate([x, seed.z[6:]])
+        q = np.concatenate([x, seed.z[-2:]])
         if len(Z) == 1:
             d = np.linalg.norm(Z[0] - q)
         else:
@@ -725,21 +759,20 @@ def _on_curve(seed: Seed, curve: Curve, problem: CurveProblem, tol: float) -> bo
 def line_crossings(problem: CurveProblem, curve: Curve, j: int, value: float) -> list[CurvePoint]:
     """The points where the curve crosses lam_j = value, each corrected exactly onto that line."""
     out = []
-    e = np.zeros(8)
-    e[6 + j] = 1.0
     for a, b in zip(curve.points[:-1], curve.points[1:]):
-        va, vb = a.ev.z[6 + j] - value, b.ev.z[6 + j] - value
+        va, vb = a.ev.z[-2 + j] - value, b.ev.z[-2 + j] - value
         if va == 0.0:
             out.append(a)
         elif va * vb < 0:
             z0 = a.ev.z + (va / (va - vb)) * (b.ev.z - a.ev.z)
+            e = _unit(z0.size, -2 + j)
             problem.borders = (a.ev.w / np.linalg.norm(a.ev.w), a.ev.v / np.linalg.norm(a.ev.v)) \
                 if a.ev.v is not None else None
             ev, _ = correct(problem, z0, e, value, max_update=2 * np.linalg.norm(b.ev.z - a.ev.z))
             cp = None if ev is None else _accept(problem, ev, tangent(ev, a.t))
             if cp is not None:
                 out.append(cp)
-    if curve.points and curve.points[-1].ev.z[6 + j] == value:
+    if curve.points and curve.points[-1].ev.z[-2 + j] == value:
         out.append(curve.points[-1])
     return out
 
@@ -838,10 +871,12 @@ def curves_dataset(curves: list[Curve], params: GearParams, names, box, notes=()
 
     from geardyn import __version__
 
+    model = models.of(params)
+    contact = model.surfaces[model.contact]
     m = max((len(c.points) for c in curves), default=0)
     nc = len(curves)
     lam = np.full((2, nc, m), np.nan)
-    state = np.full((nc, m, 6), np.nan)
+    state = np.full((nc, m, model.dimension), np.nan)
     for i, c in enumerate(curves):
         k = len(c.points)
         lam[:, i, :k] = c.parameters().T
@@ -854,15 +889,17 @@ def curves_dataset(curves: list[Curve], params: GearParams, names, box, notes=()
         names[1]: (("curve", "point"), lam[1], {"long_name": _LONG_NAMES.get(names[1], names[1]),
                                                  "units": units}),
         "state": (("curve", "point", "component"), state,
-                  {"long_name": "section point x(0) of the orbit (x1..x6)", "units": units}),
+                  {"long_name": f"section point x(0) of the orbit ({', '.join(model.state_names)})",
+                   "units": units}),
         "type": (("curve",), np.array([c.kind for c in curves], dtype="<U8"),
                  {"long_name": "bifurcation type: PD, SN (fold), NS or grazing"}),
         "period": (("curve",), np.array([c.period for c in curves], dtype=np.int64),
                    {"long_name": "period of the orbit in forcing periods", "units": units}),
         "surface": (("curve",), np.array([c.surface for c in curves], dtype="<U4"),
-                    {"long_name": "grazed surface (+b: x5 = b, -b: x5 = -b); empty if not grazing"}),
+                    {"long_name": f"grazed surface ({_surface_words(model)}); empty if not grazing"}),
         "test": (("curve",), np.array([c.test or "" for c in curves], dtype="<U8"),
-                 {"long_name": "grazing condition, e.g. x5min-b: min x5 = b"}),
+                 {"long_name": f"grazing condition, e.g. {contact.name}min-{contact.clearance}: "
+                               f"min {contact.name} = {contact.clearance}"}),
         "npoints": (("curve",), np.array([len(c.points) for c in curves], dtype=np.int64),
                     {"long_name": "number of points of the curve", "units": units}),
         "end": (("curve",), np.array([" | ".join(c.ends) for c in curves], dtype="<U200"),
@@ -872,20 +909,27 @@ def curves_dataset(curves: list[Curve], params: GearParams, names, box, notes=()
         "codim2_type": (("codim2",), np.array([q.type for _, q in rows], dtype="<U16"),
                         {"long_name": "codimension-two point: PD-grazing, SN-grazing, NS-grazing, "
                                       "R1, R2, cusp"}),
-        f"codim2_{names[0]}": (("codim2",), np.array([q.z[6] for _, q in rows], dtype=float),
+        f"codim2_{names[0]}": (("codim2",), np.array([q.z[-2] for _, q in rows], dtype=float),
                                {"long_name": _LONG_NAMES.get(names[0], names[0]), "units": units}),
-        f"codim2_{names[1]}": (("codim2",), np.array([q.z[7] for _, q in rows], dtype=float),
+        f"codim2_{names[1]}": (("codim2",), np.array([q.z[-1] for _, q in rows], dtype=float),
                                {"long_name": _LONG_NAMES.get(names[1], names[1]), "units": units}),
         "codim2_detail": (("codim2",), np.array([q.detail for _, q in rows], dtype="<U80"), {}),
     }
     attrs = {"geardyn_version": __version__, "parameters": json.dumps(list(names)),
              "box": json.dumps([list(box[0]), list(box[1])]),
              "params": json.dumps(params.as_dict()), "notes": json.dumps(list(notes)),
+             "model": model.name,
              "Conventions": "CF-1.8"}
     return xr.Dataset(data, attrs=attrs)
 
 
 _LONG_NAMES = {"omega": "mesh frequency ratio Omega", "b": "mesh backlash b"}
+
+
+def _surface_words(model) -> str:
+    """E.g. "+b: x5 = b, -b: x5 = -b" for each switching surface of the model."""
+    return "; ".join(f"+{s.clearance}: {s.name} = {s.clearance}, -{s.clearance}: {s.name} = -{s.clearance}"
+                     for s in model.surfaces)
 
 
 def curves_record(ds) -> dict:

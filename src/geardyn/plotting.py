@@ -9,6 +9,7 @@ never cover data.
 from __future__ import annotations
 
 import functools
+import re
 from pathlib import Path
 
 import matplotlib
@@ -29,7 +30,7 @@ matplotlib.use("Agg")   # files only, never a window (after the imports: pyplot 
 _STYLE = {"font.size": 10, "axes.titlesize": 10, "axes.labelsize": 10, "legend.fontsize": 8,
           "legend.title_fontsize": 8, "hatch.linewidth": 0.8}
 _DPI = 160
-_APART, _BACK = "#f4d7a1", "#f2a7a7"   # the shaded bands |x5| < b and x5 < -b
+_APART, _BACK = "#f4d7a1", "#f2a7a7"   # the shaded bands |x| < b and x < -b of the contact x
 _SAMPLES = 400   # samples per forcing period in the point figure
 OMEGA = r"$\Omega$"
 IMPACT_WORDS = {0: "no impact", 1: "single-sided impact", 2: "double-sided impact"}
@@ -61,8 +62,20 @@ def motion_words(att: Attractor) -> str:
     return {"QP": "quasi-periodic (QP)", "CH": "chaotic (CH)"}.get(att.period, "unresolved")
 
 
+def math_name(name: str) -> str:
+    """A state name as TeX inside $...$: "x5" -> "x_5", "x" -> "x"."""
+    m = re.fullmatch(r"([A-Za-z]+)(\d+)", name)
+    return f"{m.group(1)}_{m.group(2)}" if m else name
+
+
+def contact_names(model) -> tuple[str, str]:
+    """TeX names of the contact coordinate and its rate, e.g. ("x_5", "x_6") or ("x", "v")."""
+    surf = model.surfaces[model.contact]
+    return math_name(model.state_names[surf.component]), math_name(model.state_names[surf.rate])
+
+
 def _shade_backlash(ax, b, horizontal=True):
-    """The bands |x5| < b (teeth apart) and x5 < -b (back-side contact)."""
+    """The bands |x| < b (teeth apart) and x < -b (back-side contact) of the contact x."""
     span = ax.axhspan if horizontal else ax.axvspan
     span(-b, b, color=_APART, alpha=0.6, lw=0)
     span(-10.0, -b, color=_BACK, alpha=0.5, lw=0)
@@ -70,7 +83,8 @@ def _shade_backlash(ax, b, horizontal=True):
 
 @_styled
 def draw_point(params: GearParams, att: Attractor, periods_shown: int | None = None):
-    """Time history of x5 with the +-b bands, phase portrait, section points, multipliers.
+    """Time history of the contact coordinate (x5 of gear6, x of sdof) with the +-b bands,
+    phase portrait, section points, multipliers.
 
     A periodic orbit is drawn over its period; other motion over ``periods_shown``
     (12) periods from its section point.
@@ -81,6 +95,7 @@ def draw_point(params: GearParams, att: Attractor, periods_shown: int | None = N
     model = models.of(params)
     surf = model.surfaces[model.contact]
     c, v = surf.component, surf.rate     # x5, x6 of the 6-state model
+    xc, xv = contact_names(model)
     x5, x6 = fl.x[:, c], fl.x[:, v]
     pad = 0.08 * (x5.max() - x5.min() + 1e-9)
     x5_range = (min(x5.min(), -params.b) - pad, max(x5.max(), params.b) + pad)
@@ -91,7 +106,7 @@ def draw_point(params: GearParams, att: Attractor, periods_shown: int | None = N
     ax.plot(t, x5, color="k", lw=1.0)
     mesh = fl.crossings.clearance == model.contact
     ax.plot(fl.crossings.time[mesh], fl.crossings.state[mesh, c], "o", ms=3, color="tab:blue")
-    ax.set(xlim=(t[0], t[-1]), ylim=x5_range, xlabel=r"$\tau$", ylabel=r"$x_5$ (dynamic transmission error)",
+    ax.set(xlim=(t[0], t[-1]), ylim=x5_range, xlabel=r"$\tau$", ylabel=f"${xc}$ (dynamic transmission error)",
            title=f"time history over {n} forcing period{'s' if n > 1 else ''}")
 
     ax = axes[0, 1]
@@ -99,19 +114,19 @@ def draw_point(params: GearParams, att: Attractor, periods_shown: int | None = N
     ax.plot(x5, x6, color="k", lw=0.9)
     shown = fl.x[::_SAMPLES]   # the section points of the stretch drawn (samples at tau = k T)
     ax.plot(shown[:, c], shown[:, v], "o", ms=4, color="tab:red", zorder=3)
-    ax.set(xlim=x5_range, xlabel=r"$x_5$", ylabel=r"$x_6 = x_5'$", title="phase portrait")
+    ax.set(xlim=x5_range, xlabel=f"${xc}$", ylabel=f"${xv} = {xc}'$", title="phase portrait")
 
     ax = axes[1, 0]
     ax.plot(att.strobe[:, c], att.strobe[:, v], ".", ms=3 if len(att.strobe) > 50 else 8, color="tab:red")
-    ax.set(xlabel=r"$x_5$", ylabel=r"$x_6$",
+    ax.set(xlabel=f"${xc}$", ylabel=f"${xv}$",
            title=rf"Poincare section $\tau = 0$ mod $T$ ({len(att.strobe)} point"
                  f"{'s' if len(att.strobe) > 1 else ''})")
 
     _draw_multipliers(axes[1, 1], att)
-    handles = [Patch(color=_APART, alpha=0.6, label=r"teeth apart, $|x_5| < b$"),
-               Patch(color=_BACK, alpha=0.5, label=r"back-side contact, $x_5 < -b$"),
+    handles = [Patch(color=_APART, alpha=0.6, label=f"teeth apart, $|{xc}| < b$"),
+               Patch(color=_BACK, alpha=0.5, label=f"back-side contact, ${xc} < -b$"),
                plt.Line2D([], [], color="tab:blue", marker="o", ms=3, ls="none",
-                          label=r"located crossings of $x_5 = \pm b$"),
+                          label=f"located crossings of ${xc} = \\pm b$"),
                plt.Line2D([], [], color="tab:red", marker="o", ms=4, ls="none",
                           label=r"section points, $\tau = 0$ mod $T$")]
     fig.legend(handles=handles, loc="outside lower center", ncol=4, frameon=False)
@@ -257,7 +272,7 @@ def draw_diagram(d):
     fig.legend(handles=diagram_legend_handles(periods, kinds, {sw.direction for sw in d.sweeps},
                                               words.get(name, name)),
                loc="outside upper center", ncol=4, frameon=False)
-    ax.set(ylabel=r"$x_5$ at $\tau = 0$ mod $T$",
+    ax.set(ylabel=f"${contact_names(models.of(d.params))[0]}$ at $\\tau = 0$ mod $T$",
            title=f"bifurcation diagram along {words.get(name, name)}, "
                  f"{words[fixed]} = {getattr(d.params, fixed):g}")
     axes[1].axhline(1.0, color="0.4", lw=0.8)
@@ -414,14 +429,15 @@ def draw_ip_map(part, title_sweep: str = ""):
     return fig
 
 
-#: Colour-mapped quantities: (colourbar label, title, colour map, exact zero has a meaning).
+#: Colour-mapped quantities: (colourbar label, title, colour map, exact zero has a meaning);
+#: {x} is the model's contact coordinate.
 FIELDS = {
-    "dc1": (r"DC1: fraction of time with $|x_5| < b$", "DC1, disengagement duty cycle", "viridis",
+    "dc1": (r"DC1: fraction of time with $|{x}| < b$", "DC1, disengagement duty cycle", "viridis",
             "DC1 = 0: the teeth never separate"),
-    "dc2": (r"DC2: fraction of time with $x_5 < -b$", "DC2, back-side contact duty cycle", "magma",
+    "dc2": (r"DC2: fraction of time with ${x} < -b$", "DC2, back-side contact duty cycle", "magma",
             "DC2 = 0: no back-side contact"),
-    "dlc": (r"DLC = max $|k(\tau)\, f(x_5, b)|\, /\, f_m$", "DLC, dynamic load coefficient", "inferno", None),
-    "rms": (r"RMS of $x_5$", "RMS of the dynamic transmission error $x_5$", "cividis", None),
+    "dlc": (r"DLC = max $|k(\tau)\, f({x}, b)|\, /\, f_m$", "DLC, dynamic load coefficient", "inferno", None),
+    "rms": (r"RMS of ${x}$", "RMS of the dynamic transmission error ${x}$", "cividis", None),
 }
 ZERO_COLOUR = "#c8c8c8"
 
@@ -430,7 +446,8 @@ ZERO_COLOUR = "#c8c8c8"
 def draw_field_map(part, var: str, title_sweep: str = ""):
     """Pseudo-colour map of one quantity; where exact zero means something (DC1, DC2) those
     cells get a neutral colour of their own, so that small non-zero values stay visible."""
-    cbar_label, title, cmap_name, zero_words = FIELDS[var]
+    x = contact_names(models.get(part.attrs.get("model", "gear6")))[0]
+    cbar_label, title, cmap_name, zero_words = (t.replace("{x}", x) if t else t for t in FIELDS[var])
     (x_name, x_label), (y_name, y_label) = _map_axes(part)
     om, bb = part[x_name].values, part[y_name].values
     values = np.asarray(part[var].values, dtype=float)

@@ -1,4 +1,4 @@
-"""Bifurcation curves drawn over a figure of the (Omega, b) plane (matplotlib)."""
+"""Bifurcation curves drawn over a figure of the (Omega, b) plane (matplotlib), for either model."""
 
 from __future__ import annotations
 
@@ -14,8 +14,7 @@ STYLES = {
     "grazing+b": {"color": "black", "linestyle": "--"},
     "grazing-b": {"color": "#7f7f7f", "linestyle": ":"},
 }
-_LABELS = {"PD": "period doubling", "SN": "fold (SN)", "NS": "Neimark-Sacker",
-           "grazing+b": "grazing $x_5 = b$", "grazing-b": "grazing $x_5 = -b$"}
+_LABELS = {"PD": "period doubling", "SN": "fold (SN)", "NS": "Neimark-Sacker"}
 _MARKERS = {"PD-grazing": "o", "SN-grazing": "s", "NS-grazing": "D", "R1": "^", "R2": "v", "cusp": "*"}
 
 
@@ -23,6 +22,17 @@ def _style_key(kind: str, surface: str) -> str:
     if kind != "grazing":
         return kind
     return "grazing-b" if surface.startswith("-") else "grazing+b"
+
+
+def _label(kind: str, surface: str, model) -> str:
+    """Legend text; a grazing curve names its surface, e.g. "grazing $x_5 = -b$" (gear6)."""
+    if kind != "grazing":
+        return _LABELS.get(kind, kind)
+    from geardyn.plotting import math_name
+
+    sign, clearance = surface[0], surface[1:]
+    name = next((s.name for s in model.surfaces if s.clearance == clearance), "x")
+    return f"grazing ${math_name(name)} = {'-' if sign == '-' else ''}{clearance}$"
 
 
 def draw_curves(ax, curves_ds, *, linewidth: float = 0.9, legend: bool = True, transform=None):
@@ -36,17 +46,21 @@ def draw_curves(ax, curves_ds, *, linewidth: float = 0.9, legend: bool = True, t
     """
     from matplotlib.lines import Line2D
 
+    from geardyn import models
+
+    model = models.get(curves_ds.attrs.get("model", "gear6"))   # files from before the attribute: gear6
     names = json.loads(curves_ds.attrs["parameters"])
     transform = transform or (lambda x, y: (x, y))
     xs, ys = transform(curves_ds[names[0]].values, curves_ds[names[1]].values)
-    present = []
+    present = []     # (style key, legend text)
     for i in range(curves_ds.sizes["curve"]):
-        key = _style_key(str(curves_ds["type"].values[i]), str(curves_ds["surface"].values[i]))
+        kind, surface = str(curves_ds["type"].values[i]), str(curves_ds["surface"].values[i])
+        key = _style_key(kind, surface)
         style = STYLES.get(key, {"color": "#9467bd", "linestyle": "-"})
         ok = np.isfinite(xs[i])
         ax.plot(xs[i][ok], ys[i][ok], linewidth=linewidth, **style)
-        if key not in present:
-            present.append(key)
+        if (key, _label(kind, surface, model)) not in present:
+            present.append((key, _label(kind, surface, model)))
     kinds = []
     for q in range(curves_ds.sizes.get("codim2", 0)):
         kind = str(curves_ds["codim2_type"].values[q])
@@ -57,8 +71,8 @@ def draw_curves(ax, curves_ds, *, linewidth: float = 0.9, legend: bool = True, t
         if kind not in kinds:
             kinds.append(kind)
     if legend and (present or kinds):
-        handles = [Line2D([], [], linewidth=1.2, label=_LABELS.get(k, k),
-                          **STYLES.get(k, {"color": "#9467bd"})) for k in present]
+        handles = [Line2D([], [], linewidth=1.2, label=label, **STYLES.get(k, {"color": "#9467bd"}))
+                   for k, label in present]
         handles += [Line2D([], [], linestyle="none", marker=_MARKERS.get(k, "x"), markersize=4,
                            markerfacecolor="white", markeredgecolor="black", label=k) for k in kinds]
         leg = ax.legend(handles=handles, title="curves", loc="lower right", fontsize="x-small",
