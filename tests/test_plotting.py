@@ -292,3 +292,24 @@ def test_diagram_brute_force_on_top_plain_mu_ticks_legend_outside(small_diagram)
         assert any(ln.get_linestyle() == ":" for ln in fig.axes[2].lines)   # bifurcation values
     finally:
         plt.close(fig)
+
+
+@pytest.mark.parametrize("model, name, rate", [("gear6", "x_5", "x_6"), ("sdof", "x", "v")])
+def test_point_and_diagram_name_the_models_contact_coordinate(model, name, rate):
+    """The axes say the model's contact coordinate (x5 of gear6, x of sdof), not always x5."""
+    from geardyn.attractor import find_attractor
+    from geardyn.models import get
+
+    p = get(model).params_class(b=0.1, omega=0.95 if model == "sdof" else 1.5275)
+    fig = plotting.draw_point(p, find_attractor(p))
+    labels = [ax.get_xlabel() + " " + ax.get_ylabel() for ax in fig.axes]
+    legend = " ".join(t.get_text() for t in fig.legends[0].get_texts())
+    plt.close(fig)
+    assert f"${name}$ (dynamic transmission error)" in labels[0]
+    assert f"${rate} = {name}'$" in labels[1] and f"|{name}| < b" in legend
+    d = continue_orbits(p.replace(omega=1.2), "omega", 1.2, 1.25, max_period=1)
+    fig = plotting.draw_diagram(d)
+    assert fig.axes[0].get_ylabel().startswith(f"${name}$ at")
+    plt.close(fig)
+    other = "x_5" if model == "sdof" else "$x$"
+    assert other not in " ".join(labels) + legend

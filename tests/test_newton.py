@@ -1,0 +1,63 @@
+"""The one Newton solver: convergence, its settings, and failures as values."""
+
+import numpy as np
+
+from geardyn.newton import Linearization, NewtonSettings, newton
+from geardyn.status import Status
+
+
+def _circle_and_line(x):
+    """x0^2 + x1^2 = 2, x0 = x1: roots (1, 1) and (-1, -1)."""
+    F = np.array([x[0] ** 2 + x[1] ** 2 - 2.0, x[0] - x[1]])
+    J = np.array([[2 * x[0], 2 * x[1]], [1.0, -1.0]])
+    return Linearization(F, J, "data")
+
+
+def test_quadratic_convergence_to_the_root_with_the_callers_data():
+    out = newton(_circle_and_line, [2.0, 0.5], NewtonSettings(tol=1e-12, max_steps=20))
+    assert out.success and out.status is Status.OK
+    assert np.allclose(out.x, [1.0, 1.0], atol=1e-12) and out.last.data == "data"
+    assert out.steps <= 7 and out.residual <= 1e-12
+
+
+def test_per_equation_tolerances():
+    loose = newton(_circle_and_line, [2.0, 0.5], NewtonSettings(tol=np.array([1e-1, 1e-12]), max_steps=20))
+    tight = newton(_circle_and_line, [2.0, 0.5], NewtonSettings(tol=np.array([1e-12, 1e-12]), max_steps=20))
+    assert loose.success and tight.success and loose.steps < tight.steps
+
+
+def test_failures_are_values():
+    s = NewtonSettings(tol=1e-14, max_steps=2)
+    assert newton(_circle_and_line, [2.0, 0.5], s).status is Status.NOT_CONVERGED
+    assert newton(lambda x: None, [0.0], s).status is Status.FAILED
+    # at (0, 0) the Jacobian [[0, 0], [1, -1]] is singular
+    singular = newton(_circle_and_line, [0.0, 0.0], s)
+    assert singular.status is Status.FAILED and "singular" in singular.message
+    # least squares still steps there (shooting at a fold)
+    assert newton(_circle_and_line, [0.0, 0.0], NewtonSettings(tol=1e-12, max_steps=40,
+                                                               least_squares=True)).status is not Status.FAILED
+    long = newton(_circle_and_line, [2.0, 0.5], NewtonSettings(tol=1e-12, max_steps=20, max_step=1e-3))
+    assert long.status is Status.FAILED and "longer" in long.message and np.array_equal(long.x, [2.0, 0.5])
+
+
+def _atan(x):
+    return Linearization(np.arctan(x), np.array([[1.0 / (1.0 + x[0] ** 2)]]))
+
+
+def test_line_search_halves_until_the_residual_drops():
+    # F(x) = atan(x): full Newton steps from 1.5 run away; halving keeps it converging
+    assert not newton(_atan, [1.5], NewtonSettings(tol=1e-12, max_steps=5)).success
+    damped = newton(_atan, [1.5], NewtonSettings(tol=1e-12, max_steps=30, backtracks=8))
+    assert damped.success and abs(damped.x[0]) < 1e-12
+    # no step of a nowhere-decreasing residual is accepted
+    flat = lambda x: Linearization(np.array([1.0 + x[0] ** 2]), np.array([[1.0]]))  # noqa: E731
+    assert newton(flat, [0.0], NewtonSettings(tol=1e-12, max_steps=5, backtracks=3)).status \
+        is Status.LINE_SEARCH_FAILED
+
+
+def test_contraction_gives_up_early():
+    # the running-away atan iteration: after the second step its residual has grown
+    out = newton(_atan, [1.5], NewtonSettings(tol=1e-12, max_steps=50, contraction=0.5))
+    assert out.status is Status.FAILED and "not converging" in out.message and out.steps == 2
+    assert newton(_circle_and_line, [2.0, 0.5], NewtonSettings(tol=1e-12, max_steps=20,
+                                                               contraction=0.5)).success
