@@ -1,7 +1,8 @@
 """How well curves explain a map: pixel pairs with different period or impact state.
 
-Two neighbouring pixels (along Omega or along b) whose period or impact
-state differ must have a bifurcation curve between them: a PD, SN or NS
+Two neighbouring pixels (along either axis of the map, by default Omega and
+b, of either model) whose period or impact state differ must have a
+bifurcation curve between them: a PD, SN or NS
 curve where the period changes, a grazing curve where the impact state
 does. `explained_fraction` counts the pairs that have some curve crossing
 the segment between their centres.
@@ -36,10 +37,10 @@ def _crosses(seg, p, q) -> bool:
     return bool(np.any((d1 * d2 <= 0) & (d3 * d4 <= 0)))
 
 
-def pixel_pairs(map_ds, max_period: int, sweep: int = 0):
-    """Neighbour pairs ((omega, b), (omega, b)) whose period or impact differ, both periodic
-    with period <= max_period (non-periodic and unresolved pixels are left out)."""
-    om, bb = map_ds["omega"].values, map_ds["b"].values
+def pixel_pairs(map_ds, max_period: int, sweep: int = 0, names=("omega", "b")):
+    """Neighbour pairs ((x, y), (x, y)) in the map's axes ``names`` whose period or impact differ,
+    both periodic with period <= max_period (non-periodic and unresolved pixels are left out)."""
+    om, bb = map_ds[names[0]].values, map_ds[names[1]].values
     per = map_ds["period"].values[sweep]
     imp = map_ds["impact"].values[sweep]
     ok = (per > 0) & (per <= max_period)
@@ -56,6 +57,6 @@ def pixel_pairs(map_ds, max_period: int, sweep: int = 0):
 def explained_fraction(map_ds, curves_ds, max_period: int) -> tuple[float, int, list]:
     """(fraction of the differing pixel pairs with a curve between them, number of pairs, the others)."""
     seg = _segments(curves_ds)
-    pairs = pixel_pairs(map_ds, max_period)
+    pairs = pixel_pairs(map_ds, max_period, names=json.loads(curves_ds.attrs["parameters"]))
     missed = [pq for pq in pairs if not _crosses(seg, np.asarray(pq[0]), np.asarray(pq[1]))]
     return (1.0 - len(missed) / len(pairs) if pairs else 1.0), len(pairs), missed
