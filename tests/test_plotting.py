@@ -313,3 +313,7 @@ def test_point_and_diagram_name_the_models_contact_coordinate(model, name, rate)
     plt.close(fig)
     other = "x_5" if model == "sdof" else "$x$"
     assert other not in " ".join(labels) + legend
+    part = _map_part({"dc1": [0.0, 0.5]}).assign_attrs(model=model)
+    fig = plotting.draw_field_map(part, "dc1")
+    assert fig.axes[-1].get_ylabel() == f"DC1: fraction of time with $|{name}| < b$"
+    plt.close(fig)

@@ -429,15 +429,15 @@ def draw_ip_map(part, title_sweep: str = ""):
     return fig
 
 
-#: Colour-mapped quantities: (colourbar label, title, colour map, exact zero has a meaning);
-#: {x} is the model's contact coordinate.
+#: Colour-mapped quantities: (colourbar label, title, colour map, exact zero has a meaning),
+#: in the words of the 6-state model; other models' maps name their own contact coordinate.
 FIELDS = {
-    "dc1": (r"DC1: fraction of time with $|{x}| < b$", "DC1, disengagement duty cycle", "viridis",
+    "dc1": (r"DC1: fraction of time with $|x_5| < b$", "DC1, disengagement duty cycle", "viridis",
             "DC1 = 0: the teeth never separate"),
-    "dc2": (r"DC2: fraction of time with ${x} < -b$", "DC2, back-side contact duty cycle", "magma",
+    "dc2": (r"DC2: fraction of time with $x_5 < -b$", "DC2, back-side contact duty cycle", "magma",
             "DC2 = 0: no back-side contact"),
-    "dlc": (r"DLC = max $|k(\tau)\, f({x}, b)|\, /\, f_m$", "DLC, dynamic load coefficient", "inferno", None),
-    "rms": (r"RMS of ${x}$", "RMS of the dynamic transmission error ${x}$", "cividis", None),
+    "dlc": (r"DLC = max $|k(\tau)\, f(x_5, b)|\, /\, f_m$", "DLC, dynamic load coefficient", "inferno", None),
+    "rms": (r"RMS of $x_5$", "RMS of the dynamic transmission error $x_5$", "cividis", None),
 }
 ZERO_COLOUR = "#c8c8c8"
 
@@ -447,7 +447,7 @@ def draw_field_map(part, var: str, title_sweep: str = ""):
     """Pseudo-colour map of one quantity; where exact zero means something (DC1, DC2) those
     cells get a neutral colour of their own, so that small non-zero values stay visible."""
     x = contact_names(models.get(part.attrs.get("model", "gear6")))[0]
-    cbar_label, title, cmap_name, zero_words = (t.replace("{x}", x) if t else t for t in FIELDS[var])
+    cbar_label, title, cmap_name, zero_words = (t.replace("x_5", x) if t else t for t in FIELDS[var])
     (x_name, x_label), (y_name, y_label) = _map_axes(part)
     om, bb = part[x_name].values, part[y_name].values
     values = np.asarray(part[var].values, dtype=float)
