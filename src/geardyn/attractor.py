@@ -41,6 +41,8 @@ from geardyn.shooting import ShootingOptions, Shot, shoot
 from geardyn.status import MESSAGES, Status
 
 PERIODIC, QUASI_PERIODIC, CHAOTIC, UNRESOLVED = "periodic", "QP", "CH", "unresolved"
+#: Newton steps of each probe of `slow_transient_orbit`.
+PROBE_ITERATIONS = 8
 
 
 @dataclass(frozen=True, slots=True)
@@ -244,10 +246,17 @@ def slow_transient_orbit(params: GearParams, x, options: AttractorOptions,
     scale = 1.0 + float(np.max(np.abs(x)))
     found: list[int] = []
     departures = []                              # (periods to leave it, its period)
+    # A slow transient passes close to its orbit, and Newton from there converges
+    # in a few full steps (2 to 5 in the default map); a probe that needs more, or
+    # a shorter step, started far from the orbit it finds, which is then no orbit
+    # of a slow transient. The cap keeps the probes at all periods from costing
+    # seconds at chaotic points.
+    probe = dataclasses.replace(shooting, max_iter=min(shooting.max_iter, PROBE_ITERATIONS),
+                                max_backtracks=0)
     for n in range(1, options.max_period + 1):
         if any(n % d == 0 for d in found):      # its multiples give the same orbit again
             continue
-        shot = shoot(params, x, n, options=shooting, tol=tol)
+        shot = shoot(params, x, n, options=probe, tol=tol)
         if shot.success and not shot.floquet.stable:
             gap = float(np.max(np.abs(shot.state - x)))
             if 0 < gap < scale:
