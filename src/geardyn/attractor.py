@@ -49,12 +49,16 @@ PROBE_ITERATIONS = 8
 class AttractorOptions:
     """Settings of the attractor search (all counts in forcing periods).
 
-    ``max_escape``: the longest slow departure from an unstable orbit that
-    `slow_transient_orbit` integrates through.
+    The section points are first looked at after ``transient`` periods, then
+    every ``look`` periods, so that the search stops soon after they settle;
+    a period whose Newton shot failed is tried again only ``chunk`` periods
+    later. ``max_escape``: the longest slow departure from an unstable orbit
+    that `slow_transient_orbit` integrates through.
     """
 
     max_period: int = 32
     transient: int = 100
+    look: int = 10
     chunk: int = 200
     max_transient: int = 3000
     candidate_tol: float = 1e-3
@@ -64,7 +68,7 @@ class AttractorOptions:
     max_escape: int = 5000
 
     def __post_init__(self):
-        for name in ("max_period", "transient", "chunk", "max_transient", "window"):
+        for name in ("max_period", "transient", "look", "chunk", "max_transient", "window"):
             if getattr(self, name) < 1:
                 raise GeardynError(f"{name} must be >= 1, got {getattr(self, name)!r}")
         if self.max_escape < 0:
@@ -115,9 +119,12 @@ def detect_period(strobe: np.ndarray, max_period: int, tol: float) -> int | None
     """Smallest n <= max_period with |x_{k+n} - x_k| <= tol over the last 2 max_period points."""
     m = min(len(strobe), 2 * max_period + 1)
     tail = strobe[-m:]
-    for n in range(1, min(max_period, m - 1) + 1):
+    # the last point against each earlier one first: a cheap test that rules out
+    # most n, since the search looks at the section points every few periods
+    last = np.max(np.abs(tail[-2::-1][:max_period] - tail[-1]), axis=1)
+    for n in np.flatnonzero(last <= tol) + 1:
         if np.max(np.abs(tail[n:] - tail[:-n])) <= tol:
-            return n
+            return int(n)
     return None
 
 
@@ -200,12 +207,12 @@ def find_attractor(params: GearParams, x0=None, *, options: AttractorOptions = A
     fl = flow(params, x, options.transient, tol=tol).raise_on_failure()
     strobe = fl.strobe
     done = options.transient
-    tried: set[tuple[int, int]] = set()
+    tried: dict[int, int] = {}          # period -> when its last shot failed
     while True:
         scale = 1.0 + float(np.max(np.abs(strobe[-1])))
         n = detect_period(strobe, options.max_period, options.candidate_tol * scale)
-        if n is not None and (n, done) not in tried:
-            tried.add((n, done))
+        if n is not None and done - tried.get(n, -options.chunk) >= options.chunk:
+            tried[n] = done
             shot = shoot(params, strobe[-1], n, options=shooting, tol=tol)
             if shot.success and shot.floquet.stable:
                 shot = at_minimal_period(params, shot, shooting, tol)
@@ -213,7 +220,7 @@ def find_attractor(params: GearParams, x0=None, *, options: AttractorOptions = A
                     return periodic_attractor(params, shot, tol)
         if done >= options.max_transient:
             break
-        step = min(options.chunk, options.max_transient - done)
+        step = min(options.look, options.max_transient - done)
         fl = flow(params, strobe[-1], step, tol=tol).raise_on_failure()
         strobe = np.concatenate([strobe, fl.strobe[1:]])[-(2 * options.max_period + 1):]
         done += step
@@ -337,8 +344,10 @@ def _lyapunov_window(params, x0, periods, blocks, tol, stats=True, threshold=Non
     blocks, as soon as the exponent's 3-standard-error interval lies above
     the threshold (CH), within it (QP) or below minus it (unresolved): the
     class `classify_non_periodic` gives the full window then cannot differ
-    but by a 3-sigma event. The decision depends on the computed numbers
-    only, so it is as deterministic as the full window.
+    but by a 3-sigma event. A class still undecided after the full window
+    gets up to as many periods again (at b = 0.2, Omega = 1.4 a chaotic
+    motion measured 0.0187 +- 0.007 over 300 periods). The decision depends
+    on the computed numbers only, so it is as deterministic as the full window.
     """
     v = np.array(models.of(params).tangent_seed)   # fixed, so results repeat
     settle = max(periods // 10, 1)
@@ -354,7 +363,7 @@ def _lyapunov_window(params, x0, periods, blocks, tol, stats=True, threshold=Non
     n = len(growth) - settle
     while True:
         lam, se = _block_estimate(growth[settle:], n // per_block, params.period)
-        if n >= per_block * blocks or _decided(lam, se, threshold):
+        if n >= 2 * per_block * blocks or _decided(lam, se, threshold):
             return lam, se, strobe[settle:], st
         status, more, g, st_more, v = tangent_growth(params, strobe[-1], v, per_block, tol, stats)
         _check_growth(status, g)

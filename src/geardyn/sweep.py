@@ -70,6 +70,8 @@ FIELDS = {
 #: of a non-periodic one: enough to compute the point's attractor again.
 VECTOR_FIELDS = {"state": "component"}
 _NEWTON = ShootingOptions(max_iter=10)
+_RETRY = 100     # periods before the attractor search shoots a failed period again
+_SHORT = 200     # periods of the first search after non-periodic motion
 
 
 @dataclass(frozen=True, slots=True)
@@ -77,7 +79,7 @@ class MapOptions:
     """Settings of a map (counts in forcing periods)."""
 
     max_period: int = 32
-    transient: int = 100
+    transient: int = 20        # periods before the first look at the section points
     max_transient: int = 600
     window: int = 300
     brute_transient: int = 400
@@ -97,7 +99,7 @@ class MapOptions:
 
     def attractor_options(self) -> AttractorOptions:
         return AttractorOptions(max_period=self.max_period, transient=self.transient,
-                                chunk=self.transient, max_transient=self.max_transient,
+                                chunk=_RETRY, max_transient=self.max_transient,
                                 window=self.window, chaos_threshold=self.chaos_threshold)
 
 
@@ -138,6 +140,19 @@ class _Line:
         return {k: getattr(self, k) for k in FIELDS}
 
 
+def _extrapolate(history: list) -> np.ndarray:
+    """The next section point of an evenly spaced line from the last (up to) three.
+
+    Quadratic extrapolation leaves an error of order h^3, against h^2 for the
+    secant: Newton then starts closer and needs fewer steps.
+    """
+    if len(history) >= 3:
+        return 3 * history[-1] - 3 * history[-2] + history[-3]
+    if len(history) == 2:
+        return 2 * history[-1] - history[-2]
+    return history[-1]
+
+
 def _continue_periodic(p, x, n, options):
     """Steps 1-3 of CPNF; None when the attractor must be searched for by integration."""
     shot = shoot(p, x, n, options=_NEWTON)
@@ -173,17 +188,19 @@ def cpnf_line(line_params: list[GearParams], options: MapOptions = MapOptions(),
             att = None
             if prev is not None and prev[0] is not None:
                 n = prev[0]
-                guess = 2 * history[-1] - history[-2] if len(history) >= 2 else history[-1]
+                guess = _extrapolate(history)
                 att = _continue_periodic(p, guess, n, options)
                 if att is None and len(history) >= 2:
                     att = _continue_periodic(p, history[-1], n, options)
             if att is None:
                 full = options.attractor_options()
                 if prev is not None and prev[0] is None:
-                    # after non-periodic motion try a short transient first: the
-                    # state is on (or near) the attractor already; a motion that
-                    # is still converging gets the full search from where it is
-                    short = dataclasses.replace(full, max_transient=full.transient * 2)
+                    # after non-periodic motion try a short search first: the state
+                    # is on (or near) the attractor already; a motion that is still
+                    # converging gets the full search from where it is. Not shorter:
+                    # chaotic transients of 100 periods and more before a stable
+                    # orbit (b = 0.07, Omega = 1.435) would be called chaos.
+                    short = dataclasses.replace(full, max_transient=min(full.max_transient, _SHORT))
                     att = find_attractor(p, x, options=short)
                     if att.kind == UNRESOLVED:
                         att = find_attractor(p, att.strobe[-1], options=full)
@@ -193,7 +210,7 @@ def cpnf_line(line_params: list[GearParams], options: MapOptions = MapOptions(),
             x = att.state if att.kind == PERIODIC else att.strobe[-1]
             if att.kind == PERIODIC:
                 same = prev is not None and prev[0] == att.period
-                history = (history[-1:] if same else []) + [att.state]
+                history = (history[-2:] if same else []) + [att.state]
                 prev = (att.period, att.state)
             else:
                 prev, history = (None, x), []
