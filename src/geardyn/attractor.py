@@ -41,6 +41,10 @@ from geardyn.shooting import ShootingOptions, Shot, shoot
 from geardyn.status import MESSAGES, Status
 
 PERIODIC, QUASI_PERIODIC, CHAOTIC, UNRESOLVED = "periodic", "QP", "CH", "unresolved"
+#: Tolerances of a transient: it only has to bring the trajectory within the
+#: candidate tolerance (1e-3) of its attractor, where Newton takes over at the
+#: full accuracy. 1e-9 takes 15 steps per period where 1e-11 takes 26.
+TRANSIENT_TOL = Tolerances(rtol=1e-9, atol=1e-10)
 #: Newton steps of each probe of `slow_transient_orbit`.
 PROBE_ITERATIONS = 8
 
@@ -53,7 +57,9 @@ class AttractorOptions:
     every ``look`` periods, so that the search stops soon after they settle;
     a period whose Newton shot failed is tried again only ``chunk`` periods
     later. ``max_escape``: the longest slow departure from an unstable orbit
-    that `slow_transient_orbit` integrates through.
+    that `slow_transient_orbit` integrates through. ``transient_tol``: the
+    tolerances of the integration that only takes the trajectory to its
+    attractor (Newton, the orbit metrics and the window use the caller's).
     """
 
     max_period: int = 32
@@ -66,6 +72,7 @@ class AttractorOptions:
     lyapunov_blocks: int = 10
     chaos_threshold: float = 5e-3
     max_escape: int = 5000
+    transient_tol: Tolerances = TRANSIENT_TOL
 
     def __post_init__(self):
         for name in ("max_period", "transient", "look", "chunk", "max_transient", "window"):
@@ -75,6 +82,8 @@ class AttractorOptions:
             raise GeardynError(f"max_escape must be >= 0, got {self.max_escape!r}")
         if self.window < 2 * self.lyapunov_blocks:
             raise GeardynError(f"window must be >= {2 * self.lyapunov_blocks}, got {self.window!r}")
+        if not isinstance(self.transient_tol, Tolerances):
+            raise GeardynError(f"transient_tol must be Tolerances, got {self.transient_tol!r}")
         if not self.candidate_tol > 0 or not self.chaos_threshold > 0:
             raise GeardynError("candidate_tol and chaos_threshold must be > 0")
 
@@ -204,7 +213,7 @@ def find_attractor(params: GearParams, x0=None, *, options: AttractorOptions = A
     transient to a stable orbit first (`slow_transient_orbit`).
     """
     x = static_equilibrium(params) if x0 is None else np.array(x0, dtype=float)
-    fl = flow(params, x, options.transient, tol=tol).raise_on_failure()
+    fl = flow(params, x, options.transient, tol=options.transient_tol).raise_on_failure()
     strobe = fl.strobe
     done = options.transient
     tried: dict[int, int] = {}          # period -> when its last shot failed
@@ -221,7 +230,7 @@ def find_attractor(params: GearParams, x0=None, *, options: AttractorOptions = A
         if done >= options.max_transient:
             break
         step = min(options.look, options.max_transient - done)
-        fl = flow(params, strobe[-1], step, tol=tol).raise_on_failure()
+        fl = flow(params, strobe[-1], step, tol=options.transient_tol).raise_on_failure()
         strobe = np.concatenate([strobe, fl.strobe[1:]])[-(2 * options.max_period + 1):]
         done += step
     att = _non_periodic(params, strobe[-1], options, tol)
@@ -282,7 +291,7 @@ def slow_transient_orbit(params: GearParams, x, options: AttractorOptions,
     for periods, n in sorted(departures)[:1]:
         if periods > options.max_escape:
             break
-        fl = flow(params, x, periods, tol=tol)
+        fl = flow(params, x, periods, tol=options.transient_tol)
         if not fl.success:
             break
         att = find_attractor(params, fl.end, options=options, shooting=shooting, tol=tol,
@@ -300,7 +309,7 @@ def _reaches(params, x, shot, options, tol) -> bool:
     y, done = np.array(x, dtype=float), 0
     while done < options.max_transient:
         step = min(options.chunk, options.max_transient - done)
-        fl = flow(params, y, step, tol=tol)
+        fl = flow(params, y, step, tol=options.transient_tol)
         if not fl.success:
             return False
         y, done = fl.end, done + step
