@@ -41,18 +41,30 @@ from geardyn.shooting import ShootingOptions, Shot, shoot
 from geardyn.status import MESSAGES, Status
 
 PERIODIC, QUASI_PERIODIC, CHAOTIC, UNRESOLVED = "periodic", "QP", "CH", "unresolved"
+#: Tolerances of a transient: it only has to bring the trajectory within the
+#: candidate tolerance (1e-3) of its attractor, where Newton takes over at the
+#: full accuracy. 1e-9 takes 15 steps per period where 1e-11 takes 26.
+TRANSIENT_TOL = Tolerances(rtol=1e-9, atol=1e-10)
+#: Newton steps of each probe of `slow_transient_orbit`.
+PROBE_ITERATIONS = 8
 
 
 @dataclass(frozen=True, slots=True)
 class AttractorOptions:
     """Settings of the attractor search (all counts in forcing periods).
 
-    ``max_escape``: the longest slow departure from an unstable orbit that
-    `slow_transient_orbit` integrates through.
+    The section points are first looked at after ``transient`` periods, then
+    every ``look`` periods, so that the search stops soon after they settle;
+    a period whose Newton shot failed is tried again only ``chunk`` periods
+    later. ``max_escape``: the longest slow departure from an unstable orbit
+    that `slow_transient_orbit` integrates through. ``transient_tol``: the
+    tolerances of the integration that only takes the trajectory to its
+    attractor (Newton, the orbit metrics and the window use the caller's).
     """
 
     max_period: int = 32
     transient: int = 100
+    look: int = 10
     chunk: int = 200
     max_transient: int = 3000
     candidate_tol: float = 1e-3
@@ -60,15 +72,18 @@ class AttractorOptions:
     lyapunov_blocks: int = 10
     chaos_threshold: float = 5e-3
     max_escape: int = 5000
+    transient_tol: Tolerances = TRANSIENT_TOL
 
     def __post_init__(self):
-        for name in ("max_period", "transient", "chunk", "max_transient", "window"):
+        for name in ("max_period", "transient", "look", "chunk", "max_transient", "window"):
             if getattr(self, name) < 1:
                 raise GeardynError(f"{name} must be >= 1, got {getattr(self, name)!r}")
         if self.max_escape < 0:
             raise GeardynError(f"max_escape must be >= 0, got {self.max_escape!r}")
         if self.window < 2 * self.lyapunov_blocks:
             raise GeardynError(f"window must be >= {2 * self.lyapunov_blocks}, got {self.window!r}")
+        if not isinstance(self.transient_tol, Tolerances):
+            raise GeardynError(f"transient_tol must be Tolerances, got {self.transient_tol!r}")
         if not self.candidate_tol > 0 or not self.chaos_threshold > 0:
             raise GeardynError("candidate_tol and chaos_threshold must be > 0")
 
@@ -113,9 +128,12 @@ def detect_period(strobe: np.ndarray, max_period: int, tol: float) -> int | None
     """Smallest n <= max_period with |x_{k+n} - x_k| <= tol over the last 2 max_period points."""
     m = min(len(strobe), 2 * max_period + 1)
     tail = strobe[-m:]
-    for n in range(1, min(max_period, m - 1) + 1):
+    # the last point against each earlier one first: a cheap test that rules out
+    # most n, since the search looks at the section points every few periods
+    last = np.max(np.abs(tail[-2::-1][:max_period] - tail[-1]), axis=1)
+    for n in np.flatnonzero(last <= tol) + 1:
         if np.max(np.abs(tail[n:] - tail[:-n])) <= tol:
-            return n
+            return int(n)
     return None
 
 
@@ -195,15 +213,15 @@ def find_attractor(params: GearParams, x0=None, *, options: AttractorOptions = A
     transient to a stable orbit first (`slow_transient_orbit`).
     """
     x = static_equilibrium(params) if x0 is None else np.array(x0, dtype=float)
-    fl = flow(params, x, options.transient, tol=tol).raise_on_failure()
+    fl = flow(params, x, options.transient, tol=options.transient_tol).raise_on_failure()
     strobe = fl.strobe
     done = options.transient
-    tried: set[tuple[int, int]] = set()
+    tried: dict[int, int] = {}          # period -> when its last shot failed
     while True:
         scale = 1.0 + float(np.max(np.abs(strobe[-1])))
         n = detect_period(strobe, options.max_period, options.candidate_tol * scale)
-        if n is not None and (n, done) not in tried:
-            tried.add((n, done))
+        if n is not None and done - tried.get(n, -options.chunk) >= options.chunk:
+            tried[n] = done
             shot = shoot(params, strobe[-1], n, options=shooting, tol=tol)
             if shot.success and shot.floquet.stable:
                 shot = at_minimal_period(params, shot, shooting, tol)
@@ -211,8 +229,8 @@ def find_attractor(params: GearParams, x0=None, *, options: AttractorOptions = A
                     return periodic_attractor(params, shot, tol)
         if done >= options.max_transient:
             break
-        step = min(options.chunk, options.max_transient - done)
-        fl = flow(params, strobe[-1], step, tol=tol).raise_on_failure()
+        step = min(options.look, options.max_transient - done)
+        fl = flow(params, strobe[-1], step, tol=options.transient_tol).raise_on_failure()
         strobe = np.concatenate([strobe, fl.strobe[1:]])[-(2 * options.max_period + 1):]
         done += step
     att = _non_periodic(params, strobe[-1], options, tol)
@@ -244,10 +262,17 @@ def slow_transient_orbit(params: GearParams, x, options: AttractorOptions,
     scale = 1.0 + float(np.max(np.abs(x)))
     found: list[int] = []
     departures = []                              # (periods to leave it, its period)
+    # A slow transient passes close to its orbit, and Newton from there converges
+    # in a few full steps (2 to 5 in the default map); a probe that needs more, or
+    # a shorter step, started far from the orbit it finds, which is then no orbit
+    # of a slow transient. The cap keeps the probes at all periods from costing
+    # seconds at chaotic points.
+    probe = dataclasses.replace(shooting, max_iter=min(shooting.max_iter, PROBE_ITERATIONS),
+                                max_backtracks=0)
     for n in range(1, options.max_period + 1):
         if any(n % d == 0 for d in found):      # its multiples give the same orbit again
             continue
-        shot = shoot(params, x, n, options=shooting, tol=tol)
+        shot = shoot(params, x, n, options=probe, tol=tol)
         if shot.success and not shot.floquet.stable:
             gap = float(np.max(np.abs(shot.state - x)))
             if 0 < gap < scale:
@@ -266,7 +291,7 @@ def slow_transient_orbit(params: GearParams, x, options: AttractorOptions,
     for periods, n in sorted(departures)[:1]:
         if periods > options.max_escape:
             break
-        fl = flow(params, x, periods, tol=tol)
+        fl = flow(params, x, periods, tol=options.transient_tol)
         if not fl.success:
             break
         att = find_attractor(params, fl.end, options=options, shooting=shooting, tol=tol,
@@ -284,7 +309,7 @@ def _reaches(params, x, shot, options, tol) -> bool:
     y, done = np.array(x, dtype=float), 0
     while done < options.max_transient:
         step = min(options.chunk, options.max_transient - done)
-        fl = flow(params, y, step, tol=tol)
+        fl = flow(params, y, step, tol=options.transient_tol)
         if not fl.success:
             return False
         y, done = fl.end, done + step
@@ -328,8 +353,10 @@ def _lyapunov_window(params, x0, periods, blocks, tol, stats=True, threshold=Non
     blocks, as soon as the exponent's 3-standard-error interval lies above
     the threshold (CH), within it (QP) or below minus it (unresolved): the
     class `classify_non_periodic` gives the full window then cannot differ
-    but by a 3-sigma event. The decision depends on the computed numbers
-    only, so it is as deterministic as the full window.
+    but by a 3-sigma event. A class still undecided after the full window
+    gets up to as many periods again (at b = 0.2, Omega = 1.4 a chaotic
+    motion measured 0.0187 +- 0.007 over 300 periods). The decision depends
+    on the computed numbers only, so it is as deterministic as the full window.
     """
     v = np.array(models.of(params).tangent_seed)   # fixed, so results repeat
     settle = max(periods // 10, 1)
@@ -345,7 +372,7 @@ def _lyapunov_window(params, x0, periods, blocks, tol, stats=True, threshold=Non
     n = len(growth) - settle
     while True:
         lam, se = _block_estimate(growth[settle:], n // per_block, params.period)
-        if n >= per_block * blocks or _decided(lam, se, threshold):
+        if n >= 2 * per_block * blocks or _decided(lam, se, threshold):
             return lam, se, strobe[settle:], st
         status, more, g, st_more, v = tangent_growth(params, strobe[-1], v, per_block, tol, stats)
         _check_growth(status, g)
