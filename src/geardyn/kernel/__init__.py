@@ -13,6 +13,8 @@ import sys
 import types
 from pathlib import Path
 
+import numpy as np
+
 _TEMPLATE = Path(__file__).with_name("template.py")
 _CODE = compile(_TEMPLATE.read_text(encoding="utf-8"), str(_TEMPLATE), "exec")
 _INSTANCES: dict[str, types.ModuleType] = {}
@@ -27,9 +29,12 @@ def compiled(model) -> types.ModuleType:
         kernel.__file__ = str(_TEMPLATE)
         kernel.__dict__.update(
             N=model.dimension, Q=len(model.surfaces),
-            SURF_COMP=tuple(s.component for s in model.surfaces),
-            SURF_RATE=tuple(s.rate for s in model.surfaces),
-            SURF_SLOT=tuple(model.slot(s.clearance) for s in model.surfaces),
+            # int64 arrays, not tuples: an element of a constant tuple at a
+            # constant index is a literal, and a literal argument compiles
+            # the callee once more
+            SURF_COMP=np.array([s.component for s in model.surfaces], dtype=np.int64),
+            SURF_RATE=np.array([s.rate for s in model.surfaces], dtype=np.int64),
+            SURF_SLOT=np.array([model.slot(s.clearance) for s in model.surfaces], dtype=np.int64),
             CONTACT=model.contact, OMEGA=model.slot("omega"),
             field=model.compiled.field, add_source=model.compiled.add_source,
             contact_force=model.compiled.contact_force)

@@ -79,6 +79,8 @@ class _Locator(caching._CacheLocator):
     """Caches geardyn's kernel files under `CACHE_DIR`, stamped by `source_stamp`."""
 
     def __init__(self, py_func, py_file):
+        # numba reads _py_file (e.g. for its "cannot cache" warning)
+        self._py_file = py_file
         self._path = str(CACHE_DIR / self.get_suitable_cache_subpath(py_file))
         # The generic kernel is instantiated once per model from one file:
         # its module name tells the instances apart.
@@ -112,3 +114,9 @@ elif _Locator not in caching.CacheImpl._locator_classes:
 # bit-identical whichever process (or Dask worker) computes a line. nogil:
 # Dask threads run kernels in parallel.
 jit = njit(cache=CACHE_DIR is not None, error_model="numpy", nogil=True)
+#: For the functions that allocate nothing (every kernel function but the
+#: entry points): compiled without numba's reference counting (NRT). numba
+#: increfs and decrefs every array argument of a function that calls
+#: another, an atomic update each; in the stage loop of a step that was a
+#: third of the run time.
+jit_noalloc = njit(cache=CACHE_DIR is not None, error_model="numpy", nogil=True, _nrt=False)

@@ -14,7 +14,7 @@ import math
 import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
-from geardyn.kernel._cache import jit
+from geardyn.kernel._cache import jit_noalloc
 
 NS = _dop.N_STAGES                      # 12 stages of the method
 A = np.ascontiguousarray(_dop.A, dtype=np.float64)   # (16, 16), last 3 rows: dense output
@@ -35,7 +35,7 @@ ROOT_TOL = 1e-13   # absolute time tolerance of located crossings and extrema
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
 
-@jit
+@jit_noalloc
 def error_norm(K, h, y, ynew, nerr, rtol, atol):
     """scipy's DOP853 error norm over the first nerr components."""
     e5 = 0.0
@@ -54,7 +54,7 @@ def error_norm(K, h, y, ynew, nerr, rtol, atol):
     return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * nerr)
 
 
-@jit
+@jit_noalloc
 def dense(F, y, i, x):
     """Component i of the interpolant at fraction x of the step."""
     v = 0.0
@@ -67,12 +67,7 @@ def dense(F, y, i, x):
     return v + y[i]
 
 
-@jit
-def outside(F, y, c, level, sigma, x):
-    return sigma * (dense(F, y, c, x) - level)
-
-
-@jit
+@jit_noalloc
 def illinois_outside(F, y, c, level, sigma, lo, hi, glo, ghi, tol):
     """Root of sigma*(x_c - level) in [lo, hi] with glo <= 0 < ghi; returns the outside end."""
     side = 0
@@ -82,7 +77,7 @@ def illinois_outside(F, y, c, level, sigma, lo, hi, glo, ghi, tol):
         m = (lo * ghi - hi * glo) / (ghi - glo)
         if not (lo < m < hi):
             m = 0.5 * (lo + hi)
-        gm = outside(F, y, c, level, sigma, m)
+        gm = sigma * (dense(F, y, c, m) - level)
         if gm > 0.0:
             hi, ghi = m, gm
             if side == 1:
@@ -96,7 +91,7 @@ def illinois_outside(F, y, c, level, sigma, lo, hi, glo, ghi, tol):
     return hi
 
 
-@jit
+@jit_noalloc
 def illinois_rate_zero(F, y, c, sigma, lo, hi, vlo, vhi, tol):
     """Where sigma*x_c turns from rising (vlo > 0) to falling (vhi <= 0)."""
     side = 0
@@ -120,7 +115,7 @@ def illinois_rate_zero(F, y, c, sigma, lo, hi, vlo, vhi, tol):
     return 0.5 * (lo + hi)
 
 
-@jit
+@jit_noalloc
 def first_crossing(F, y, c, rate, level, sigma, h, best):
     """Earliest fraction x in [0, best) where sigma*(x_c - level) becomes > 0, else best.
 
@@ -131,7 +126,7 @@ def first_crossing(F, y, c, rate, level, sigma, h, best):
     surface, locates the extremum and tests it too.
     """
     tol = ROOT_TOL / abs(h)
-    g_prev = outside(F, y, c, level, sigma, 0.0)
+    g_prev = sigma * (dense(F, y, c, 0.0) - level)
     if g_prev > 0.0:
         g_prev = 0.0  # on the surface just after a switch: treat the start as inside
     v_prev = sigma * dense(F, y, rate, 0.0)
@@ -140,20 +135,57 @@ def first_crossing(F, y, c, rate, level, sigma, h, best):
         x = k / NSUB
         if x_prev >= best:
             return best
-        g = outside(F, y, c, level, sigma, x)
+        g = sigma * (dense(F, y, c, x) - level)
         v = sigma * dense(F, y, rate, x)
         if g > 0.0:
             return min(best, illinois_outside(F, y, c, level, sigma, x_prev, x, g_prev, g, tol))
         if v_prev > 0.0 and v <= 0.0:
             xe = illinois_rate_zero(F, y, rate, sigma, x_prev, x, v_prev, v, tol)
-            ge = outside(F, y, c, level, sigma, xe)
+            ge = sigma * (dense(F, y, c, xe) - level)
             if ge > 0.0:
                 return min(best, illinois_outside(F, y, c, level, sigma, x_prev, xe, g_prev, ge, tol))
         g_prev, v_prev, x_prev = g, v, x
     return best
 
 
-@jit
+# Taylor coefficients of cos x and sin x / x in z = x^2, through z^9: for
+# |x| <= 1 the first omitted terms are below 1/20! = 4e-19, far under the
+# rounding of the result (1.1e-16).
+_K = np.arange(10)
+COS_Z = np.array([(-1.0) ** k / math.factorial(2 * k) for k in _K])
+SIN_Z = np.array([(-1.0) ** k / math.factorial(2 * k + 1) for k in _K])
+
+
+@jit_noalloc
+def phase(a):
+    """cos a and sin a (LLVM turns the pair into one sincos call)."""
+    return math.cos(a), math.sin(a)
+
+
+@jit_noalloc
+def shifted_phase(c0, s0, x):
+    """cos(a + x) and sin(a + x) from c0 = cos a, s0 = sin a, by angle addition.
+
+    The stages of a step sit at fixed fractions of it, and their forcing
+    phases differ from the step's by x = Omega c h, |x| <= Omega h (about
+    2 pi / 26 at the default tolerances). For |x| <= 1 cos x and sin x come
+    from their series, a few ulp from libm's values and several times
+    cheaper; beyond, from libm. Deterministic either way (no fastmath).
+    """
+    if abs(x) <= 1.0:
+        z = x * x
+        cx = COS_Z[9]
+        sx = SIN_Z[9]
+        for k in range(8, -1, -1):
+            cx = cx * z + COS_Z[k]
+            sx = sx * z + SIN_Z[k]
+        sx *= x
+    else:
+        cx, sx = math.cos(x), math.sin(x)
+    return c0 * cx - s0 * sx, s0 * cx + c0 * sx
+
+
+@jit_noalloc
 def region_of(x, v, b):
     """Region of a dead-zone coordinate x with rate v; ties go by the direction of motion."""
     if b == 0.0:
@@ -165,7 +197,7 @@ def region_of(x, v, b):
     return 0
 
 
-@jit
+@jit_noalloc
 def extreme(stats, slot, u):
     """stats[slot] is a running minimum, stats[slot + 1] a running maximum."""
     if u < stats[slot]:

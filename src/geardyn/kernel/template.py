@@ -10,12 +10,14 @@ in a fresh namespace that already holds the model's compiled description
   clearance in the parameter array (the surfaces are x = +-clearance);
 - ``CONTACT``: the surface whose regions and force the statistics follow;
 - ``OMEGA``: the slot of the forcing frequency;
-- ``field(t, y, ncol, p, reg, out)``: the field of the region ``reg`` for
-  ``ncol`` columns of N (column 0 the state, the others variational);
-- ``add_source(t, tg0, y, ncol, p, reg, dpar, out)``: the source d f / d
-  p[dpar] of the sensitivity column (the last one);
-- ``contact_force(t, u, du, r, p)``: the contact force and its rate for the
-  contact coordinate u (rate du) in region r.
+- ``field(cs, sn, y, ncol, p, reg, out, row)``: out[row] = the field of the
+  region ``reg`` for ``ncol`` columns of N (column 0 the state, the others
+  variational), at the forcing phase (cs, sn) = (cos Omega t, sin Omega t);
+- ``add_source(t, tg0, cs, sn, y, ncol, p, reg, dpar, out, row)``: adds the
+  source d f / d p[dpar] of the sensitivity column (the last one) at local
+  time t of the period that starts at tg0;
+- ``contact_force(cs, sn, u, du, r, p)``: the contact force and its rate
+  for the contact coordinate u (rate du) in region r.
 
 How non-smoothness is handled: inside a region the model is linear, Y' =
 A(tau, r) Y + c(tau, r), and the state column and the variational columns
@@ -26,6 +28,14 @@ first crossing of a switching surface; the step is then taken again exactly
 up to that time and the region switched. The vector field is continuous
 across the surfaces, so the saltation matrix is the identity and Phi simply
 carries on: the monodromy is exact, with no finite differences.
+
+Why the code looks the way it does (measured, see README "Speed"): every
+function but the entry points allocates nothing and is compiled without
+reference counting (`jit_noalloc`); the fields write into a row of K rather
+than into the view K[row]; no slice assignment copies an array (numba would
+compile its error-message formatting into every caller); and no call passes
+a literal integer (numba compiles the callee once more for each literal
+value; the module constants ZERO, ONE, NONE are typed int64).
 """
 
 # ruff: noqa: F821  (N, Q, SURF_*, CONTACT, OMEGA and the field functions are the model's)
@@ -34,15 +44,20 @@ import math
 
 import numpy as np
 
-from geardyn.kernel._cache import jit
+from geardyn.kernel._cache import jit, jit_noalloc
 from geardyn.kernel.dop853 import (
-    A, B, C, GLW, GLX, MAX_FACTOR, MIN_FACTOR, NDENSE, NS, NSUB, ROOT_TOL, SAFETY, D, dense,
-    error_norm, extreme, first_crossing, illinois_rate_zero, region_of,
+    A, C, GLW, GLX, MAX_FACTOR, MIN_FACTOR, NDENSE, NS, NSUB, ROOT_TOL, SAFETY, D, dense,
+    error_norm, extreme, first_crossing, illinois_rate_zero, phase, region_of, shifted_phase,
 )
 from geardyn.kernel.layout import (
     MAX_STEPS, NOT_FINITE, OK, STEP_TOO_SMALL, ST_APART, ST_BACK, ST_DRIVE, ST_EXTREMA,
     ST_FORCE_MAX, ST_FORCE_MIN, ST_INT, ST_INT_SQ, ST_TIME, Outputs, Settings,
 )
+
+# Constants typed int64, not Literal[int] (see the module docstring).
+ZERO = np.int64(0)   # row 0 of K, no crossings yet
+ONE = np.int64(1)    # one column: the state alone
+NONE = np.int64(-1)  # no surface crossed
 
 
 @jit
@@ -74,63 +89,68 @@ def linear_field(t, p, reg):
     y = np.zeros(N * (N + 1))
     for j in range(N):
         y[N + (N + 1) * j] = 1.0        # columns 1..N: the identity
-    out = np.empty(N * (N + 1))
-    field(t, y, N + 1, p, reg, out)     # column 0 is the zero state: it returns c
+    out = np.empty((1, N * (N + 1)))
+    cs, sn = phase(p[OMEGA] * t)
+    field(cs, sn, y, N + 1, p, reg, out, ZERO)  # column 0 is the zero state: it returns c
     Amat = np.empty((N, N))
-    for j in range(N):
-        for i in range(N):
-            Amat[i, j] = out[N + N * j + i]
-    return Amat, out[:N].copy()
+    c = np.empty(N)
+    for i in range(N):
+        c[i] = out[0, i]
+        for j in range(N):
+            Amat[i, j] = out[0, N + N * j + i]
+    return Amat, c
 
 
-@jit
-def evaluate(t, tg0, y, ncol, p, reg, dpar, out):
-    """The field, plus the sensitivity source in the last column when dpar >= 0."""
-    field(t, y, ncol, p, reg, out)
+@jit_noalloc
+def evaluate(t, tg0, y, ncol, p, reg, dpar, K, row):
+    """K[row] = the field at local time t, plus the sensitivity source when dpar >= 0."""
+    cs, sn = phase(p[OMEGA] * t)
+    field(cs, sn, y, ncol, p, reg, K, row)
     if dpar >= 0:
-        add_source(t, tg0, y, ncol, p, reg, dpar, out)
+        add_source(t, tg0, cs, sn, y, ncol, p, reg, dpar, K, row)
 
 
-@jit
-def step(t, tg0, y, f0, h, ncol, p, reg, dpar, K, ytmp, ynew):
-    """One DOP853 step of size h; K[0..12] receive the stages (K[12] = f(t+h, ynew))."""
-    n = y.size
-    K[0, :n] = f0
-    for s in range(1, NS):
+@jit_noalloc
+def step(t, tg0, y, h, ncol, p, reg, dpar, K, ytmp, ynew):
+    """One DOP853 step of size h from (t, y) with K[0] = f(t, y); K[1..12] receive the stages.
+
+    Stage 12 is the new state ynew (row 12 of the tableau is the weights B),
+    so K[12] = f(t + h, ynew). The forcing phase of a stage comes from the
+    step's by angle addition (`shifted_phase`), one sine and cosine per step
+    instead of one per stage.
+    """
+    n = N * ncol
+    c0, s0 = phase(p[OMEGA] * t)
+    th = p[OMEGA] * h
+    for s in range(1, NS + 1):
+        yy = ytmp if s < NS else ynew
         for i in range(n):
-            ytmp[i] = y[i]
+            yy[i] = y[i]
         for q in range(s):
             a = A[s, q]
             if a != 0.0:
                 ha = h * a
                 for i in range(n):
-                    ytmp[i] += ha * K[q, i]
-        # the hot path calls the field directly: a wrapper here costs ~2x (call overhead)
-        field(t + C[s] * h, ytmp, ncol, p, reg, K[s])
+                    yy[i] += ha * K[q, i]
+        cs, sn = shifted_phase(c0, s0, C[s] * th)
+        field(cs, sn, yy, ncol, p, reg, K, s)
         if dpar >= 0:
-            add_source(t + C[s] * h, tg0, ytmp, ncol, p, reg, dpar, K[s])
-    for i in range(n):
-        ynew[i] = y[i]
-    for q in range(NS):
-        hb = h * B[q]
-        if hb != 0.0:
-            for i in range(n):
-                ynew[i] += hb * K[q, i]
-    field(t + h, ynew, ncol, p, reg, K[NS])
-    if dpar >= 0:
-        add_source(t + h, tg0, ynew, ncol, p, reg, dpar, K[NS])
+            add_source(t + C[s] * h, tg0, cs, sn, yy, ncol, p, reg, dpar, K, s)
 
 
-@jit
+@jit_noalloc
 def dense_coefficients(t, y, ynew, h, p, reg, K, ytmp, F):
     """Interpolant of the state column (first N components) over the last step."""
+    c0, s0 = phase(p[OMEGA] * t)
+    th = p[OMEGA] * h
     for s in range(NS + 1, NS + 4):
         for i in range(N):
             acc = 0.0
             for q in range(s):
                 acc += A[s, q] * K[q, i]
             ytmp[i] = y[i] + h * acc
-        field(t + C[s] * h, ytmp, 1, p, reg, K[s])
+        cs, sn = shifted_phase(c0, s0, C[s] * th)
+        field(cs, sn, ytmp, ONE, p, reg, K, s)
     for i in range(N):
         dy = ynew[i] - y[i]
         F[0, i] = dy
@@ -143,7 +163,7 @@ def dense_coefficients(t, y, ynew, h, p, reg, K, ytmp, F):
             F[3 + m, i] = h * acc
 
 
-@jit
+@jit_noalloc
 def may_cross(K, y, ynew, h, p, reg, active):
     """False when no switching surface can be reached within the step.
 
@@ -168,7 +188,7 @@ def may_cross(K, y, ynew, h, p, reg, active):
     return False
 
 
-@jit
+@jit_noalloc
 def find_event(F, y, h, p, reg, active):
     """First crossing in the step: (fraction, surface index, new region); q = -1 if none."""
     best = 2.0
@@ -198,14 +218,16 @@ def find_event(F, y, h, p, reg, active):
     return best, best_q, best_to
 
 
-@jit
-def force_at(F, y, x, t0, h, p, r):
-    """Contact force and its time rate at fraction x of the step."""
-    u = dense(F, y, SURF_COMP[CONTACT], x) - r * p[SURF_SLOT[CONTACT]]
-    return contact_force(t0 + x * h, u, dense(F, y, SURF_RATE[CONTACT], x), r, p)
+@jit_noalloc
+def force_at(F, y, x, c0, s0, th, p, r):
+    """Contact force and its time rate at fraction x of the step (phase c0, s0 at its start)."""
+    c, rate = SURF_COMP[CONTACT], SURF_RATE[CONTACT]
+    u = dense(F, y, c, x) - r * p[SURF_SLOT[CONTACT]]
+    cs, sn = shifted_phase(c0, s0, x * th)
+    return contact_force(cs, sn, u, dense(F, y, rate, x), r, p)
 
 
-@jit
+@jit_noalloc
 def extreme_force(stats, force):
     a = abs(force)
     if a > stats[ST_FORCE_MAX]:
@@ -214,22 +236,22 @@ def extreme_force(stats, force):
         stats[ST_FORCE_MIN] = a
 
 
-@jit
-def force_extremum(F, y, lo, hi, dlo, t0, h, p, r, tol):
+@jit_noalloc
+def force_extremum(F, y, lo, hi, dlo, c0, s0, th, p, r, tol):
     """Bisection for the zero of the force rate between lo and hi."""
     up = dlo > 0.0
     for _ in range(100):
         if hi - lo <= tol:
             break
         m = 0.5 * (lo + hi)
-        if (force_at(F, y, m, t0, h, p, r)[1] > 0.0) == up:
+        if (force_at(F, y, m, c0, s0, th, p, r)[1] > 0.0) == up:
             lo = m
         else:
             hi = m
     return 0.5 * (lo + hi)
 
 
-@jit
+@jit_noalloc
 def accumulate(stats, F, y, xe, t0, h, p, reg):
     """Add the part [0, xe] of the step to the trajectory statistics."""
     dt = xe * h
@@ -243,8 +265,9 @@ def accumulate(stats, F, y, xe, t0, h, p, reg):
         stats[ST_DRIVE] += dt
     s1 = 0.0
     s2 = 0.0
+    contact = SURF_COMP[CONTACT]
     for i in range(GLX.size):
-        u = dense(F, y, SURF_COMP[CONTACT], xe * GLX[i])
+        u = dense(F, y, contact, xe * GLX[i])
         s1 += GLW[i] * u
         s2 += GLW[i] * u * u
     stats[ST_INT] += dt * s1
@@ -268,21 +291,23 @@ def accumulate(stats, F, y, xe, t0, h, p, reg):
                 extreme(stats, slot, dense(F, y, c, xm))
             x_prev, v_prev = x, v
     if r != 0:
+        c0, s0 = phase(p[OMEGA] * t0)
+        th = p[OMEGA] * h
         x_prev = 0.0
-        fr, dfr_prev = force_at(F, y, 0.0, t0, h, p, r)
+        fr, dfr_prev = force_at(F, y, 0.0, c0, s0, th, p, r)
         extreme_force(stats, fr)
         for k in range(1, NSUB + 1):
             x = xe * k / NSUB
-            fr, dfr = force_at(F, y, x, t0, h, p, r)
+            fr, dfr = force_at(F, y, x, c0, s0, th, p, r)
             extreme_force(stats, fr)
             if (dfr_prev > 0.0) != (dfr > 0.0):
-                xm = force_extremum(F, y, x_prev, x, dfr_prev, t0, h, p, r, tol)
-                extreme_force(stats, force_at(F, y, xm, t0, h, p, r)[0])
+                xm = force_extremum(F, y, x_prev, x, dfr_prev, c0, s0, th, p, r, tol)
+                extreme_force(stats, force_at(F, y, xm, c0, s0, th, p, r)[0])
             x_prev, dfr_prev = x, dfr
 
 
-@jit
-def advance(t, tg0, T, h_prop, Y, f, ncol, p, reg, opts, K, ytmp, ynew):
+@jit_noalloc
+def advance(t, tg0, T, h_prop, Y, ncol, p, reg, opts, K, ytmp, ynew):
     """Try steps from t until one is accepted; (status, h, err, clipped, rejected).
 
     The step is clipped to end exactly on the section t = T.
@@ -297,7 +322,7 @@ def advance(t, tg0, T, h_prop, Y, f, ncol, p, reg, opts, K, ytmp, ynew):
     while True:
         if h < 1e-14 * T:
             return STEP_TOO_SMALL, h, 0.0, clipped, rejected
-        step(t, tg0, Y, f, h, ncol, p, reg, opts.dpar, K, ytmp, ynew)
+        step(t, tg0, Y, h, ncol, p, reg, opts.dpar, K, ytmp, ynew)
         err = error_norm(K, h, Y, ynew, nerr, opts.rtol, opts.atol)
         if not math.isfinite(err):
             return NOT_FINITE, h, err, clipped, rejected
@@ -308,32 +333,42 @@ def advance(t, tg0, T, h_prop, Y, f, ncol, p, reg, opts, K, ytmp, ynew):
         rejected = True
 
 
-@jit
-def switch(t, tg0, T, hs, q, r_to, nev, Y, f, ncol, p, reg, dpar, K, ytmp, ynew, out):
+@jit_noalloc
+def copy(dst, src):
+    """The first components of src into dst, as many as the shorter holds.
+
+    A loop, not numba's slice assignment (see the module docstring).
+    """
+    for i in range(min(dst.size, src.size)):
+        dst[i] = src[i]
+
+
+@jit_noalloc
+def switch(t, tg0, T, hs, q, r_to, nev, Y, ncol, p, reg, dpar, K, ytmp, ynew, out):
     """Take the step again exactly up to the crossing (hs), record it, switch the region.
 
     Returns the new time and whether the re-take moved the state.
     """
     moved = hs > 1e-15 * T
     if moved:
-        step(t, tg0, Y, f, hs, ncol, p, reg, dpar, K, ytmp, ynew)
-        Y[:] = ynew
+        step(t, tg0, Y, hs, ncol, p, reg, dpar, K, ytmp, ynew)
+        copy(Y, ynew)
         t += hs
     if nev < out.ev_t.size:
         out.ev_t[nev] = tg0 + t
         out.ev_info[nev, 0] = q
         out.ev_info[nev, 1] = reg[q]
         out.ev_info[nev, 2] = r_to
-        out.ev_x[nev, :] = Y[:N]
+        copy(out.ev_x[nev], Y)
     reg[q] = r_to
-    evaluate(t, tg0, Y, ncol, p, reg, dpar, f)
+    evaluate(t, tg0, Y, ncol, p, reg, dpar, K, ZERO)
     return t, moved
 
 
-@jit
-def close_period(iper, Y, f, ncol, p, reg, opts, out):
+@jit_noalloc
+def close_period(iper, Y, ncol, p, reg, opts, K, out):
     """Record the section point; renormalise a single tangent vector (Lyapunov) and log its growth."""
-    out.strobe[iper + 1, :] = Y[:N]
+    copy(out.strobe[iper + 1], Y)
     if ncol == 2 and opts.dpar < 0:
         nv = 0.0
         for i in range(N, 2 * N):
@@ -342,7 +377,7 @@ def close_period(iper, Y, f, ncol, p, reg, opts, out):
         out.growth[iper] = math.log(nv)
         for i in range(N, 2 * N):
             Y[i] /= nv
-        evaluate(0.0, 0.0, Y, ncol, p, reg, opts.dpar, f)
+        evaluate(0.0, 0.0, Y, ncol, p, reg, opts.dpar, K, ZERO)
 
 
 @jit
@@ -383,19 +418,19 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
     T = 2.0 * math.pi / p[OMEGA]
     dpar = opts.dpar
     Y = np.empty(n)
-    Y[:N] = y0
-    Y[N:] = V0
+    copy(Y, y0)
+    for i in range(N, n):
+        Y[i] = V0[i - N]
     reg, active = regions(y0, p)
-    K = np.empty((NS + 4, n))
+    K = np.empty((NS + 4, n))      # K[0] = f(t, Y) between steps; then the stages
     ytmp = np.empty(n)
     ynew = np.empty(n)
-    f = np.empty(n)
     Fd = np.empty((NDENSE, N))
-    evaluate(0.0, 0.0, Y, ncol, p, reg, dpar, f)
-    out.strobe[0, :] = Y[:N]
+    evaluate(0.0, 0.0, Y, ncol, p, reg, dpar, K, ZERO)
+    copy(out.strobe[0], Y)
     h_prop = T / 64.0
     steps = 0
-    nev = 0
+    nev = ZERO
     io = 0
     zero_switches = 0
     while io < t_out.size and t_out[io] < 0.0:
@@ -404,7 +439,7 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
         t = 0.0
         tg0 = iper * T
         while t < T:
-            status, h, err, clipped, rejected = advance(t, tg0, T, h_prop, Y, f, ncol, p, reg, opts,
+            status, h, err, clipped, rejected = advance(t, tg0, T, h_prop, Y, ncol, p, reg, opts,
                                                         K, ytmp, ynew)
             if status != OK:
                 return status, steps, nev
@@ -422,7 +457,7 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
             if search:
                 xe, q, r_to = find_event(Fd, Y, h, p, reg, active)
             else:
-                xe, q, r_to = 2.0, -1, 0
+                xe, q, r_to = 2.0, NONE, NONE
             if q < 0:
                 xe = 1.0
             if opts.want_stats:
@@ -434,12 +469,13 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
                 io += 1
             if q < 0:
                 t = T if clipped else t + h
-                Y[:] = ynew
-                f[:] = K[NS, :n]
+                for i in range(n):
+                    Y[i] = ynew[i]
+                    K[0, i] = K[NS, i]
                 h_prop = h_prop if clipped else h_next
                 zero_switches = 0
             else:
-                t, moved = switch(t, tg0, T, xe * h, q, r_to, nev, Y, f, ncol, p, reg, dpar,
+                t, moved = switch(t, tg0, T, xe * h, q, r_to, nev, Y, ncol, p, reg, dpar,
                                   K, ytmp, ynew, out)
                 zero_switches = 0 if moved else zero_switches + 1
                 nev += 1
@@ -447,14 +483,16 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
             for i in range(N):
                 if not math.isfinite(Y[i]):
                     return NOT_FINITE, steps, nev
-        close_period(iper, Y, f, ncol, p, reg, opts, out)
+        close_period(iper, Y, ncol, p, reg, opts, K, out)
     while io < t_out.size and t_out[io] <= nper * T * (1.0 + 1e-12):
-        out.y_out[io, :] = Y[:N]       # an output time at the very end, lost to rounding
+        copy(out.y_out[io], Y)       # an output time at the very end, lost to rounding
         io += 1
-    out.V_end[:] = Y[N:]
+    for i in range(N, n):
+        out.V_end[i - N] = Y[i]
     if dpar == OMEGA:  # P^n is taken at tau = n T(Omega): add x'(nT) dT_n/dOmega
         o = N * (ncol - 2)
-        field(T, Y, 1, p, reg, f)
+        cs, sn = phase(p[OMEGA] * T)
+        field(cs, sn, Y, ONE, p, reg, K, NS + 1)
         for i in range(N):
-            out.V_end[o + i] -= f[i] * nper * T / p[OMEGA]
+            out.V_end[o + i] -= K[NS + 1, i] * nper * T / p[OMEGA]
     return OK, steps, nev

@@ -6,11 +6,9 @@ them as a block starting at a model's ``base`` slot: n_k, (alpha_j cos
 phi_j, alpha_j sin phi_j) * n_k, n_e, (fah_j cos psi_j, fah_j sin psi_j) * n_e.
 """
 
-import math
-
 import numpy as np
 
-from geardyn.kernel._cache import jit
+from geardyn.kernel._cache import jit_noalloc
 
 
 def pack(alpha, phi, fah, psi) -> np.ndarray:
@@ -28,18 +26,18 @@ def pack(alpha, phi, fah, psi) -> np.ndarray:
     return out
 
 
-@jit
-def harmonics(t, om, p, base, rates):
-    """k(t), F_e(t) and, when ``rates``, k'(t) and F_e'(t) (else 0) from one sine and cosine.
+@jit_noalloc
+def harmonics(cs, sn, om, p, base, rates):
+    """k, F_e and, when ``rates``, k' and F_e' (else 0) at the forcing phase (cs, sn).
 
+    (cs, sn) = (cos Omega t, sin Omega t): the kernel supplies them (one
+    sine and cosine per step, see `geardyn.kernel.dop853.shifted_phase`).
     Harmonic j comes from the angle-addition recurrence, and the phases are
     folded into the packed amplitudes (alpha cos phi, alpha sin phi), so that
     cos(j Omega t + phi) = cos(j Omega t) cos phi - sin(j Omega t) sin phi.
     The field needs no rates: only the sensitivity source and the force
     extrema ask for them.
     """
-    c1 = math.cos(om * t)
-    s1 = math.sin(om * t)
     nk = int(p[base])
     ie = base + 1 + 2 * nk
     ne = int(p[ie])
@@ -47,7 +45,7 @@ def harmonics(t, om, p, base, rates):
     dk = 0.0
     fe = 0.0
     dfe = 0.0
-    cj, sj = c1, s1
+    cj, sj = cs, sn
     for j in range(max(nk, ne)):
         w = (j + 1) * om
         if j < nk:
@@ -60,17 +58,16 @@ def harmonics(t, om, p, base, rates):
             fe += w * w * (ec * cj - es * sj)
             if rates:
                 dfe -= w * w * w * (ec * sj + es * cj)
-        cj, sj = cj * c1 - sj * s1, sj * c1 + cj * s1
+        cj, sj = cj * cs - sj * sn, sj * cs + cj * sn
     return k, dk, fe, dfe
 
 
-@jit
-def omega_derivatives(t, tg0, om, p, base):
-    """k(t), F_e(t) and their derivatives with respect to Omega at global time tg0 + t.
+@jit_noalloc
+def omega_derivatives(tau, cs, sn, om, p, base):
+    """k, F_e and their derivatives with respect to Omega at global time tau (phase cs, sn).
 
     The forcing depends on Omega tau, so d/dOmega = (tau / Omega) d/dtau,
     and F_e carries the (j Omega)^2 factor too.
     """
-    k, dk, fe, dfe = harmonics(t, om, p, base, True)
-    tau = tg0 + t
+    k, dk, fe, dfe = harmonics(cs, sn, om, p, base, True)
     return k, dk * tau / om, fe, 2.0 * fe / om + dfe * tau / om

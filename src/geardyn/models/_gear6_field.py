@@ -6,7 +6,7 @@ b): the dead-zone function there is f(x, b) = |r| (x - r b).
 """
 
 from geardyn._layout import HARMONICS, SCALARS
-from geardyn.kernel._cache import jit
+from geardyn.kernel._cache import jit_noalloc
 from geardyn.models._excitation import harmonics, omega_derivatives
 
 Z11, Z22, Z13, Z23, Z33 = (SCALARS[k] for k in ("z11", "z22", "z13", "z23", "z33"))
@@ -14,10 +14,10 @@ K11, K22, K13, K23 = (SCALARS[k] for k in ("k11", "k22", "k13", "k23"))
 FM, FB1, FB2, B1, B2, B, OMEGA = (SCALARS[k] for k in ("fm", "fb1", "fb2", "b1", "b2", "b", "omega"))
 
 
-@jit
-def field(t, y, ncol, p, reg, out):
+@jit_noalloc
+def field(cs, sn, y, ncol, p, reg, out, row):
     """Field of the augmented system; y holds ncol columns of 6 (column 0 is the state)."""
-    k, _, fe, _ = harmonics(t, p[OMEGA], p, HARMONICS, False)
+    k, _, fe, _ = harmonics(cs, sn, p[OMEGA], p, HARMONICS, False)
     z11, z22, z13, z23, z33 = p[Z11], p[Z22], p[Z13], p[Z23], p[Z33]
     k11, k22, k13, k23 = p[K11], p[K22], p[K13], p[K23]
     r1, r2, r3 = reg[0], reg[1], reg[2]
@@ -36,38 +36,38 @@ def field(t, y, ncol, p, reg, out):
             d2 += c2
             d4 += c4
             d6 += c6
-        out[o] = y[o + 1]
-        out[o + 1] = d2
-        out[o + 2] = y[o + 3]
-        out[o + 3] = d4
-        out[o + 4] = y[o + 5]
-        out[o + 5] = d6
+        out[row, o] = y[o + 1]
+        out[row, o + 1] = d2
+        out[row, o + 2] = y[o + 3]
+        out[row, o + 3] = d4
+        out[row, o + 4] = y[o + 5]
+        out[row, o + 5] = d6
 
 
-@jit
-def add_source(t, tg0, y, ncol, p, reg, dpar, out):
+@jit_noalloc
+def add_source(t, tg0, cs, sn, y, ncol, p, reg, dpar, out, row):
     """The source d f / d lambda of the sensitivity column (the last one), lambda = b or omega."""
     o = 6 * (ncol - 1)
     r3 = reg[2]
     k13, k23 = p[K13], p[K23]
     if dpar == B:       # f(x5, b) = |r| (x5 - r b): d f / d b = -r
-        k, _, _, _ = harmonics(t, p[OMEGA], p, HARMONICS, False)
+        k, _, _, _ = harmonics(cs, sn, p[OMEGA], p, HARMONICS, False)
         s = k * r3
-        out[o + 1] += k13 * s
-        out[o + 3] -= k23 * s
-        out[o + 5] += (k13 + k23 + 1.0) * s
+        out[row, o + 1] += k13 * s
+        out[row, o + 3] -= k23 * s
+        out[row, o + 5] += (k13 + k23 + 1.0) * s
     elif dpar == OMEGA:
-        _, dk_dom, _, dfe_dom = omega_derivatives(t, tg0, p[OMEGA], p, HARMONICS)
+        _, dk_dom, _, dfe_dom = omega_derivatives(tg0 + t, cs, sn, p[OMEGA], p, HARMONICS)
         f3 = (y[4] - r3 * p[B]) if r3 != 0 else 0.0
         d2 = -k13 * dk_dom * f3
         d4 = k23 * dk_dom * f3
-        out[o + 1] += d2
-        out[o + 3] += d4
-        out[o + 5] += dfe_dom + d2 - d4 - dk_dom * f3
+        out[row, o + 1] += d2
+        out[row, o + 3] += d4
+        out[row, o + 5] += dfe_dom + d2 - d4 - dk_dom * f3
 
 
-@jit
-def contact_force(t, u, du, r, p):
+@jit_noalloc
+def contact_force(cs, sn, u, du, r, p):
     """Mesh force k(t) f(x5, b) = k u and its rate, with u = x5 - r b and du = x6."""
-    k, dk, _, _ = harmonics(t, p[OMEGA], p, HARMONICS, True)
+    k, dk, _, _ = harmonics(cs, sn, p[OMEGA], p, HARMONICS, True)
     return k * u, dk * u + k * du
