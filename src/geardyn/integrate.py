@@ -105,7 +105,7 @@ def _as_state(x0, n: int) -> np.ndarray:
     x = np.ascontiguousarray(x0, dtype=np.float64)
     if x.shape != (n,):
         raise GeardynError(f"a state needs {n} components, got shape {x.shape}")
-    if not np.all(np.isfinite(x)):
+    if not np.isfinite(x).all():
         raise GeardynError(f"the state must be finite, got {x.tolist()}")
     return x
 
@@ -124,39 +124,62 @@ def _stats_start(surfaces: int) -> np.ndarray:
     return st
 
 
+# The arrays below are shared between calls and left writable: numba types a
+# read-only array differently, and a second type would compile the whole
+# kernel twice. The kernel only reads them, or (the empty outputs) writes
+# nothing into an output that was not asked for.
+
 @functools.cache
 def _identity(n: int) -> np.ndarray:
-    """Columns of I, contiguous: the initial variational columns of the monodromy.
-
-    Left writable (the kernel only reads it): numba types a read-only array
-    differently, and a second type would compile the whole kernel twice.
-    """
+    """Columns of I, contiguous: the initial variational columns of the monodromy."""
     return np.eye(n).ravel()
 
 
-def _run(params, x0, periods, V0, stats, t_eval, max_events, tol, dpar=-1):
+@functools.cache
+def _no_outputs(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Empty (y_out, ev_t, ev_info, ev_x) for a flow that asks for no samples and no crossings."""
+    return (np.empty((0, n)), np.empty(0), np.empty((0, 3), dtype=np.int64), np.empty((0, n)))
+
+
+@functools.lru_cache(maxsize=64)
+def _settings(tol: Tolerances, stats: bool, dpar: int) -> np.ndarray:
+    return np.array(KL.Settings(rtol=tol.rtol, atol=tol.atol, h_max=tol.max_step,
+                                max_steps=tol.max_steps, err_all=tol.variational,
+                                want_stats=stats, dpar=dpar), dtype=np.float64)
+
+
+@functools.cache
+def _integrate(model):
+    """The model's compiled ``integrate`` (looked up once: flow is called in tight loops)."""
+    return model.kernel().integrate
+
+
+def _run(model, params, x0, periods, V0, stats, t_eval, max_events, tol, dpar=-1):
     if int(periods) != periods or periods < 0:
         raise GeardynError(f"periods must be a whole number >= 0, got {periods!r}")
     periods = int(periods)
-    model = models.of(params)
     n = model.dimension
     x0 = _as_state(x0, n)
     t_out = _NO_TIMES if t_eval is None else np.ascontiguousarray(t_eval, dtype=np.float64)
     if t_eval is not None and (t_out.ndim != 1 or np.any(np.diff(t_out) < 0)):
         raise GeardynError("t_eval must be a sorted one-dimensional array")
-    out = KL.Outputs(strobe=np.full((periods + 1, n), np.nan), V_end=np.empty(V0.size),
-                     growth=np.zeros(periods), stats=_stats_start(len(model.surfaces)).copy(),
-                     y_out=np.full((t_out.size, n), np.nan), ev_t=np.empty(max_events),
-                     ev_info=np.empty((max_events, 3), dtype=np.int64), ev_x=np.empty((max_events, n)))
-    settings = np.array(KL.Settings(rtol=tol.rtol, atol=tol.atol, h_max=tol.max_step,
-                                    max_steps=tol.max_steps, err_all=tol.variational,
-                                    want_stats=bool(stats), dpar=dpar), dtype=np.float64)
-    status, steps, nev = model.kernel().integrate(x0, V0, params.to_array(), periods, settings,
-                                                  t_out, *out)
+    y_out, ev_t, ev_info, ev_x = _no_outputs(n)
+    if t_out.size:
+        y_out = np.full((t_out.size, n), np.nan)
+    if max_events:
+        ev_t, ev_info, ev_x = (np.empty(max_events), np.empty((max_events, 3), dtype=np.int64),
+                               np.empty((max_events, n)))
+    # growth is written only for a single tangent vector (tangent_growth), stats only when asked
+    growth = np.zeros(periods) if V0.size == n and dpar < 0 else _NO_TIMES
+    st = _stats_start(len(model.surfaces)).copy() if stats else _NO_TIMES
+    out = KL.Outputs(np.full((periods + 1, n), np.nan), np.empty(V0.size), growth, st, y_out,
+                     ev_t, ev_info, ev_x)
+    status, steps, nev = _integrate(model)(x0, V0, params.to_array(), periods,
+                                           _settings(tol, bool(stats), dpar), t_out, *out)
     kept = min(nev, max_events)
-    crossings = Crossings(out.ev_t[:kept], out.ev_info[:kept, 0], out.ev_info[:kept, 1],
-                          out.ev_info[:kept, 2], out.ev_x[:kept], nev) if max_events else None
-    return status, out, (out.stats if stats else None), crossings, t_out, steps
+    crossings = Crossings(ev_t[:kept], ev_info[:kept, 0], ev_info[:kept, 1],
+                          ev_info[:kept, 2], ev_x[:kept], nev) if max_events else None
+    return status, out, (st if stats else None), crossings, t_out, steps
 
 
 def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
@@ -194,7 +217,7 @@ def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
         dpar = model.slot(sensitivity)
         V0 = np.concatenate([V0, np.zeros(n)])
     status, out, st, crossings, t_out, steps = _run(
-        params, x0, periods, V0, stats, t_eval, max_events, tol, dpar)
+        model, params, x0, periods, V0, stats, t_eval, max_events, tol, dpar)
     status = from_kernel(status)
     V_end = out.V_end
     M = V_end[:n * n].reshape(n, n).T.copy() if monodromy and status.success else None
@@ -217,7 +240,8 @@ def tangent_growth(params: GearParams, x0, v0, periods: int, tol: Tolerances = D
     """
     v = np.asarray(v0, dtype=np.float64)
     v = v / np.linalg.norm(v)
-    status, out, st, *_ = _run(params, x0, periods, v.copy(), stats, None, 0, tol)
+    status, out, st, *_ = _run(models.of(params), params, x0, periods, v.copy(), stats, None, 0,
+                               tol)
     return from_kernel(status), out.strobe, out.growth, st, out.V_end
 
 

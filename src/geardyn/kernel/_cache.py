@@ -118,5 +118,7 @@ jit = njit(cache=CACHE_DIR is not None, error_model="numpy", nogil=True)
 #: entry points): compiled without numba's reference counting (NRT). numba
 #: increfs and decrefs every array argument of a function that calls
 #: another, an atomic update each; in the stage loop of a step that was a
-#: third of the run time.
-jit_noalloc = njit(cache=CACHE_DIR is not None, error_model="numpy", nogil=True, _nrt=False)
+#: third of the run time. Not cached on their own: an entry point's cache
+#: entry holds their code, and writing ~30 files of their own costs time on
+#: the first (cold) compile.
+jit_noalloc = njit(error_model="numpy", nogil=True, _nrt=False)

@@ -164,26 +164,46 @@ def dense_coefficients(t, y, ynew, h, p, reg, K, ytmp, F):
 
 
 @jit_noalloc
-def may_cross(K, y, ynew, h, p, reg, active):
-    """False when no switching surface can be reached within the step.
+def may_cross(K, y, ynew, h, p, reg, active, rtol, atol):
+    """False when no watched switching surface can be reached within the step.
 
-    |x_c(t) - x_c(t0)| <= h max|x_c'| over the step; the stages sample the
-    rate and its derivative, and the bound takes twice the sampled rate plus
-    h^2 times the sampled acceleration, which covers what falls between.
+    Most steps are far from every surface, and the search (three more field
+    evaluations for the dense output, then sampling it) is skipped for them.
+    The stages sample the coordinate's rate v and its derivative a. Where v
+    keeps one sign, with the smallest sample well above what a can take off
+    it between two stages (at most 0.14 h apart), the coordinate moves
+    monotonically between its values at the two ends; else it can go beyond
+    them by at most max|a| tau^2 / 2 with tau <= h / 2 from the nearer end,
+    h^2 max|a| / 8, taken twice. The interval, widened by a thousand local
+    error tolerances (the interpolant is searched, not the solution), must
+    reach a surface of a region change for the search to run.
     """
     for q in range(Q):
         if not active[q]:
             continue
         c = SURF_COMP[q]
-        vmax = 0.0
+        rate = SURF_RATE[q]
+        vmin = math.inf
         amax = 0.0
+        sign = K[0, c] > 0.0
+        monotone = True
         for s in range(NS + 1):
-            vmax = max(vmax, abs(K[s, c]))
-            amax = max(amax, abs(K[s, SURF_RATE[q]]))
-        reach = 2.0 * abs(h) * vmax + h * h * amax
+            v = K[s, c]
+            monotone = monotone and (v > 0.0) == sign and v != 0.0
+            vmin = min(vmin, abs(v))
+            amax = max(amax, abs(K[s, rate]))
+        hh = abs(h)
+        beyond = 0.0 if monotone and vmin >= 0.25 * hh * amax else 0.25 * hh * hh * amax
+        lo = min(y[c], ynew[c])
+        hi = max(y[c], ynew[c])
+        slack = beyond + 1e3 * (atol + rtol * max(abs(lo), abs(hi)))
         b = p[SURF_SLOT[q]]
-        d = min(abs(abs(y[c]) - b), abs(abs(ynew[c]) - b))
-        if reg[q] == 0 or d <= reach:
+        r = reg[q]
+        if r == 1 and lo - slack <= b:
+            return True
+        if r == -1 and hi + slack >= -b:
+            return True
+        if r == 0 and (hi + slack >= b or lo - slack <= -b):
             return True
     return False
 
@@ -450,7 +470,8 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
             if rejected:
                 factor = min(1.0, factor)
             h_next = h * factor
-            search = zero_switches < 4 and may_cross(K, Y, ynew, h, p, reg, active)
+            search = zero_switches < 4 and may_cross(K, Y, ynew, h, p, reg, active, opts.rtol,
+                                                     opts.atol)
             sample = io < t_out.size and t_out[io] <= tg0 + t + h
             if search or opts.want_stats or sample:
                 dense_coefficients(t, Y, ynew, h, p, reg, K, ytmp, Fd)
