@@ -12,6 +12,7 @@ compiled for the model of the parameters (`geardyn.models`).
 from __future__ import annotations
 
 import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -105,7 +106,8 @@ def _as_state(x0, n: int) -> np.ndarray:
     x = np.ascontiguousarray(x0, dtype=np.float64)
     if x.shape != (n,):
         raise GeardynError(f"a state needs {n} components, got shape {x.shape}")
-    if not np.isfinite(x).all():
+    # a finite sum means finite components (the second test is for an overflowing sum)
+    if not math.isfinite(sum(x.tolist())) and not np.isfinite(x).all():
         raise GeardynError(f"the state must be finite, got {x.tolist()}")
     return x
 

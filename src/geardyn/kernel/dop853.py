@@ -24,6 +24,10 @@ E3 = np.ascontiguousarray(_dop.E3, dtype=np.float64)
 E5 = np.ascontiguousarray(_dop.E5, dtype=np.float64)
 D = np.ascontiguousarray(_dop.D, dtype=np.float64)   # (4, 16)
 NDENSE = _dop.INTERPOLATOR_POWER        # 7 coefficient rows of the interpolant
+# The error estimators weigh 8 of the 13 stages: the others' terms are +0.0,
+# which changes no sum, so the norm skips them.
+ERR_STAGES = np.flatnonzero((E5 != 0.0) | (E3 != 0.0))
+E5_NZ, E3_NZ = E5[ERR_STAGES], E3[ERR_STAGES]
 
 # 8-point Gauss-Legendre on [0, 1]: exact for x^2 of the degree-7 interpolant.
 GLX, GLW = np.polynomial.legendre.leggauss(8)
@@ -44,9 +48,10 @@ def error_norm(K, h, y, ynew, nerr, rtol, atol):
         sc = atol + rtol * max(abs(y[i]), abs(ynew[i]))
         s5 = 0.0
         s3 = 0.0
-        for q in range(NS + 1):
-            s5 += E5[q] * K[q, i]
-            s3 += E3[q] * K[q, i]
+        for j in range(ERR_STAGES.size):
+            kq = K[ERR_STAGES[j], i]
+            s5 += E5_NZ[j] * kq
+            s3 += E3_NZ[j] * kq
         e5 += (s5 / sc) ** 2
         e3 += (s3 / sc) ** 2
     if e5 == 0.0 and e3 == 0.0:
