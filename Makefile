@@ -13,6 +13,7 @@ $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -c constraints.txt -e '.[test]'
+	$(BIN)/python -m geardyn.kernel   # compile the kernels now, not in the first command
 	touch $(STAMP)
 
 # The main job: the default (Omega, b) map into results/map.zarr and its figures
