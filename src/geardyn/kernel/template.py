@@ -124,9 +124,10 @@ def step(t, tg0, y, h, ncol, p, reg, dpar, K, ytmp, ynew):
     th = p[OMEGA] * h
     for s in range(1, NS + 1):
         yy = ytmp if s < NS else ynew
+        ha = h * A[s, 0]                # the copy of y fused with the first term
         for i in range(n):
-            yy[i] = y[i]
-        for q in range(s):
+            yy[i] = y[i] + ha * K[0, i]
+        for q in range(1, s):
             a = A[s, q]
             if a != 0.0:
                 ha = h * a
