@@ -73,8 +73,11 @@ def main():
         point = [python, "-m", "geardyn.cli", "point"]
         cold_point = timed(point, env("point"))
         warm_point = timed(point, env("point"))
-        install = timed([python, "-m", "geardyn.kernel"], env("installed"))
-        installed_point = timed(point, env("installed"))
+        # an older tree (--src) may have no install step
+        has_step = args.fresh_venv or (Path(args.src) / "geardyn" / "kernel" / "__main__.py").exists()
+        if has_step:
+            install = timed([python, "-m", "geardyn.kernel"], env("installed"))
+            installed_point = timed(point, env("installed"))
         grid = [python, "-m", "geardyn.cli", "map", f"--omega=1.0:2.0:{n}", f"--b=0.0:0.5:{m}",
                 "--workers=2", "--no-plot"]
         cold_map = timed(grid + ["--out", f"{tmp}/cold.zarr"], env("map"))
@@ -82,9 +85,12 @@ def main():
     print(what)
     print(f"geardyn point: {cold_point:.1f} s on a cold cache, {warm_point:.1f} s warm  "
           f"[target cold <= 5 s: {'met' if cold_point <= 5 else 'MISSED'}]")
-    print(f"install step (python -m geardyn.kernel, every model) on a cold cache: {install:.1f} s; "
-          f"then the first geardyn point: {installed_point:.1f} s  "
-          f"[target <= 5 s: {'met' if installed_point <= 5 else 'MISSED'}]")
+    if has_step:
+        print(f"install step (python -m geardyn.kernel, every model) on a cold cache: "
+              f"{install:.1f} s; then the first geardyn point: {installed_point:.1f} s  "
+              f"[target <= 5 s: {'met' if installed_point <= 5 else 'MISSED'}]")
+    else:
+        print("no install step (python -m geardyn.kernel) in this tree")
     print(f"{n} x {m} map, 2 workers: {cold_map:.1f} s cold, {warm_map:.1f} s warm, "
           f"difference {cold_map - warm_map:.1f} s  [target <= 10 s: "
           f"{'met' if cold_map - warm_map <= 10 else 'MISSED'}]")
