@@ -117,9 +117,9 @@ def main():
         if name.startswith("P"):
             x = shoot(p, x, 1 if "P1" in name else 2).state
         flow(p, x, 1, monodromy=True)  # compile / warm up
-        g1 = best_time(lambda: flow(p, x, 1, monodromy=True), 200)
+        g1 = best_time(lambda: flow(p, x, 1, monodromy=True), 1000)
         s1 = best_time(lambda: scipy_periods(p, x, 1, True), 3)
-        gT = best_time(lambda: flow(p, x, args.transient), 5)
+        gT = best_time(lambda: flow(p, x, args.transient), 7)
         sT = best_time(lambda: scipy_periods(p, x, args.scipy_periods, False), 2) / args.scipy_periods
         ref_end, ref_M, _ = scipy_periods(p, x, 1, True)
         ours = flow(p, x, 1, monodromy=True)
