@@ -145,6 +145,7 @@ def _no_outputs(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 @functools.lru_cache(maxsize=64)
 def _settings(tol: Tolerances, stats: bool, dpar: int) -> np.ndarray:
+    """The kernel's settings array (`geardyn.kernel.layout.Settings`), built once per combination."""
     return np.array(KL.Settings(rtol=tol.rtol, atol=tol.atol, h_max=tol.max_step,
                                 max_steps=tol.max_steps, err_all=tol.variational,
                                 want_stats=stats, dpar=dpar), dtype=np.float64)
