@@ -40,34 +40,35 @@ def rk4_brute_force(model):
     n, q_count, omega = model.dimension, len(model.surfaces), model.slot("omega")
 
     @njit(cache=False)
-    def derivative(t, y, p, reg, out):
+    def derivative(t, y, p, reg, K, row):
         for q in range(q_count):     # the region of each dead zone from the state itself
             reg[q] = region_of(y[comp[q]], y[rate[q]], p[slot[q]])
-        field(t, y, 1, p, reg, out)
+        w = p[omega] * t
+        field(np.cos(w), np.sin(w), y, np.int64(1), p, reg, K, row)   # K[row] = f(t, y)
 
     @njit(cache=False)
     def periods(y0, p, count, steps):
         h = 2.0 * np.pi / p[omega] / steps
         y, tmp = y0.copy(), np.empty(n)
-        k1, k2, k3, k4 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+        K = np.empty((4, n))
         reg = np.empty(q_count, dtype=np.int64)
         strobe = np.empty((count + 1, n))
         strobe[0] = y
         for k in range(count):
             for s in range(steps):
                 t = s * h                 # the forcing is T-periodic: local time in the period
-                derivative(t, y, p, reg, k1)
+                derivative(t, y, p, reg, K, np.int64(0))
                 for i in range(n):
-                    tmp[i] = y[i] + 0.5 * h * k1[i]
-                derivative(t + 0.5 * h, tmp, p, reg, k2)
+                    tmp[i] = y[i] + 0.5 * h * K[0, i]
+                derivative(t + 0.5 * h, tmp, p, reg, K, np.int64(1))
                 for i in range(n):
-                    tmp[i] = y[i] + 0.5 * h * k2[i]
-                derivative(t + 0.5 * h, tmp, p, reg, k3)
+                    tmp[i] = y[i] + 0.5 * h * K[1, i]
+                derivative(t + 0.5 * h, tmp, p, reg, K, np.int64(2))
                 for i in range(n):
-                    tmp[i] = y[i] + h * k3[i]
-                derivative(t + h, tmp, p, reg, k4)
+                    tmp[i] = y[i] + h * K[2, i]
+                derivative(t + h, tmp, p, reg, K, np.int64(3))
                 for i in range(n):
-                    y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+                    y[i] += h / 6.0 * (K[0, i] + 2.0 * K[1, i] + 2.0 * K[2, i] + K[3, i])
             strobe[k + 1] = y
         return strobe
 
