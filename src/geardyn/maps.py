@@ -368,7 +368,7 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
         todo = [(k, j) for k in range(len(sweeps)) for j in range(b.count) if not done[k, j]]
         # Compile (or load) the model's kernel here, once: forked workers inherit
         # it and spawned ones load it from the cache instead of compiling it each.
-        models.of(params).warm_up()
+        models.of(params).warm_up(integrator_only=True)
         pdict = {**params.as_dict(), "model": models.of(params).name}
         odict, om = dataclasses.asdict(options), omega.values
 
