@@ -44,6 +44,8 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_core.py
 	$(BIN)/python benchmarks/bench_diagram.py
 	$(BIN)/python benchmarks/bench_map.py --brute-every 10
+	$(BIN)/python benchmarks/bench_rk4.py --lines 3
+	$(BIN)/python benchmarks/bench_start.py
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info
