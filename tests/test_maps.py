@@ -14,6 +14,7 @@ import xarray as xr
 
 from geardyn.attractor import static_equilibrium
 from geardyn.cli import main
+from geardyn import maps
 from geardyn.maps import Interrupted, compute_map
 from geardyn.params import GearParams
 from geardyn.status import Status
@@ -224,6 +225,29 @@ def test_resume_takes_the_settings_from_the_store_and_names_every_difference(tmp
                         "fm: store 0.25, asked 0.3; window: store 200, asked 300\n")
     assert main(argv) == 2
     assert "exists; use --resume" in capsys.readouterr().err
+    np.testing.assert_array_equal(xr.open_zarr(store)["done"].values, True)   # nothing lost
+
+
+def test_a_store_started_by_other_code_is_not_resumed(tmp_path, capsys):
+    """Lines of two versions of the search would not match: the store's code stamp must agree."""
+    store = tmp_path / "m.zarr"
+    argv = ["map", "--omega", "1.4:1.5:3", "--b", "0.1:0.2:2", "--workers", "1", "--no-plot",
+            "--out", str(store)]
+    assert main(argv) == 0
+    capsys.readouterr()
+    attrs_file = store / ".zattrs"
+    attrs = json.loads(attrs_file.read_text())
+    assert attrs["code"] == maps.code_stamp()
+    for stamp, says in (("0123456789abcdef", "code stamp 0123456789abcdef"),
+                        (None, "none: an older geardyn")):
+        if stamp is None:
+            del attrs["code"]
+        else:
+            attrs["code"] = stamp
+        attrs_file.write_text(json.dumps(attrs))
+        assert main([*argv, "--resume"]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "was started by other geardyn code" in err and says in err
     np.testing.assert_array_equal(xr.open_zarr(store)["done"].values, True)   # nothing lost
 
 

@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import functools
+import hashlib
 import json
 import multiprocessing
 import os
@@ -129,13 +131,34 @@ def _line_task(params: dict, b: float, omegas: np.ndarray, direction: str, metho
     return out
 
 
+#: The modules whose code decides a map's numbers (package-relative; a folder: its .py files).
+_COMPUTING = ("kernel", "models", "_layout.py", "integrate.py", "shooting.py", "newton.py",
+              "floquet.py", "attractor.py", "sweep.py", "metrics.py", "census.py", "census_line.py",
+              "params.py", "status.py")
+
+
+@functools.cache
+def code_stamp() -> str:
+    """A hash of the code that computes a map: a store started by other code is not resumed,
+    since its finished lines would not match the new ones."""
+    root = Path(__file__).resolve().parent
+    digest = hashlib.sha256()
+    for entry in _COMPUTING:
+        path = root / entry
+        for part in sorted(path.glob("*.py")) if path.is_dir() else [path]:
+            digest.update(part.name.encode())
+            digest.update(part.read_bytes())
+    return digest.hexdigest()[:16]
+
+
 def _attrs(params, omega, b, method, sweep, options) -> dict:
     fixed = {k: v for k, v in params.as_dict().items() if k not in (b.name, omega.name)}  # the axes
     # other axes than (Omega, b) are named; a default map's attributes stay as they were
     axes = {} if (omega.name, b.name) == ("omega", "b") else {"x_axis": omega.name, "y_axis": b.name}
     return {"model": models.of(params).name, "params": json.dumps(fixed, sort_keys=True),
             f"{omega.name}_grid": omega.text(), f"{b.name}_grid": b.text(), "method": method,
-            "sweep": sweep, "options": json.dumps(dataclasses.asdict(options), sort_keys=True), **axes}
+            "sweep": sweep, "options": json.dumps(dataclasses.asdict(options), sort_keys=True),
+            "code": code_stamp(), **axes}
 
 
 def _empty_dataset(omega, b, sweeps, attrs):
@@ -267,7 +290,13 @@ def _open_or_create(store: Path, omega, b, sweeps, attrs, resume: bool, overwrit
     from geardyn.outputs import writable_dir
     writable_dir("--out", store)
     if ours and resume:
-        diff = differences(json.loads((store / ".zattrs").read_text()), attrs)
+        stored = json.loads((store / ".zattrs").read_text())
+        if stored.get("code") != attrs["code"]:
+            raise GeardynError(f"--resume: {name!r} was started by other geardyn code (code stamp "
+                               f"{stored.get('code', 'none: an older geardyn')}, this code "
+                               f"{attrs['code']}); its lines would not match new ones: finish it "
+                               "with that code, or start again with --overwrite")
+        diff = differences(stored, attrs)
         if diff:
             raise GeardynError(f"--resume: {name!r} was computed with other settings; refusing to "
                                f"mix them: {'; '.join(diff)}")
