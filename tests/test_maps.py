@@ -229,7 +229,8 @@ def test_resume_takes_the_settings_from_the_store_and_names_every_difference(tmp
 
 
 def test_a_store_started_by_other_code_is_not_resumed(tmp_path, capsys):
-    """Lines of two versions of the search would not match: the store's code stamp must agree."""
+    """Lines of two versions of the search would not match: the store's code stamp must agree
+    while lines are left to compute (a finished store resumes as a no-op, e.g. make demo)."""
     store = tmp_path / "m.zarr"
     argv = ["map", "--omega", "1.4:1.5:3", "--b", "0.1:0.2:2", "--workers", "1", "--no-plot",
             "--out", str(store)]
@@ -238,6 +239,11 @@ def test_a_store_started_by_other_code_is_not_resumed(tmp_path, capsys):
     attrs_file = store / ".zattrs"
     attrs = json.loads(attrs_file.read_text())
     assert attrs["code"] == maps.code_stamp()
+    attrs["code"] = "0123456789abcdef"
+    attrs_file.write_text(json.dumps(attrs))
+    assert main([*argv, "--resume"]) == 0                      # finished: nothing to mix
+    import zarr
+    zarr.open_group(store, mode="r+")["done"][0, 1] = False     # one line left to compute
     for stamp, says in (("0123456789abcdef", "code stamp 0123456789abcdef"),
                         (None, "none: an older geardyn")):
         if stamp is None:
@@ -248,7 +254,7 @@ def test_a_store_started_by_other_code_is_not_resumed(tmp_path, capsys):
         assert main([*argv, "--resume"]) == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and "was started by other geardyn code" in err and says in err
-    np.testing.assert_array_equal(xr.open_zarr(store)["done"].values, True)   # nothing lost
+    assert xr.open_zarr(store)["done"].values.sum() == 1                      # nothing lost
 
 
 def test_overwrite_replaces_only_a_map_store(tmp_path, capsys):

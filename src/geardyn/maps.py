@@ -291,11 +291,6 @@ def _open_or_create(store: Path, omega, b, sweeps, attrs, resume: bool, overwrit
     writable_dir("--out", store)
     if ours and resume:
         stored = json.loads((store / ".zattrs").read_text())
-        if stored.get("code") != attrs["code"]:
-            raise GeardynError(f"--resume: {name!r} was started by other geardyn code (code stamp "
-                               f"{stored.get('code', 'none: an older geardyn')}, this code "
-                               f"{attrs['code']}); its lines would not match new ones: finish it "
-                               "with that code, or start again with --overwrite")
         diff = differences(stored, attrs)
         if diff:
             raise GeardynError(f"--resume: {name!r} was computed with other settings; refusing to "
@@ -308,6 +303,11 @@ def _open_or_create(store: Path, omega, b, sweeps, attrs, resume: bool, overwrit
         if missing:
             raise GeardynError(f"--resume: {name!r} has no {', '.join(missing)} (an older "
                                "geardyn wrote it); finish it with that version or use --overwrite")
+        if stored.get("code") != attrs["code"] and not old["done"].values.all():
+            raise GeardynError(f"--resume: {name!r} was started by other geardyn code (code stamp "
+                               f"{stored.get('code', 'none: an older geardyn')}, this code "
+                               f"{attrs['code']}); its lines would not match new ones: finish it "
+                               "with that code, or start again with --overwrite")
         return old
     if ours:
         shutil.rmtree(store)
