@@ -8,8 +8,8 @@ the field at every stage (no event location), 700 periods per point (400 of
 transient, then 300 whose section points give the period), the state carried
 from point to point along each Omega line. It is compiled by numba and calls
 geardyn's own compiled field of the model, so both sides pay the same for one
-evaluation of the equations. It runs on ``--lines`` of the 21 b lines, evenly
-spread, and its time is scaled to the whole grid; CPNF computes the whole
+evaluation of the equations. It runs on ``--lines`` of the 21 b lines, the
+middles of as many equal parts of the b range, and its time is scaled to the whole grid; CPNF computes the whole
 41 x 21 map. Both run in this process, on one core.
 """
 
@@ -105,7 +105,8 @@ def main():
     ds = compute_map(omega=OMEGA, b=B, workers=1, progress=False)
     t_cpnf = time.perf_counter() - t0
 
-    picked = np.unique(np.linspace(0, B[2] - 1, args.lines).round().astype(int))
+    # the middles of --lines equal parts of the b range (one line: b = 0.25, not b = 0)
+    picked = np.unique(((np.arange(args.lines) + 0.5) * B[2] / args.lines).astype(int))
     t0 = time.perf_counter()
     brute = {j: brute_line(periods, float(bs[j]), omegas) for j in picked}
     t_brute = (time.perf_counter() - t0) * B[2] / len(picked)

@@ -130,3 +130,16 @@ def test_curves_cli_sdof_refuses_a_parameter_it_lacks(capsys):
     assert main(["curves", "--model", "sdof", "--k11", "0.5"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0] == "geardyn: error: --k11: not a parameter of --model sdof", err
+
+
+def test_curves_of_one_model_are_not_drawn_over_a_map_of_the_other(found, capsys, tmp_path):
+    """The parameter names agree (omega, b), the models do not: refused in one line."""
+    nc = tmp_path / "sdof_curves.nc"
+    curves_dataset([c for c, _ in found], P, ("omega", "b"), BOX).to_netcdf(nc)
+    store = tmp_path / "gear6.zarr"
+    assert main(["map", "--omega", "1.4:1.5:3", "--b", "0.1:0.2:2", "--workers", "1", "--no-plot",
+                 "--out", str(store)]) == 0
+    capsys.readouterr()
+    assert main(["plot", str(store), "--curves", str(nc), "--figures", str(tmp_path / "f")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["geardyn: error: --curves: the curves are of model sdof, the map of model gear6"]

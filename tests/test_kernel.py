@@ -13,7 +13,7 @@ from geardyn.kernel import _cache
 from geardyn.kernel.dop853 import error_norm, phase, shifted_phase
 
 
-def test_series_of_cos_and_sin_is_libm_to_one_ulp():
+def test_series_of_cos_and_sin_is_libm_to_two_ulp():
     """At a = 0 shifted_phase is the series of cos x, sin x alone (|x| <= 1)."""
     x = np.linspace(-1.0, 1.0, 20001)
     got = np.array([shifted_phase(1.0, 0.0, v) for v in x])

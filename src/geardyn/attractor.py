@@ -78,6 +78,9 @@ class AttractorOptions:
         for name in ("max_period", "transient", "look", "chunk", "max_transient", "window"):
             if getattr(self, name) < 1:
                 raise GeardynError(f"{name} must be >= 1, got {getattr(self, name)!r}")
+        if self.max_transient < self.transient:
+            raise GeardynError(f"max_transient must be >= the transient ({self.transient} periods), "
+                               f"got {self.max_transient!r}")
         if self.max_escape < 0:
             raise GeardynError(f"max_escape must be >= 0, got {self.max_escape!r}")
         if self.window < 2 * self.lyapunov_blocks:

@@ -46,8 +46,9 @@ from geardyn.integrate import DEFAULT_TOL, Tolerances, flow
 from geardyn.params import GearParams
 from geardyn.shooting import ShootingOptions
 
-#: The attractor search of a census: the map's budget (transient 100, at most 600 periods to
-#: find a period, a 300-period window for non-periodic motion).
+#: The attractor search of a census: a first look after 100 periods (the map's is 20, but
+#: a census starts far from its attractors), then every 10, at most 600 periods to find a
+#: period, a failed period shot again after 100, a 300-period window for non-periodic motion.
 CENSUS_SEARCH = AttractorOptions(max_period=32, transient=100, chunk=100, max_transient=600,
                                  window=300)
 #: Tolerances for the proximity phase of many starts (basins, census maps): a trajectory's fate

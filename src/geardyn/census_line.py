@@ -20,7 +20,6 @@ attractor (second axis, up to ``max_attractors``, padded) ``att_motion``,
 
 from __future__ import annotations
 
-import dataclasses
 
 import numpy as np
 
@@ -81,8 +80,7 @@ def carry(p: GearParams, att, options: MapOptions):
     try:
         if att.kind == PERIODIC:
             return _continue_periodic(p, att.state, att.period, options)
-        short = dataclasses.replace(options.attractor_options(), max_transient=2 * options.transient)
-        new = find_attractor(p, att.strobe[-1], options=short)
+        new = find_attractor(p, att.strobe[-1], options=options.short_search())
         return None if new.kind == UNRESOLVED else new
     except GeardynError:          # lost: the census may find it again
         return None

@@ -80,7 +80,8 @@ def _add_attractor_options(cmd, defaults):
                      help=f"periods integrated before motion without a period counts as "
                           f"non-periodic ({defaults.max_transient})")
     cmd.add_argument("--window", type=int, metavar="N",
-                     help=f"periods of the statistics window of non-periodic motion ({defaults.window})")
+                     help="periods of the statistics window of non-periodic motion; a motion whose "
+                          f"class is still undecided gets up to as many again ({defaults.window})")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -237,6 +238,9 @@ def params_from_args(args, ranges: dict | None = None, base=None):
     as ranges go into ``ranges``."""
     cls = models.get(args.model).params_class
     gear = physical.gear_base(args)      # None without --gear
+    if gear is not None and not isinstance(gear, cls):
+        raise GeardynError(f"--gear describes a {models.of(gear).name} gear pair; it cannot be used "
+                           f"with --model {args.model}")
     base = gear or (cls.from_toml(args.params, base) if args.params else (base or cls()))
     given = {}
     for name in _param_fields():
@@ -355,6 +359,8 @@ def point_record(params: GearParams, att) -> dict:
 
 def point_table(params: GearParams, att) -> str:
     m = att.metrics
+    model = models.of(params)
+    xc = model.state_names[model.contact_component]     # x5, or x for the SDOF model
     lines = [f"geardyn point   b = {params.b:g}   Omega = {params.omega:g}   (T = {params.period:.6f})", ""]
     what = f"period {att.period}" if att.kind == PERIODIC else att.kind
     lines.append(f"  attractor       {what}   ({att.message})")
@@ -376,7 +382,7 @@ def point_table(params: GearParams, att) -> str:
         f"  DC1             {m.dc1:.6f}   (teeth apart; contact ratio {m.contact_ratio:.6f})",
         f"  DC2             {m.dc2:.6f}   (back-side contact)",
         f"  DLC             {m.dlc:.6f}",
-        f"  RMS(x5)         {m.rms:.6f}   (x5 in [{m.x5_min:.6f}, {m.x5_max:.6f}])",
+        f"  RMS({xc}){' ' * (11 - len(xc))}{m.rms:.6f}   ({xc} in [{m.x5_min:.6f}, {m.x5_max:.6f}])",
         "  section point   " + "  ".join(f"{v:+.8f}" for v in att.state),
     ]
     return "\n".join(lines)

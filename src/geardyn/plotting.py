@@ -531,6 +531,10 @@ def _overlay(fig, curves, part):
 
     ydim, xdim = [d for d in part["label"].dims][-2:]
     names = json.loads(curves.attrs["parameters"])
+    # files written before the model was recorded are of the 6-state model
+    cmodel, mmodel = curves.attrs.get("model", "gear6"), part.attrs.get("model", "gear6")
+    if cmodel != mmodel:
+        raise GeardynError(f"--curves: the curves are of model {cmodel}, the map of model {mmodel}")
     if list(names) != [xdim, ydim]:
         raise GeardynError(f"--curves: the curves are in ({', '.join(names)}), the map in "
                            f"({xdim}, {ydim})")

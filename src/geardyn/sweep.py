@@ -92,6 +92,9 @@ class MapOptions:
                      "max_attractors"):
             if getattr(self, name) < 1:
                 raise GeardynError(f"{name} must be >= 1, got {getattr(self, name)!r}")
+        if self.max_transient < self.transient:
+            raise GeardynError(f"max_transient must be >= the transient ({self.transient} periods), "
+                               f"got {self.max_transient!r}")
         if self.census < 0:
             raise GeardynError(f"--census must be >= 0, got {self.census!r}")
         if self.window < 20:
@@ -101,6 +104,15 @@ class MapOptions:
         return AttractorOptions(max_period=self.max_period, transient=self.transient,
                                 chunk=_RETRY, max_transient=self.max_transient,
                                 window=self.window, chaos_threshold=self.chaos_threshold)
+
+    def short_search(self) -> AttractorOptions:
+        """The first search after non-periodic motion: the state is on (or near) an
+        attractor already. Not shorter than 200 periods: chaotic transients of 100
+        periods and more precede stable orbits (b = 0.07, Omega = 1.435 reaches a
+        stable P2 after a 40-period search saw chaos)."""
+        full = self.attractor_options()
+        return dataclasses.replace(full, max_transient=min(full.max_transient,
+                                                           max(_SHORT, full.transient)))
 
 
 class _Line:
@@ -195,13 +207,9 @@ def cpnf_line(line_params: list[GearParams], options: MapOptions = MapOptions(),
             if att is None:
                 full = options.attractor_options()
                 if prev is not None and prev[0] is None:
-                    # after non-periodic motion try a short search first: the state
-                    # is on (or near) the attractor already; a motion that is still
-                    # converging gets the full search from where it is. Not shorter:
-                    # chaotic transients of 100 periods and more before a stable
-                    # orbit (b = 0.07, Omega = 1.435) would be called chaos.
-                    short = dataclasses.replace(full, max_transient=min(full.max_transient, _SHORT))
-                    att = find_attractor(p, x, options=short)
+                    # after non-periodic motion a short search first; a motion that
+                    # is still converging gets the full search from where it is
+                    att = find_attractor(p, x, options=options.short_search())
                     if att.kind == UNRESOLVED:
                         att = find_attractor(p, att.strobe[-1], options=full)
                 else:

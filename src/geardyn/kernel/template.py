@@ -172,7 +172,8 @@ def may_cross(K, y, ynew, h, p, reg, active, rtol, atol):
     evaluations for the dense output, then sampling it) is skipped for them.
     The stages sample the coordinate's rate v and its derivative a. Where v
     keeps one sign, with the smallest sample well above what a can take off
-    it between two stages (at most 0.14 h apart), the coordinate moves
+    it away from the samples (the stages are at most 0.27 h apart, so every
+    time of the step is within 0.134 h of one), the coordinate moves
     monotonically between its values at the two ends; else it can go beyond
     them by at most max|a| tau^2 / 2 with tau <= h / 2 from the nearer end,
     h^2 max|a| / 8, taken twice. The interval, widened by a thousand local
