@@ -220,6 +220,20 @@ def to_netcdf(ds, path: Path) -> None:
 _STORE_KEYS = ("geardyn_version", "method", "params", "options")
 
 
+def _open_zarr(store: Path):
+    """The store as a lazy Dataset. A store without consolidated metadata (an older geardyn's,
+    or one another tool rewrote) is read without it, silently: xarray's multi-line warning
+    about the slower open would bury geardyn's one-line messages."""
+    import warnings
+
+    import xarray as xr
+
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="Failed to open Zarr store with consolidated",
+                                category=RuntimeWarning)
+        return xr.open_zarr(store)
+
+
 def is_map_store(path: str | Path) -> bool:
     """Whether ``path`` is a directory holding a geardyn map store (by its attributes)."""
     attrs = Path(path) / ".zattrs"   # Zarr format 2 group attributes, readable without zarr
@@ -276,7 +290,6 @@ def _show(v) -> str:
 
 def _open_or_create(store: Path, omega, b, sweeps, attrs, resume: bool, overwrite: bool):
     """Open the store to resume, or create it; refuse anything that would lose a file."""
-    import xarray as xr
 
     name = str(store)
     if store.exists() and not store.is_dir():
@@ -296,7 +309,7 @@ def _open_or_create(store: Path, omega, b, sweeps, attrs, resume: bool, overwrit
             raise GeardynError(f"--resume: {name!r} was computed with other settings; refusing to "
                                f"mix them: {'; '.join(diff)}")
         try:
-            old = xr.open_zarr(store)
+            old = _open_zarr(store)
         except Exception as exc:  # noqa: BLE001 - a damaged store is the user's file problem
             raise GeardynError(f"--resume: cannot read the store {name!r} ({exc})") from None
         missing = [f for f in FIELDS if f not in old.variables]   # written by an older geardyn
@@ -366,7 +379,6 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
     ``params``. ``overwrite`` replaces only a geardyn map store; SIGINT and
     SIGTERM stop the workers and raise `Interrupted`, the store resumable.
     """
-    import xarray as xr
 
     omega = omega if isinstance(omega, Axis) else Axis("omega", *omega)
     b = b if isinstance(b, Axis) else Axis("b", *b)
@@ -407,7 +419,7 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
         results = _collect(todo, task, workers, client, start_method, store, omega.count,
                            f"map {method}", progress, dims=("sweep", b.name, omega.name))
     if store is not None:
-        return _typed_flags(xr.open_zarr(store).load())
+        return _typed_flags(_open_zarr(store).load())
     for (k, j), line in results.items():
         for f, v in line.items():
             ds[f].values[k, j] = v
@@ -453,8 +465,7 @@ def _collect(todo, task, workers, client, start_method, store, omega_count, desc
         signum = getattr(exc, "signum", signal.SIGINT)
         where = ""
         if store is not None:
-            import xarray as xr
-            ds = xr.open_zarr(store)
+            ds = _open_zarr(store)
             saved, total = int(ds["done"].values.sum()), int(ds["done"].size)
             where = (f"; {saved} of {total} lines are saved in {str(store)!r}, finish them with "
                      f"geardyn map --resume --out {store}")
@@ -580,7 +591,6 @@ def _terminate(pool: ProcessPoolExecutor) -> None:
 
 def load_map(store: str | Path):
     """Open a map store (Zarr) as a Dataset."""
-    import xarray as xr
 
     store = Path(store)
     if not store.exists():
@@ -588,7 +598,7 @@ def load_map(store: str | Path):
     if not is_map_store(store):
         raise GeardynError(f"{str(store)!r} is not a geardyn map store")
     try:
-        ds = xr.open_zarr(store).load()
+        ds = _open_zarr(store).load()
     except Exception as exc:  # noqa: BLE001
         raise GeardynError(f"cannot read the map store {str(store)!r} ({exc})") from None
     return _typed_flags(ds)
