@@ -474,12 +474,17 @@ def draw_field_map(part, var: str, title_sweep: str = ""):
 _SHORT = {"omega": OMEGA, "speed_rpm": "speed", "backlash_um": "backlash", "torque_nm": "torque"}
 
 
+#: Axis labels of the parameter planes (maps and curves); other parameters keep their names.
+AXIS_WORDS = {"omega": f"mesh frequency ratio {OMEGA}", "b": "backlash $b$",
+              "speed_rpm": "pinion speed (rpm)", "backlash_um": "half backlash (um)",
+              "torque_nm": "pinion torque (N m)"}
+
+
 def _map_axes(ds) -> list[tuple[str, str]]:
     """(variable, label) of the x and y axes: the physical coordinates when the store has them."""
     import json
     physical = json.loads(ds.attrs.get("physical_axes", "{}"))
-    words = {"omega": f"mesh frequency ratio {OMEGA}", "b": "backlash $b$", "speed_rpm": "pinion speed (rpm)",
-             "backlash_um": "half backlash (um)", "torque_nm": "pinion torque (N m)"}
+    words = AXIS_WORDS
     out = []
     name = next(v for v in ("label", "impact", *ds.data_vars) if v in ds and ds[v].ndim >= 2)
     grid = [d for d in ds[name].dims if d != "component"]   # (sweep, y, x) or (y, x)

@@ -96,8 +96,10 @@ def curves_figure(curves_ds, path, box=None):
     path.parent.mkdir(parents=True, exist_ok=True)
     fig, ax = plt.subplots(figsize=(7.0, 5.0), layout="constrained")
     draw_curves(ax, curves_ds)
-    ax.set(xlim=box[0], ylim=box[1], xlabel=names[0], ylabel=names[1],
-           title="bifurcation curves")
+    from geardyn.plotting import AXIS_WORDS
+    ax.set(xlim=box[0], ylim=box[1], xlabel=AXIS_WORDS.get(names[0], names[0]),
+           ylabel=AXIS_WORDS.get(names[1], names[1]),
+           title=f"bifurcation curves, model {curves_ds.attrs.get('model', 'gear6')}")
     fig.savefig(path)
     plt.close(fig)
     return path
