@@ -44,3 +44,16 @@ def impact_oscillator_crossings(b: float, A: float, period: float) -> list[float
     while times[-1] < period:
         times.append(times[-1] + (flight if len(times) % 2 else math.pi))
     return times[:-1]
+
+
+def assert_crossings_agree(located, crossings, omega_box, tol=1e-6):
+    """Both ways, within tol: every bifurcation ``located`` by continuation on a line is a curve's
+    crossing of that line, and every crossing inside the box is a located bifurcation; each a list
+    of (kind, period, Omega)."""
+    for kind, n, w in located:
+        near = [abs(w - x) for k, m, x in crossings if k == kind and m == n]
+        assert near and min(near) < tol, (kind, n, w, near)
+    for kind, n, x in crossings:
+        if omega_box[0] + tol < x < omega_box[1] - tol:
+            near = [abs(w - x) for k, m, w in located if k == kind and m == n]
+            assert near and min(near) < tol, (kind, n, x, near)

@@ -13,6 +13,8 @@ import json
 import numpy as np
 import pytest
 
+from conftest import assert_crossings_agree
+
 from geardyn import GearParams, flow, models, orbit_metrics, shoot
 from geardyn.cli import main
 from geardyn.curves import (
@@ -193,13 +195,7 @@ def test_curves_agree_with_one_parameter_diagrams(found, b0):
     crossings = [(c.kind, c.period, cp.ev.z[6]) for c, problem in found if c.kind != "grazing"
                  for cp in line_crossings(problem, c, 1, b0)]
     assert located and crossings
-    for kind, n, w in located:
-        near = [abs(w - x) for k, m, x in crossings if k == kind and m == n]
-        assert near and min(near) < 1e-6, (kind, n, w, near)
-    for kind, n, x in crossings:
-        if BOX[0][0] + 1e-6 < x < BOX[0][1] - 1e-6:
-            near = [abs(w - x) for k, m, w in located if k == kind and m == n]
-            assert near and min(near) < 1e-6, (kind, n, x, near)
+    assert_crossings_agree(located, crossings, BOX[0])
 
 
 def test_the_curves_explain_the_map(dataset):

@@ -12,6 +12,8 @@ import json
 import numpy as np
 import pytest
 
+from conftest import assert_crossings_agree
+
 from geardyn import orbit_metrics, shoot
 from geardyn.cli import main
 from geardyn.curves import CurveProblem, curves_dataset, find_curves, line_crossings, second_compound
@@ -96,13 +98,7 @@ def test_curve_crossings_agree_with_one_parameter_diagrams(found, b0):
     crossings = [(c.kind, c.period, cp.ev.z[-2]) for c, problem in found
                  for cp in line_crossings(problem, c, 1, b0)]
     assert {k for k, _, _ in located} == {"SN", "grazing"} and crossings
-    for kind, n, w in located:
-        near = [abs(w - x) for k, m, x in crossings if k == kind and m == n]
-        assert near and min(near) < 1e-6, (kind, n, w, near)
-    for kind, n, x in crossings:
-        if BOX[0][0] + 1e-6 < x < BOX[0][1] - 1e-6:
-            near = [abs(w - x) for k, m, w in located if k == kind and m == n]
-            assert near and min(near) < 1e-6, (kind, n, x, near)
+    assert_crossings_agree(located, crossings, BOX[0])
 
 
 def test_dataset_has_the_models_state(found):
