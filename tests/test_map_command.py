@@ -181,16 +181,7 @@ def _group_alive(pgid: int, within: float) -> bool:
         time.sleep(0.1)
 
 
-@pytest.mark.parametrize("start_method", [
-    "fork",
-    # Open defect: with spawned workers a SIGINT during their start can still reach a child before
-    # it masks the signal (a traceback from inside `import multiprocessing`), and the resource
-    # tracker warns about the interrupted pool's semaphores. geardyn starts its workers by fork on
-    # Linux when no thread runs; the fix belongs in parallel/lines (start children with SIGINT
-    # blocked). Not strict: it passes on a quiet machine more often than not.
-    pytest.param("spawn", marks=pytest.mark.xfail(reason="SIGINT can reach a spawned child before it masks "
-                                                         "the signal (open defect)", strict=False)),
-])
+@pytest.mark.parametrize("start_method", ["fork", "spawn"])
 def test_ctrl_c_at_any_moment_of_the_start_prints_no_traceback(tmp_path, start_method):
     """issue 16 item 11: SIGINT to the process group (what Ctrl-C sends) at several moments of the
     start-up (imports, kernel loading, workers starting or importing numba, the first lines):

@@ -134,7 +134,8 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
             runner = stack.enter_context(started(workers, client, start_method, len(sweeps) * b.count))
             if store is not None:
                 store = Path(store)
-                done = open_or_create(store, omega, b, sweeps, attrs, resume, overwrite)
+                with guard.deferred():   # a store is made or opened whole: zarr's I/O thread is not cut
+                    done = open_or_create(store, omega, b, sweeps, attrs, resume, overwrite)
                 opened = store
             else:
                 done = np.zeros((len(sweeps), b.count), dtype=bool)
@@ -195,6 +196,7 @@ def _interrupted(exc, store) -> Interrupted:
     if store is not None and Path(store).exists():
         done = done_flags(store)
         saved, total = int(done.sum()), int(done.size)
-        where = (f"; {saved} of {total} lines are saved in {str(store)!r}, finish them with "
+        where = (f"; all {total} lines are saved in {str(store)!r}" if saved == total else
+                 f"; {saved} of {total} lines are saved in {str(store)!r}, finish them with "
                  f"geardyn map --resume --out {store}")
     return Interrupted(f"stopped by {signal.Signals(signum).name}{where}", signum)

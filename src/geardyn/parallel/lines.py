@@ -12,7 +12,7 @@ import os
 import signal
 import threading
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 from geardyn.errors import GeardynError
 from geardyn.parallel.executors import process_pool
@@ -35,7 +35,12 @@ class _Stop(KeyboardInterrupt):
 
 class SignalGuard:
     """SIGINT and SIGTERM raise `_Stop` in the main thread while active, except inside
-    ``deferred()``, where they wait until the block ends."""
+    ``deferred()``, where they wait until the block ends.
+
+    A signal is also remembered: Python runs the handler wherever the main thread is, and
+    when that is a weakref callback or a ``__del__`` (the import system has such callbacks)
+    the exception it raises is printed and dropped. `check` raises it again.
+    """
 
     def __init__(self):
         self._previous, self._pending, self._deferring = {}, None, False
@@ -57,10 +62,14 @@ class SignalGuard:
         return False
 
     def _handle(self, signum, frame):
-        if self._deferring:
-            self._pending = signum
-        else:
+        self._pending = signum
+        if not self._deferring:
             raise _Stop(signum)
+
+    def check(self):
+        """Raise the stop a signal asked for, if its own exception was lost."""
+        if self._pending is not None and not self._deferring:
+            raise _Stop(self._pending)
 
     @contextlib.contextmanager
     def deferred(self):
@@ -167,7 +176,7 @@ def _signals_blocked():
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, _STOPS)
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, _STOPS)   # restored as it was, whatever unblocked them
     try:
         yield
     finally:
@@ -195,7 +204,19 @@ class Runner:
         if self.pool is None:
             return ((key, fn(*args_of(key))) for key in todo)
         futures = {self.pool.submit(fn, *args_of(key)): key for key in todo}
-        return ((futures[f], f.result()) for f in as_completed(futures))
+        return _polled(futures)
+
+
+def _polled(futures):
+    """(key, result) of each future as it finishes; a signal whose exception was lost
+    (`SignalGuard.check`) stops the wait within a fraction of a second."""
+    waiting = set(futures)
+    while waiting:
+        finished, waiting = wait(waiting, timeout=0.25, return_when=FIRST_COMPLETED)
+        if _guard is not None:
+            _guard.check()
+        for f in finished:
+            yield futures[f], f.result()
 
 
 @contextlib.contextmanager
@@ -223,6 +244,10 @@ def started(workers, client, start_method, most: int):
         return
     with _signals_blocked():
         pool = process_pool(n, start_method, initializer=worker_init)
+        # The pool's first lock may start multiprocessing's resource tracker (spawn), which
+        # unblocks SIGINT and SIGTERM in this process when it has started it: block them
+        # again, or the workers started next would inherit an open mask.
+        signal.pthread_sigmask(signal.SIG_BLOCK, _STOPS)
         for _ in range(n):     # every worker starts now (a forked pool starts all at the first)
             pool.submit(os.getpid)
     try:
@@ -231,7 +256,10 @@ def started(workers, client, start_method, most: int):
         terminate(pool)
         raise
     finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+        # whole, or the pool's queues and their semaphores are left behind (the resource
+        # tracker's "leaked semaphore" warning at exit); a signal waits for its end
+        with _guard.deferred() if _guard is not None else contextlib.nullcontext():
+            pool.shutdown(wait=True, cancel_futures=True)
 
 
 @contextlib.contextmanager
@@ -247,13 +275,25 @@ def as_finished(todo, fn, args_of, workers, client, start_method):
 
 
 def terminate(pool: ProcessPoolExecutor) -> None:
-    """End the pool's workers now (a running line is lost; it is computed again on resume)."""
+    """End the pool's workers now (a running line is lost; it is computed again on resume).
+
+    SIGTERM first, so that a worker writing a line finishes it (`writing`); a worker
+    still starting holds SIGTERM blocked until `worker_init` (a spawned one may need
+    seconds to import numba), so whoever has not ended after a grace period gets
+    SIGKILL: no worker outlives the run. A killed line has no done flag yet, and a
+    resume computes it again.
+    """
     stop = getattr(pool, "terminate_workers", None)   # Python >= 3.14
     if stop is not None:
         stop()
-        return
-    for proc in list((pool._processes or {}).values()):   # noqa: SLF001 - no public API before 3.14
+    procs = list((getattr(pool, "_processes", None) or {}).values())   # noqa: SLF001 - no public API before 3.14
+    for proc in procs:
         proc.terminate()
-    for proc in list((pool._processes or {}).values()):   # noqa: SLF001
-        proc.join(5)
+    deadline = time.monotonic() + 2.0
+    for proc in procs:
+        proc.join(max(deadline - time.monotonic(), 0.0))
+    for proc in procs:
+        if proc.is_alive():
+            proc.kill()
+            proc.join(5)
 
