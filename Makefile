@@ -18,17 +18,15 @@ $(STAMP): pyproject.toml constraints.txt
 
 # The main job: the default (Omega, b) map into results/map.zarr and its figures
 # into figures/. Interrupted, it picks up where it stopped the next time
-# (--resume-or-start: resume the store if it exists, else start it; geardyn
-# creates no missing parent directory, so results/ is made here).
+# (--resume-or-start: resume the store if it exists, else start it).
 demo: $(STAMP)
-	mkdir -p results
 	$(BIN)/geardyn map --resume-or-start --out results/map.zarr --figures figures
 
 # The example steel pair (examples/pair.toml) over 2400..6000 rpm and 0..17.5 um
 # of half backlash: its map into results/pair.zarr, figures into figures/pair/,
 # and the summary in words (the README's "Physical units" sentences).
 demo-physical: $(STAMP)
-	mkdir -p results figures
+	mkdir -p figures
 	$(BIN)/geardyn map --gear examples/pair.toml --speed-rpm 2400:6000:145 --backlash 0:17.5um:71 \
 		--resume-or-start --out results/pair.zarr --figures figures/pair
 	$(BIN)/geardyn summary results/pair.zarr | tee results/pair_summary.txt

@@ -141,6 +141,17 @@ def test_a_missing_parent_directory_is_refused_everywhere(argv, store, tmp_path,
     assert [p.name for p in tmp_path.iterdir()] == []
 
 
+def test_the_default_outputs_work_in_a_fresh_directory(tmp_path, monkeypatch, capsys):
+    """`results/`, where the defaults write, is the one folder geardyn makes; a typed one is not."""
+    monkeypatch.chdir(tmp_path)
+    assert main(["basins", "--b", "0.2", "--omega", "1.36", "--grid", "3x3", "--plot", "b.png"]) == 0
+    assert (tmp_path / "results" / "basins.nc").is_file()
+    capsys.readouterr()
+    assert main(["basins", "--grid", "3x3", "--out", "other/b.nc", "--plot", "c.png"]) == 2
+    assert "no directory 'other'" in _error(capsys)
+    assert not (tmp_path / "other").exists()
+
+
 # -- 1: a physical axis or option needs its unit, and what a gear pair can be ---------------
 def _gear_map(tmp_path, *axes):
     return ["map", "--gear", PAIR, *axes, "--out", str(tmp_path / "p.zarr"), "--workers", "1", "--no-plot"]

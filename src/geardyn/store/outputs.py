@@ -155,9 +155,22 @@ def _netcdf_is_ours(path: Path) -> bool:
         return False
 
 
+#: geardyn's own folder for the outputs it names by default (``map --out results/map.zarr``,
+#: ``basins --out results/basins.nc``): created in the current directory when missing, so the
+#: defaults work in a fresh one. Every other missing directory is refused.
+RESULTS_DIR = "results"
+
+
 def _probe(option: str, directory: Path, target: Path) -> None:
-    """Refuse a missing or unwritable ``directory`` (creating and removing a temporary file in it)."""
+    """Refuse a missing or unwritable ``directory`` (creating and removing a temporary file in it);
+    `RESULTS_DIR` of the current directory is created instead."""
     here = directory.absolute()
+    if not here.exists() and here == Path.cwd() / RESULTS_DIR:
+        try:
+            here.mkdir()
+        except OSError as exc:
+            raise GeardynError(f"{option}: cannot write {str(target)!r}: cannot create {RESULTS_DIR!r} "
+                               f"({exc.strerror})") from None
     if not here.exists():
         missing = here
         while not missing.parent.exists():
