@@ -146,3 +146,16 @@ def test_only_figures_written_by_matplotlib_count_as_ours(tmp_path, fmt):
     renamed = tmp_path / "ours.png" if fmt != "png" else tmp_path / "ours.pdf"
     renamed.write_bytes(ours.read_bytes())            # content and name must agree
     assert not is_figure(renamed)
+
+
+def test_only_a_page_geardyn_report_wrote_counts_as_ours(tmp_path):
+    """The report's page names its generator as `is_ours` looks for it (one constant for both)."""
+    from geardyn.plots.report import report_html
+    from geardyn.store.outputs import is_ours
+
+    ours = tmp_path / "report.html"
+    ours.write_text(report_html("a report", [{"title": "inputs", "html": "<p>x</p>"}]))
+    assert is_ours(ours)
+    other = tmp_path / "other.html"
+    other.write_text('<!DOCTYPE html>\n<html><head><meta name="generator" content="hugo"></head></html>\n')
+    assert not is_ours(other)

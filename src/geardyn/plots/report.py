@@ -12,6 +12,7 @@ from pathlib import Path
 
 from geardyn.plots.maps import _overlay, draw_ip_map
 from geardyn.plots.style import save
+from geardyn.store.outputs import REPORT_GENERATOR
 
 _STYLE = """
 body { font-family: sans-serif; max-width: 1100px; margin: 2em auto; color: #222; line-height: 1.45; }
@@ -21,10 +22,6 @@ th { background: #f4f4f4; text-align: left; } td.n { text-align: right; font-var
 img { max-width: 100%; border: 1px solid #eee; } pre { background: #f6f6f6; padding: 0.6em; overflow-x: auto; }
 .verdict li { margin: 0.3em 0; }
 """
-
-
-#: The generator tag that tells `geardyn.store.outputs.is_ours` a report is geardyn's.
-GENERATOR = "geardyn report"
 
 
 def rated_map_figure(part, rated_rpm: float, rated_um: float, boundaries: list[dict], path, curves=None):
@@ -79,6 +76,6 @@ def report_html(title: str, sections: list[dict]) -> str:
         if s.get("commands"):
             body.append("<p>Reproduce:</p><pre>" + html.escape("\n".join(s["commands"])) + "</pre>")
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-            f"<meta name=\"generator\" content=\"{GENERATOR}\">"
+            + REPORT_GENERATOR +
             f"<title>{html.escape(title)}</title><style>{_STYLE}</style></head>\n<body>\n"
             + "\n".join(body) + "\n</body></html>\n")

@@ -27,6 +27,9 @@ from pathlib import Path
 from geardyn.errors import GeardynError
 
 FIGURE_FORMATS = (".png", ".pdf", ".svg")
+#: The head element of geardyn report's HTML page that names its generator (`is_ours` looks for it;
+#: `geardyn.plots.report` writes it).
+REPORT_GENERATOR = '<meta name="generator" content="geardyn report">'
 #: How each figure format starts; with "matplotlib" in its metadata it is ours.
 _MAGIC = {".png": b"\x89PNG", ".pdf": b"%PDF", ".svg": b"<?xml"}
 _LARGEST_FIGURE = 64 * 2**20
@@ -133,7 +136,7 @@ def is_ours(path: str | Path) -> bool:
             return isinstance(data, dict) and {"parameters", "curves"} <= set(data)
         if suffix == ".html":   # geardyn report's file names its generator in the head
             with path.open(errors="replace") as f:
-                return '<meta name="generator" content="geardyn report">' in f.read(4096)
+                return REPORT_GENERATOR in f.read(4096)
         if suffix == ".csv":
             with path.open() as f:
                 return f.readline().startswith(_CSV_HEAD)
