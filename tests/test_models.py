@@ -30,6 +30,31 @@ def test_each_model_describes_itself_consistently():
         assert m.record(np.arange(m.dimension * 3.0).reshape(3, m.dimension)).shape == (3,)
 
 
+
+@pytest.mark.parametrize("m", ALL, ids=lambda m: m.name)
+def test_every_parameter_class_packs_checks_and_rebuilds_itself(m, tmp_path):
+    """What `geardyn.models.params.ModelParams` gives every model: the flat array (scalars at
+    their slots, then the harmonic block), the checks, and the round trips."""
+    import pickle
+
+    from geardyn.errors import ParameterError
+    from geardyn.models._excitation import pack
+
+    p = m.params_class().replace(omega=1.25, alpha=(0.1, 0.05), phi=(0.0, 1.0))
+    a = p.to_array()
+    assert not a.flags.writeable and [a[m.slot(n)] for n in m.slots] == [getattr(p, n) for n in m.slots]
+    assert a[len(m.slots):].tolist() == pack(p.alpha, p.phi, p.fah, p.psi).tolist()
+    assert p.period == 2 * np.pi / 1.25
+    assert m.params_class.from_mapping(p.as_dict()) == p and pickle.loads(pickle.dumps(p)) == p
+    (tmp_path / "p.toml").write_text("omega = 1.25\nalpha = [0.1, 0.05]\nphi = [0.0, 1.0]\n")
+    assert m.params_class.from_toml(tmp_path / "p.toml") == p
+    with pytest.raises(ParameterError, match="unknown parameter 'nope'"):
+        m.params_class.from_mapping({"nope": 1.0})
+    with pytest.raises(ParameterError, match=f"{m.contact_clearance} must be >= 0, got -0.1"):
+        p.replace(**{m.contact_clearance: -0.1})
+    with pytest.raises(ParameterError, match="omega must be > 0"):
+        p.replace(omega=0.0)
+
 def test_the_census_box_is_sized_by_the_models_load_and_clearance():
     for m in ALL:
         p = m.params_class()

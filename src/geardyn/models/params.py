@@ -1,8 +1,12 @@
-"""Model parameters of the spur-gear backlash model (docs/model.md section 2).
+"""Model parameters: the shared base of every model's parameter class, and the 6-state model's.
 
-`GearParams` is frozen and checks itself; change it with `dataclasses.replace`
-or `GearParams.replace`. `GearParams.to_array` packs it into the flat float64
-array that the compiled kernels read (layout in `geardyn.models._gear6_layout`).
+`ModelParams` is what the parameter classes of ``gear6``, ``sdof`` and ``shaft``
+share: the checks of `check_fields`, the flat float64 array the compiled kernels
+read (the scalars at their slots, then the harmonic block of
+`geardyn.models._excitation`), ``period``, ``replace``, ``as_dict`` and the
+construction from a mapping or a TOML file. `GearParams` (docs/model.md
+section 2) is frozen and checks itself; change it with `dataclasses.replace`
+or `GearParams.replace` (layout of its array in `geardyn.models._gear6_layout`).
 """
 
 from __future__ import annotations
@@ -12,6 +16,7 @@ import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 
@@ -50,7 +55,103 @@ _NON_NEGATIVE = ("z11", "z22", "z13", "z23", "z33", "k11", "k22", "k13", "k23", 
 
 
 @dataclass(frozen=True, slots=True)
-class GearParams:
+class ModelParams:
+    """The shared base of the models' parameter dataclasses (frozen, self-checking).
+
+    A subclass is a ``@dataclass(frozen=True, slots=True)`` of the model's fields
+    (the scalars, then ``alpha``, ``phi``, ``fah``, ``psi``) and says three things
+    as class attributes: ``SLOTS`` (scalar name -> index in the flat array, the
+    indices 0 .. n-1), ``NON_NEGATIVE`` (the fields that must be >= 0) and
+    ``trace``; it adds its own checks in ``_check``. Everything else is here.
+    """
+
+    SLOTS: ClassVar[dict] = {}
+    NON_NEGATIVE: ClassVar[tuple] = ()
+    _array: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        check_fields(self, self.NON_NEGATIVE)
+        self._check()
+        object.__setattr__(self, "_array", self._pack())
+
+    def _check(self) -> None:
+        """The model's own checks beyond `check_fields` (none here)."""
+
+    @property
+    def period(self) -> float:
+        """Forcing period T = 2 pi / Omega."""
+        return 2.0 * math.pi / self.omega
+
+    def replace(self, **changes):
+        """A copy with ``changes`` applied (and checked)."""
+        return dataclasses.replace(self, **changes)
+
+    def as_dict(self) -> dict:
+        """Every parameter by name; harmonic fields as lists."""
+        out = {}
+        for f in dataclasses.fields(self):
+            if f.name != "_array":
+                v = getattr(self, f.name)
+                out[f.name] = list(v) if isinstance(v, tuple) else v
+        return out
+
+    def to_array(self) -> np.ndarray:
+        """The flat float64 array the kernels read (read-only)."""
+        return self._array
+
+    def _pack(self) -> np.ndarray:
+        # here, not at the top: the excitation module is numba code, and the command line
+        # takes these parameters' names and help without loading numba
+        from geardyn.models._excitation import pack as pack_harmonics
+
+        p = np.zeros(len(self.SLOTS))
+        for name, idx in self.SLOTS.items():
+            p[idx] = getattr(self, name)
+        p = np.concatenate([p, pack_harmonics(self.alpha, self.phi, self.fah, self.psi)])
+        p.setflags(write=False)
+        return p
+
+    # -- construction from files ---------------------------------------------
+    @classmethod
+    def from_mapping(cls, values: dict, base=None):
+        """Parameters from a name -> value mapping; unknown names are refused."""
+        known = {f.name for f in dataclasses.fields(cls) if f.name != "_array"}
+        for key in values:
+            if key not in known:
+                raise ParameterError(f"unknown parameter {key!r} (known: {', '.join(sorted(known))})")
+        return dataclasses.replace(base or cls(), **values)
+
+    @classmethod
+    def from_toml(cls, path: str | Path, base=None):
+        """Parameters from a TOML file of ``name = value`` lines, or of a ``[params]`` table.
+
+        Every key is read or refused: an unknown name, a table other than
+        ``[params]``, or a key beside the ``[params]`` table is an error that
+        names it (a misspelt key would otherwise leave its default in force).
+        """
+        where = f"--params {str(path)!r}"
+        data = read_toml(path, "--params")
+        if "params" in data:
+            others = [k for k in data if k != "params"]
+            if not isinstance(data["params"], dict):
+                raise ParameterError(f"{where}: 'params' must be a table [params], "
+                                     f"got {data['params']!r}")
+            if others:
+                raise ParameterError(f"{where}: {_names(others)} outside the [params] table "
+                                     "would not be read; move them into it")
+            data = data["params"]
+        tables = [k for k, v in data.items() if isinstance(v, dict)]
+        if tables:
+            raise ParameterError(f"{where}: table {_names(tables)} is not read (parameters are "
+                                 "name = value lines, optionally in one [params] table)")
+        try:
+            return cls.from_mapping(data, base)
+        except ParameterError as exc:
+            raise ParameterError(f"{where}: {exc}") from None
+
+
+@dataclass(frozen=True, slots=True)
+class GearParams(ModelParams):
     """Dimensionless parameters of the 6-state gear model; the defaults are those of docs/model.md section 2.
 
     A frozen dataclass that checks itself: every value must be finite, the damping
@@ -131,89 +232,13 @@ class GearParams:
     phi: tuple[float, ...] = (0.0,)
     fah: tuple[float, ...] = (0.05,)
     psi: tuple[float, ...] = (math.pi,)
-    _array: np.ndarray = field(init=False, repr=False, compare=False)
-
-    def __post_init__(self) -> None:
-        check_fields(self, _NON_NEGATIVE)
-        object.__setattr__(self, "_array", self._pack())
-
-    # -- derived quantities -------------------------------------------------
-    @property
-    def period(self) -> float:
-        """Forcing period T = 2 pi / Omega."""
-        return 2.0 * math.pi / self.omega
+    SLOTS: ClassVar[dict] = L.SCALARS
+    NON_NEGATIVE: ClassVar[tuple] = _NON_NEGATIVE
 
     @property
     def trace(self) -> float:
         """Trace of the Jacobian, the same in every region (docs/model.md section 3)."""
         return -2.0 * (self.z11 + self.z22 + self.z33 + self.z13 + self.z23)
-
-    def replace(self, **changes) -> GearParams:
-        """A copy with ``changes`` applied (and checked)."""
-        return dataclasses.replace(self, **changes)
-
-    def as_dict(self) -> dict:
-        """Every parameter by name; harmonic fields as lists."""
-        out = {}
-        for f in dataclasses.fields(self):
-            if f.name != "_array":
-                v = getattr(self, f.name)
-                out[f.name] = list(v) if isinstance(v, tuple) else v
-        return out
-
-    def to_array(self) -> np.ndarray:
-        """The flat float64 array the kernels read (read-only)."""
-        return self._array
-
-    def _pack(self) -> np.ndarray:
-        # here, not at the top: the excitation module is numba code, and the command line
-        # takes these parameters' names and help without loading numba
-        from geardyn.models._excitation import pack as pack_harmonics
-
-        p = np.zeros(L.HARMONICS)
-        for name, idx in L.SCALARS.items():
-            p[idx] = getattr(self, name)
-        p = np.concatenate([p, pack_harmonics(self.alpha, self.phi, self.fah, self.psi)])
-        p.setflags(write=False)
-        return p
-
-    # -- construction from files ---------------------------------------------
-    @classmethod
-    def from_mapping(cls, values: dict, base: GearParams | None = None) -> GearParams:
-        """Parameters from a name -> value mapping; unknown names are refused."""
-        known = {f.name for f in dataclasses.fields(cls) if f.name != "_array"}
-        for key in values:
-            if key not in known:
-                raise ParameterError(f"unknown parameter {key!r} (known: {', '.join(sorted(known))})")
-        return dataclasses.replace(base or cls(), **values)
-
-    @classmethod
-    def from_toml(cls, path: str | Path, base: GearParams | None = None) -> GearParams:
-        """Parameters from a TOML file of ``name = value`` lines, or of a ``[params]`` table.
-
-        Every key is read or refused: an unknown name, a table other than
-        ``[params]``, or a key beside the ``[params]`` table is an error that
-        names it (a misspelt key would otherwise leave its default in force).
-        """
-        where = f"--params {str(path)!r}"
-        data = read_toml(path, "--params")
-        if "params" in data:
-            others = [k for k in data if k != "params"]
-            if not isinstance(data["params"], dict):
-                raise ParameterError(f"{where}: 'params' must be a table [params], "
-                                     f"got {data['params']!r}")
-            if others:
-                raise ParameterError(f"{where}: {_names(others)} outside the [params] table "
-                                     "would not be read; move them into it")
-            data = data["params"]
-        tables = [k for k, v in data.items() if isinstance(v, dict)]
-        if tables:
-            raise ParameterError(f"{where}: table {_names(tables)} is not read (parameters are "
-                                 "name = value lines, optionally in one [params] table)")
-        try:
-            return cls.from_mapping(data, base)
-        except ParameterError as exc:
-            raise ParameterError(f"{where}: {exc}") from None
 
 
 def _names(keys) -> str:

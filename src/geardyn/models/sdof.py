@@ -11,13 +11,13 @@ pair, x = +-b, the contact surface of the metrics. Its natural frequency is 1
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
-from geardyn.models import Model, Surface, _excitation, _sdof_field
-from geardyn.models.params import DESCRIPTIONS, GearParams, check_fields
+from geardyn.models import Model, Surface, _sdof_field
+from geardyn.models.params import DESCRIPTIONS, GearParams, ModelParams
 
 #: The 6-state model's defaults, which are this model's for the symbols they share.
 _SHARED = GearParams()
@@ -26,7 +26,7 @@ _SLOTS = {"z33": _sdof_field.Z33, "fm": _sdof_field.FM, "b": _sdof_field.B,
 
 
 @dataclass(frozen=True, slots=True)
-class SdofParams:
+class SdofParams(ModelParams):
     """Dimensionless parameters of the single-degree-of-freedom model; defaults those of the 6-state model.
 
     The model is x'' + 2 z33 x' + k(tau) f(x, b) = fm + sum_j fah_j (j Omega)^2
@@ -66,34 +66,13 @@ class SdofParams:
     phi: tuple[float, ...] = _SHARED.phi
     fah: tuple[float, ...] = _SHARED.fah
     psi: tuple[float, ...] = _SHARED.psi
-    _array: np.ndarray = field(init=False, repr=False, compare=False)
-
-    def __post_init__(self) -> None:
-        check_fields(self, ("z33", "b"))
-        p = np.concatenate([[getattr(self, name) for name in _SLOTS],
-                            _excitation.pack(self.alpha, self.phi, self.fah, self.psi)])
-        p.setflags(write=False)
-        object.__setattr__(self, "_array", p)
-
-    @property
-    def period(self) -> float:
-        """Forcing period T = 2 pi / Omega."""
-        return 2.0 * math.pi / self.omega
+    SLOTS: ClassVar[dict] = _SLOTS
+    NON_NEGATIVE: ClassVar[tuple] = ("z33", "b")
 
     @property
     def trace(self) -> float:
         """Trace of the Jacobian, the same in every region."""
         return -2.0 * self.z33
-
-    def to_array(self) -> np.ndarray:
-        """The flat float64 array the kernels read (read-only)."""
-        return self._array
-
-    # The same as the 6-state model's: they only use the dataclass fields.
-    replace = GearParams.replace
-    as_dict = GearParams.as_dict
-    from_mapping = classmethod(GearParams.from_mapping.__func__)
-    from_toml = classmethod(GearParams.from_toml.__func__)
 
 
 def static_equilibrium(p: SdofParams) -> np.ndarray:

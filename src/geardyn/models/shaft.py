@@ -18,14 +18,14 @@ One switching surface pair, x = +-b, the contact surface of the metrics.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from geardyn.errors import ParameterError
-from geardyn.models import Model, Surface, _excitation, _shaft_field
-from geardyn.models.params import DESCRIPTIONS, GearParams, check_fields
+from geardyn.models import Model, Surface, _shaft_field
+from geardyn.models.params import DESCRIPTIONS, GearParams, ModelParams
 
 _SHARED = GearParams()
 _SLOTS = {"z33": _shaft_field.Z33, "fm": _shaft_field.FM, "b": _shaft_field.B,
@@ -34,7 +34,7 @@ _SLOTS = {"z33": _shaft_field.Z33, "fm": _shaft_field.FM, "b": _shaft_field.B,
 
 
 @dataclass(frozen=True, slots=True)
-class ShaftParams:
+class ShaftParams(ModelParams):
     """Dimensionless parameters of the pair behind a flexible input shaft (``--model shaft``).
 
     The states are the shaft twist q, its rate w, the mesh deflection x and its rate v
@@ -85,37 +85,19 @@ class ShaftParams:
     phi: tuple[float, ...] = _SHARED.phi
     fah: tuple[float, ...] = _SHARED.fah
     psi: tuple[float, ...] = _SHARED.psi
-    _array: np.ndarray = field(init=False, repr=False, compare=False)
+    SLOTS: ClassVar[dict] = _SLOTS
+    NON_NEGATIVE: ClassVar[tuple] = ("z33", "b", "zs")
 
-    def __post_init__(self) -> None:
-        check_fields(self, ("z33", "b", "zs"))
+    def _check(self) -> None:
         if self.ws <= 0:
             raise ParameterError(f"ws must be > 0 (a shaft without stiffness carries no load), got {self.ws!r}")
         if not 0 <= self.gamma < 1:
             raise ParameterError(f"gamma = m_e / m_p must be in [0, 1), got {self.gamma!r}")
-        p = np.concatenate([[getattr(self, name) for name in _SLOTS],
-                            _excitation.pack(self.alpha, self.phi, self.fah, self.psi)])
-        p.setflags(write=False)
-        object.__setattr__(self, "_array", p)
-
-    @property
-    def period(self) -> float:
-        """Forcing period T = 2 pi / Omega."""
-        return 2.0 * math.pi / self.omega
 
     @property
     def trace(self) -> float:
         """Trace of the Jacobian, the same in every region."""
         return -2.0 * (self.zs * self.ws + self.z33)
-
-    def to_array(self) -> np.ndarray:
-        """The flat float64 array the kernels read (read-only)."""
-        return self._array
-
-    replace = GearParams.replace
-    as_dict = GearParams.as_dict
-    from_mapping = classmethod(GearParams.from_mapping.__func__)
-    from_toml = classmethod(GearParams.from_toml.__func__)
 
 
 def static_equilibrium(p: ShaftParams) -> np.ndarray:
