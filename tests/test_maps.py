@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -347,6 +348,30 @@ def test_bad_grids_and_options(capsys, argv, fragment):
     err = capsys.readouterr().err
     assert fragment in err and err.count("\n") == 1 and "Traceback" not in err
 
+
+
+@pytest.mark.parametrize("bad,fragment", [
+    (dict(max_period=0), "max_period must be >= 1, got 0"),
+    (dict(transient=50, max_transient=40), "max_transient must be >= the transient (50 periods), got 40"),
+    (dict(window=0), "window must be >= 1, got 0"),
+    (dict(chaos_threshold=0.0), "chaos_threshold must be > 0, got 0.0"),
+])
+def test_a_map_and_a_search_check_their_shared_settings_alike(bad, fragment):
+    """MapOptions and AttractorOptions are one SearchOptions with their own defaults and checks."""
+    from geardyn.analyses.attractor import AttractorOptions, SearchOptions
+    from geardyn.errors import GeardynError
+
+    for cls in (MapOptions, AttractorOptions):
+        assert issubclass(cls, SearchOptions)
+        with pytest.raises(GeardynError, match=f"^{re.escape(fragment)}$"):
+            cls(**bad)
+    m = MapOptions()
+    assert (m.transient, m.max_transient, m.window) == (20, 600, 300)
+    full = m.attractor_options()
+    assert {k: getattr(full, k) for k in ("max_period", "transient", "max_transient", "window",
+                                          "chaos_threshold")} == {"max_period": 32, "transient": 20,
+                                                                  "max_transient": 600, "window": 300,
+                                                                  "chaos_threshold": 5e-3}
 
 def test_plot_and_export(tmp_path, capsys, coarse_map):
     store = tmp_path / "m.zarr"

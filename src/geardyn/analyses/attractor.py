@@ -50,8 +50,9 @@ PROBE_ITERATIONS = 8
 
 
 @dataclass(frozen=True, slots=True)
-class AttractorOptions:
-    """Settings of the attractor search (all counts in forcing periods).
+class SearchOptions:
+    """The settings every attractor search shares (counts in forcing periods): the base of
+    `AttractorOptions` (one search) and `geardyn.analyses.sweep.MapOptions` (a map's points).
 
     Parameters
     ----------
@@ -59,22 +60,62 @@ class AttractorOptions:
         Largest period detected.
     transient : int
         Periods before the section points are first looked at.
+    max_transient : int
+        Periods after which motion without a period counts as non-periodic.
+    window : int
+        Periods of the statistics and Lyapunov window of non-periodic motion.
+    chaos_threshold : float
+        An exponent above it (and three standard errors) is chaotic, one within it
+        of zero quasi-periodic.
+
+    Raises
+    ------
+    GeardynError
+        A count below 1, ``max_transient`` < ``transient``, a threshold <= 0, or
+        what the subclass's ``_check`` refuses.
+    """
+
+    max_period: int = 32
+    transient: int = 100
+    max_transient: int = 3000
+    window: int = 2000
+    chaos_threshold: float = 5e-3
+
+    def __post_init__(self):
+        self._at_least_one("max_period", "transient", "max_transient", "window")
+        if self.max_transient < self.transient:
+            raise GeardynError(f"max_transient must be >= the transient ({self.transient} periods), "
+                               f"got {self.max_transient!r}")
+        if not self.chaos_threshold > 0:
+            raise GeardynError(f"chaos_threshold must be > 0, got {self.chaos_threshold!r}")
+        self._check()
+
+    def _check(self) -> None:
+        """The subclass's own checks (none here)."""
+
+    def _at_least_one(self, *names: str) -> None:
+        for name in names:
+            if getattr(self, name) < 1:
+                raise GeardynError(f"{name} must be >= 1, got {getattr(self, name)!r}")
+
+
+@dataclass(frozen=True, slots=True)
+class AttractorOptions(SearchOptions):
+    """Settings of the attractor search (all counts in forcing periods).
+
+    Parameters
+    ----------
+    max_period, transient, max_transient, window, chaos_threshold
+        As in `SearchOptions` (defaults 32, 100, 3000, 2000, 5e-3).
     look : int
         Periods between later looks, so that the search stops soon after the
         section points settle.
     chunk : int
         A period whose Newton shot failed is tried again only ``chunk`` periods later.
-    max_transient : int
-        Periods after which motion without a period counts as non-periodic.
     candidate_tol : float
         Section points this close (relative) count as a recurrence.
-    window : int
-        Periods of the statistics and Lyapunov window of non-periodic motion.
     lyapunov_blocks : int
         Blocks of the window whose estimates give the exponent's standard error.
-    chaos_threshold : float
-        An exponent above it (and three standard errors) is chaotic, one within it
-        of zero quasi-periodic.
     max_escape : int
         The longest slow departure from an unstable orbit that
         `slow_transient_orbit` integrates through.
@@ -85,37 +126,27 @@ class AttractorOptions:
     Raises
     ------
     GeardynError
-        A count below 1, ``max_transient`` < ``transient``, a window shorter than
-        two blocks, a threshold <= 0.
+        As `SearchOptions`, and a ``look`` or ``chunk`` below 1, a window shorter
+        than two blocks, a ``candidate_tol`` <= 0.
     """
 
-    max_period: int = 32
-    transient: int = 100
     look: int = 10
     chunk: int = 200
-    max_transient: int = 3000
     candidate_tol: float = 1e-3
-    window: int = 2000
     lyapunov_blocks: int = 10
-    chaos_threshold: float = 5e-3
     max_escape: int = 5000
     transient_tol: Tolerances = TRANSIENT_TOL
 
-    def __post_init__(self):
-        for name in ("max_period", "transient", "look", "chunk", "max_transient", "window"):
-            if getattr(self, name) < 1:
-                raise GeardynError(f"{name} must be >= 1, got {getattr(self, name)!r}")
-        if self.max_transient < self.transient:
-            raise GeardynError(f"max_transient must be >= the transient ({self.transient} periods), "
-                               f"got {self.max_transient!r}")
+    def _check(self) -> None:
+        self._at_least_one("look", "chunk")
         if self.max_escape < 0:
             raise GeardynError(f"max_escape must be >= 0, got {self.max_escape!r}")
         if self.window < 2 * self.lyapunov_blocks:
             raise GeardynError(f"window must be >= {2 * self.lyapunov_blocks}, got {self.window!r}")
         if not isinstance(self.transient_tol, Tolerances):
             raise GeardynError(f"transient_tol must be Tolerances, got {self.transient_tol!r}")
-        if not self.candidate_tol > 0 or not self.chaos_threshold > 0:
-            raise GeardynError("candidate_tol and chaos_threshold must be > 0")
+        if not self.candidate_tol > 0:
+            raise GeardynError(f"candidate_tol must be > 0, got {self.candidate_tol!r}")
 
 
 @dataclass(frozen=True, slots=True)

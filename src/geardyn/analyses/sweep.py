@@ -38,6 +38,7 @@ from geardyn.analyses.attractor import (
     PERIODIC,
     UNRESOLVED,
     AttractorOptions,
+    SearchOptions,
     at_minimal_period,
     classify_non_periodic,
     find_attractor,
@@ -77,46 +78,31 @@ _SHORT = 200     # periods of the first search after non-periodic motion
 
 
 @dataclass(frozen=True, slots=True)
-class MapOptions:
+class MapOptions(SearchOptions):
     """Settings of a map (counts in forcing periods).
 
     Parameters
     ----------
-    max_period : int
-        Largest period detected.
-    transient : int
-        Periods before the first look at the section points.
-    max_transient : int
-        Periods after which motion without a period counts as non-periodic.
-    window : int
-        Periods of the statistics window of non-periodic motion.
+    max_period, transient, max_transient, window, chaos_threshold
+        As in `geardyn.analyses.attractor.SearchOptions`, with a map's defaults
+        (32, 20, 600, 300, 5e-3).
     brute_transient : int
         Transient periods per point of ``method="brute"``.
-    chaos_threshold : float
-        Lyapunov exponent threshold between QP and CH.
     census : int
         K > 0: also a census of K Sobol states per point (every attractor).
     max_attractors : int
         Attractors kept per point with a census.
     """
 
-    max_period: int = 32
     transient: int = 20        # periods before the first look at the section points
     max_transient: int = 600
     window: int = 300
     brute_transient: int = 400
-    chaos_threshold: float = 5e-3
     census: int = 0            # K > 0: also a census of K Sobol states per point (census_line)
     max_attractors: int = 8
 
-    def __post_init__(self):
-        for name in ("max_period", "transient", "max_transient", "window", "brute_transient",
-                     "max_attractors"):
-            if getattr(self, name) < 1:
-                raise GeardynError(f"{name} must be >= 1, got {getattr(self, name)!r}")
-        if self.max_transient < self.transient:
-            raise GeardynError(f"max_transient must be >= the transient ({self.transient} periods), "
-                               f"got {self.max_transient!r}")
+    def _check(self) -> None:
+        self._at_least_one("brute_transient", "max_attractors")
         if self.census < 0:
             raise GeardynError(f"--census must be >= 0, got {self.census!r}")
         if self.window < 20:
