@@ -105,8 +105,10 @@ class AttractorOptions(SearchOptions):
 
     Parameters
     ----------
-    max_period, transient, max_transient, window, chaos_threshold
-        As in `SearchOptions` (defaults 32, 100, 3000, 2000, 5e-3).
+    max_period, transient, max_transient, window : int
+        As in `SearchOptions` (defaults 32, 100, 3000, 2000).
+    chaos_threshold : float
+        As in `SearchOptions` (5e-3).
     look : int
         Periods between later looks, so that the search stops soon after the
         section points settle.

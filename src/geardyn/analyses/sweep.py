@@ -83,9 +83,11 @@ class MapOptions(SearchOptions):
 
     Parameters
     ----------
-    max_period, transient, max_transient, window, chaos_threshold
+    max_period, transient, max_transient, window : int
         As in `geardyn.analyses.attractor.SearchOptions`, with a map's defaults
-        (32, 20, 600, 300, 5e-3).
+        (32, 20, 600, 300).
+    chaos_threshold : float
+        As in `geardyn.analyses.attractor.SearchOptions` (5e-3).
     brute_transient : int
         Transient periods per point of ``method="brute"``.
     census : int
