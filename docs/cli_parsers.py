@@ -7,7 +7,6 @@ own options are shown without the ``--train`` ones, so the manual still builds.
 """
 
 import argparse
-import importlib
 
 from geardyn.cli import build_parser
 
@@ -15,11 +14,11 @@ FAILED = {}
 
 
 def _without_train(name):
+    from geardyn.cli.commands import add_command
     from geardyn.cli.common import Parser
-    from geardyn.cli.main import COMMANDS
     parser = Parser(prog="geardyn")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
-    importlib.import_module(COMMANDS[name][0]).add_parser(sub)
+    add_command(sub, name)
     return parser
 
 

@@ -235,7 +235,25 @@ def test_a_command_imports_what_it_uses(tmp_path):
 
 
 def test_the_list_of_commands_is_the_commands_own():
-    """`geardyn --help` names the commands without importing them: its lines are theirs."""
+    """`geardyn --help` names the commands without importing them: its lines are theirs, written
+    once (geardyn.cli.commands), and a command that brings a help line of its own is refused."""
+    import argparse
+
+    from geardyn.cli.commands import COMMANDS, add_command
+
     assert build_parser("").format_help() == build_parser().format_help()
     for name in ("map", "point"):
         assert build_parser(name).format_help() == build_parser().format_help()
+    listed = " ".join(build_parser("").format_help().split())
+    assert all(" ".join(text.split()) in listed for _, text in COMMANDS.values())
+
+    class Own:
+        @staticmethod
+        def add_parser(sub):
+            sub.add_parser("plot", help="a line of its own")
+
+    sub = argparse.ArgumentParser().add_subparsers()
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr("importlib.import_module", lambda name: Own)
+        with pytest.raises(TypeError, match="'plot': its help line is the one of"):
+            add_command(sub, "plot")

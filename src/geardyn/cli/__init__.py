@@ -1,7 +1,28 @@
 """The ``geardyn`` command line, one module per command.
 
+=================== ============================================================
+``main``            `main` and `build_parser`: every subcommand, errors as one line
+``commands``        the table of commands: each one's module and help line
+``common``          the parser class, model-parameter options, ranges, states
+``point``           ``geardyn point`` (and ``--all``: ``census_report``)
+``diagram``         ``geardyn diagram``
+``map``             ``geardyn map`` (axes from the command line: ``mapaxes``)
+``basins``          ``geardyn basins``
+``plot``            ``geardyn plot``
+``curves``          ``geardyn curves``
+``export``          ``geardyn export``
+``convert``         ``geardyn convert``
+``summary``         ``geardyn summary``
+``models``          ``geardyn models``: the models, their states and parameters
+``physical``        ``--gear`` and ``--speed-rpm``: the pair file behind any command
+``kv``              ``geardyn kv``
+``runup``           ``geardyn runup``
+``margin``          ``geardyn margin``
+``report``          ``geardyn report``
+``verdict_options`` --gear and --backlash of the four verdict commands
 ``train``           ``--train FILE`` on point, diagram, map, convert; ``geardyn campbell``
-=================== ==================================================
+=================== ============================================================
+
 The explorer's command (``geardyn explore``) lives with it in `geardyn.explore`.
 """
 

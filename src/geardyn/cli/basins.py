@@ -11,7 +11,7 @@ from geardyn.store.outputs import figure_file, output_dataset
 
 
 def add_parser(sub) -> None:
-    bs = sub.add_parser("basins", help="basin portrait: a 2-D slice of initial states coloured by attractor")
+    bs = sub.add_parser("basins")
     add_param_options(bs)
     bs.add_argument("--plane", metavar="xI,xJ",
                     help="the two state components varied (default: the contact coordinate and its "

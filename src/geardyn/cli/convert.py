@@ -11,7 +11,7 @@ from geardyn.physical.derived import derived, derived_lines
 
 
 def add_parser(sub) -> None:
-    cmd = sub.add_parser("convert", help="a gear-pair file in physical units -> dimensionless parameters")
+    cmd = sub.add_parser("convert")
     add_gear_options(cmd)
     cmd.add_argument("--json", action="store_true", help="print one JSON object {params, scales, speed_rpm, derived}")
     cmd.set_defaults(run=_cmd_convert, params=None)

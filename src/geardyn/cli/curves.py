@@ -13,7 +13,7 @@ from geardyn.store.outputs import figure_file, output_file
 
 
 def add_parser(sub) -> None:
-    cv = sub.add_parser("curves", help="two-parameter curves of PD, fold, NS and grazing bifurcations")
+    cv = sub.add_parser("curves")
     add_param_options(cv, ranges=True)
     cv.add_argument("--max-period", type=int, default=8, metavar="N",
                     help="largest period of the seeding diagrams and the curves (8)")

@@ -16,7 +16,7 @@ from geardyn.store.outputs import figure_file, output_file
 
 
 def add_parser(sub) -> None:
-    diag = sub.add_parser("diagram", help="bifurcation diagram along one parameter (continuation + brute force)")
+    diag = sub.add_parser("diagram")
     add_param_options(diag, ranges=True)
     diag.add_argument("--period", type=int, metavar="N", help="start from the period-N orbit (default: the attractor)")
     diag.add_argument("--guess", metavar="STATE",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 
 def add_parser(sub) -> None:
-    ex = sub.add_parser("export", help="write a map store to NetCDF")
+    ex = sub.add_parser("export")
     ex.add_argument("store", help="Zarr store written by geardyn map")
     ex.add_argument("out", help="NetCDF file (.nc)")
     ex.add_argument("--overwrite", action="store_true", help="replace an existing file")

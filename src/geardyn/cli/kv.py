@@ -12,8 +12,7 @@ from geardyn.store.outputs import figure_file
 
 
 def add_parser(sub) -> None:
-    cmd = sub.add_parser("kv", help="dynamic factor K_v along a speed range, simulated (up, down, census) "
-                                    "beside ISO 6336-1 method B (docs/verdict.md)")
+    cmd = sub.add_parser("kv")
     add_pair_options(cmd)
     cmd.add_argument("--speed-rpm", metavar="START:STOP:COUNT", required=True,
                      help="pinion speeds in rpm, e.g. 2400:6000:37")

@@ -11,43 +11,16 @@ ends quietly with status 1.
 from __future__ import annotations
 
 import argparse
-import importlib
 import os
 import signal
 import sys
 import threading
 
 from geardyn import __version__
+from geardyn.cli.commands import COMMANDS, add_command, add_listed
 from geardyn.errors import ConvergenceError, GeardynError
 from geardyn.parallel.lines import Interrupted
 
-#: Every subcommand in the order ``geardyn --help`` lists them: name -> (the module whose
-#: ``add_parser`` adds it, its one-line help). A command imports only its own module
-#: (and what that imports), ``geardyn --help`` none of them; tests/test_cli.py checks
-#: that these lines are the modules' own.
-COMMANDS = {
-    "point": ("geardyn.cli.point", "find and describe the attractor (or a period-N orbit) at one point"),
-    "diagram": ("geardyn.cli.diagram", "bifurcation diagram along one parameter (continuation + brute force)"),
-    "map": ("geardyn.cli.map", "(Omega, b) map of motion, impact, DC1, DC2, DLC, RMS (the main job)"),
-    "basins": ("geardyn.cli.basins", "basin portrait: a 2-D slice of initial states coloured by attractor"),
-    "plot": ("geardyn.cli.plot", "figures of a map store"),
-    "curves": ("geardyn.cli.curves", "two-parameter curves of PD, fold, NS and grazing bifurcations"),
-    "export": ("geardyn.cli.export", "write a map store to NetCDF"),
-    "convert": ("geardyn.cli.convert", "a gear-pair file in physical units -> dimensionless parameters"),
-    "summary": ("geardyn.cli.summary", "the impact ranges and worst DLC of a map store, in words"),
-    "models": ("geardyn.cli.models", "list the models (--model) with their states and parameters"),
-    "explore": ("geardyn.explore", "the map as an interactive page: click a pixel, see its orbit"),
-    "kv": ("geardyn.cli.kv", "dynamic factor K_v along a speed range, simulated (up, down, census) "
-                             "beside ISO 6336-1 method B (docs/verdict.md)"),
-    "runup": ("geardyn.cli.runup", "run-up or run-down through a speed range: DTE and mesh force over time "
-                                   "(NetCDF), order spectrum (waterfall) beside the steady sweeps"),
-    "margin": ("geardyn.cli.margin", "nearest boundary (separation, back-flank contact, PD, fold, torus) "
-                                     "from the rated point, up and down in speed and backlash"),
-    "report": ("geardyn.cli.report", "one self-contained HTML report: inputs, map, K_v vs ISO, margins, "
-                                     "attractors, run-up, verdict, and the commands that reproduce it"),
-    "campbell": ("geardyn.cli.train", "Campbell diagram of a gear train: natural frequencies against the mesh "
-                                      "orders, and the resonance speeds"),
-}
 #: The commands that also take ``--train FILE`` (added by `geardyn.cli.train.extend`).
 TRAIN_OPTIONS = ("point", "diagram", "convert", "map", "curves", "explore")
 
@@ -61,12 +34,12 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"geardyn {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     built = []
-    for name, (module, text) in COMMANDS.items():
+    for name in COMMANDS:     # the table of geardyn.cli.commands: one help line per command
         if command is None or name == command:
-            importlib.import_module(module).add_parser(sub)
+            add_command(sub, name)
             built.append(name)
         else:
-            sub.add_parser(name, help=text)
+            add_listed(sub, name)
     trains = [name for name in built if name in TRAIN_OPTIONS]
     if trains:      # --train FILE on these commands (docs/trains.md)
         from geardyn.cli import train

@@ -17,7 +17,7 @@ from geardyn.store.outputs import figure_dir
 
 
 def add_parser(sub) -> None:
-    mp_ = sub.add_parser("map", help="(Omega, b) map of motion, impact, DC1, DC2, DLC, RMS (the main job)")
+    mp_ = sub.add_parser("map")
     add_map_options(mp_)
     mp_.add_argument("--census", type=int, metavar="K",
                      help="also find every attractor: follow each along the line, K Sobol states per point (0: off)")

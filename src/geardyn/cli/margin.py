@@ -9,8 +9,7 @@ from geardyn.errors import GeardynError
 
 
 def add_parser(sub) -> None:
-    cmd = sub.add_parser("margin", help="nearest boundary (separation, back-flank contact, PD, fold, torus) "
-                                        "from the rated point, up and down in speed and backlash")
+    cmd = sub.add_parser("margin")
     add_pair_options(cmd)
     cmd.add_argument("--speed-rpm", metavar="N", required=True, help="rated pinion speed in rpm")
     cmd.add_argument("--search", type=float, default=0.5, metavar="F",

@@ -9,7 +9,7 @@ from geardyn.cli.common import number
 
 
 def add_parser(sub) -> None:
-    cmd = sub.add_parser("models", help="list the models (--model) with their states and parameters")
+    cmd = sub.add_parser("models")
     cmd.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     cmd.set_defaults(run=_cmd_models)
 

@@ -9,7 +9,7 @@ from geardyn.store.outputs import figure_dir
 
 
 def add_parser(sub) -> None:
-    pl = sub.add_parser("plot", help="figures of a map store")
+    pl = sub.add_parser("plot")
     pl.add_argument("store", help="Zarr store written by geardyn map")
     add_figure_options(pl)
     pl.set_defaults(run=_cmd_plot)

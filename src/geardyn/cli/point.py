@@ -20,7 +20,7 @@ from geardyn.store.outputs import figure_file
 
 
 def add_parser(sub) -> None:
-    point = sub.add_parser("point", help="find and describe the attractor (or a period-N orbit) at one point")
+    point = sub.add_parser("point")
     add_param_options(point)
     point.add_argument("--period", type=int, metavar="N", help="shoot for the period-N orbit (stable or not)")
     point.add_argument("--guess", metavar="STATE",

@@ -27,8 +27,7 @@ UM = 1e6
 
 
 def add_parser(sub) -> None:
-    cmd = sub.add_parser("report", help="one self-contained HTML report: inputs, map, K_v vs ISO, margins, "
-                                        "attractors, run-up, verdict, and the commands that reproduce it")
+    cmd = sub.add_parser("report")
     cmd.add_argument("--gear", metavar="FILE", required=True, help="gear-pair TOML file (docs/physical.md)")
     cmd.add_argument("--speed-rpm", metavar="START:STOP:COUNT", required=True, help="speeds of the map and of K_v")
     cmd.add_argument("--backlash", metavar="START:STOP[unit]:COUNT", required=True,
@@ -78,14 +77,13 @@ class _Steps:
 
 def _parts_parser():
     """The parser of the commands a report runs (not `geardyn.cli.main`'s: main imports this module)."""
-    from geardyn.cli import curves, kv, margin, runup
-    from geardyn.cli import map as map_command
+    from geardyn.cli.commands import add_command
     from geardyn.cli.common import Parser
 
     parser = Parser(prog="geardyn")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
-    for command in (map_command, curves, kv, margin, runup):
-        command.add_parser(sub)
+    for command in ("map", "curves", "kv", "margin", "runup"):
+        add_command(sub, command)
     return parser
 
 

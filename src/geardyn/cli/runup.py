@@ -10,8 +10,7 @@ from geardyn.store.outputs import figure_file, output_file
 
 
 def add_parser(sub) -> None:
-    cmd = sub.add_parser("runup", help="run-up or run-down through a speed range: DTE and mesh force over time "
-                                       "(NetCDF), order spectrum (waterfall) beside the steady sweeps")
+    cmd = sub.add_parser("runup")
     add_pair_options(cmd)
     cmd.add_argument("--speed-rpm", metavar="START:STOP", required=True,
                      help="start and end speed in rpm (START > STOP: a run-down)")

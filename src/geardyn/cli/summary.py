@@ -4,7 +4,7 @@ from __future__ import annotations
 
 
 def add_parser(sub) -> None:
-    cmd = sub.add_parser("summary", help="the impact ranges and worst DLC of a map store, in words")
+    cmd = sub.add_parser("summary")
     cmd.add_argument("store", help="Zarr store written by geardyn map")
     cmd.set_defaults(run=_cmd_summary)
 

@@ -477,8 +477,7 @@ def extend(sub, names) -> None:
 
 def add_parser(sub) -> None:
     """The campbell command."""
-    cmd = sub.add_parser("campbell", help="Campbell diagram of a gear train: natural frequencies against "
-                                          "the mesh orders, and the resonance speeds")
+    cmd = sub.add_parser("campbell")
     cmd.add_argument("--train", metavar="FILE", required=True, help="gear-train TOML file")
     cmd.add_argument("--speed-rpm", metavar="START:STOP", required=True, help="input speed range in rpm")
     cmd.add_argument("--harmonics", type=int, default=HARMONICS, metavar="N",

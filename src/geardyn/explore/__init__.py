@@ -24,7 +24,7 @@ LOOPBACK = "127.0.0.1"
 
 def add_parser(sub):
     """The ``explore`` subcommand (called by `geardyn.cli.build_parser`)."""
-    ex = sub.add_parser("explore", help="the map as an interactive page: click a pixel, see its orbit")
+    ex = sub.add_parser("explore")
     ex.add_argument("store", nargs="+", help="Zarr store written by geardyn map; two or more are shown "
                                              "side by side, linked (same axes, a click computes the "
                                              "orbit in each)")
