@@ -218,6 +218,14 @@ def _pair_file(tmp_path, table, key, value):
     ("mesh", "backlash", '"10 mm"', "mesh.backlash = '10 mm': outside the plausible range 0 .. 2e+03 um"),
     ("mesh", "stiffness", '"1e9 N/mm"', "mesh.stiffness = '1e9 N/mm': outside the plausible range"),
     ("pinion", "base_radius", "56", "pinion.base_radius = 56 (56000 mm)"),
+    ("pinion", "tip_diameter", "45.6", "pinion.tip_diameter = 45.6 (45600 mm): outside the plausible range "
+                                       "1 .. 1.2e+04 mm of a gear pair's tip diameter (a plain number is in "
+                                       "SI units, m)"),
+    ("gear", "tip_diameter", '"80 um"', "gear.tip_diameter = '80 um': outside the plausible range 1 .. 1.2e+04 mm"),
+    ("gear", "web_thickness", "20", "gear.web_thickness = 20 (20000 mm): outside the plausible range "
+                                    "0.1 .. 2e+03 mm of a gear pair's web thickness"),
+    ("gear", "rim_thickness", '"6 um"', "gear.rim_thickness = '6 um': outside the plausible range "
+                                        "0.1 .. 1e+03 mm of a gear pair's rim thickness"),
     ("pinion", "mass", '"1000 t"', "pinion.mass = '1000 t'"),
     ("gear", "inertia", '"0.13 g mm^2"', "gear.inertia = '0.13 g mm^2'"),
     ("gear", "bearing_stiffness", '"2e9 N/mm"', "gear.bearing_stiffness = '2e9 N/mm'"),

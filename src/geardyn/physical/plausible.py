@@ -28,6 +28,9 @@ RANGES = {
     "face_width": (0.5e-3, 2.0, "mm", 1e-3),
     "base_radius": (0.5e-3, 5.0, "mm", 1e-3),
     "bore": (0.0, 5.0, "mm", 1e-3),
+    "tip_diameter": (1e-3, 12.0, "mm", 1e-3),             # d_a: above 2 x the smallest base radius
+    "web_thickness": (0.1e-3, 2.0, "mm", 1e-3),           # b_s of a webbed blank, up to a face width
+    "rim_thickness": (0.1e-3, 1.0, "mm", 1e-3),           # s_R below the root circle
     "mass": (1e-3, 1e5, "kg", 1.0),
     "inertia": (1e-9, 1e5, "kg m^2", 1.0),
     "density": (500.0, 25e3, "kg/m^3", 1.0),
@@ -96,6 +99,7 @@ def _si_unit(quantity: str) -> str:
     from geardyn.physical.units import KINDS
 
     kinds = {"module": "length", "face_width": "length", "base_radius": "length", "bore": "length",
+             "tip_diameter": "length", "web_thickness": "length", "rim_thickness": "length",
              "mass": "mass", "inertia": "inertia", "density": "density", "stiffness": "stiffness",
              "stiffness_per_width": "stiffness_per_width", "bearing_stiffness": "stiffness",
              "torque": "torque", "bearing_preload": "force", "speed": "speed"}
