@@ -55,6 +55,18 @@ def test_resume_draws_where_and_as_the_store_was_begun(tmp_path, monkeypatch, ca
     assert main(["map", "--resume", "--out", str(out), "--workers", "1", "--figures", "other",
                  "--format", "svg"]) == 0
     assert sorted(p.suffix for p in (tmp_path / "other").iterdir()) == [".svg"] * len(first)
+    # geardyn plot draws where and as the store was begun too (--resume above did not change that)
+    for p in figs.iterdir():
+        p.unlink()
+    capsys.readouterr()
+    assert main(["plot", str(out)]) == 0
+    assert sorted(p.name for p in figs.iterdir()) == first and not (tmp_path / "figures").exists()
+    assert f"figures written to {figs}/" in capsys.readouterr().out
+    # ... unless told otherwise, each option on its own
+    assert main(["plot", str(out), "--format", "png"]) == 0
+    assert sorted(p.name for p in figs.iterdir() if p.suffix == ".png") == [n[:-4] + ".png" for n in first]
+    assert main(["plot", str(out), "--figures", "third"]) == 0
+    assert sorted(p.name for p in (tmp_path / "third").iterdir()) == first
 
 
 def test_resume_of_a_store_begun_without_figures_draws_none(tmp_path, monkeypatch, capsys):
@@ -63,6 +75,9 @@ def test_resume_of_a_store_begun_without_figures_draws_none(tmp_path, monkeypatc
     assert main(["map", *TINY, "--out", str(out), "--no-plot"]) == 0
     assert main(["map", "--resume", "--out", str(out), "--workers", "1"]) == 0
     assert "no figures: " in capsys.readouterr().out and not (tmp_path / "figures").exists()
+    # asked for figures, such a store draws them into figures/ as PNG
+    assert main(["plot", str(out)]) == 0
+    assert {p.suffix for p in (tmp_path / "figures").iterdir()} == {".png"}
 
 
 def test_resume_of_a_missing_store_is_refused(tmp_path, capsys):

@@ -89,13 +89,14 @@ def add_attractor_options(cmd, defaults):
                           f"class is still undecided gets up to as many again ({defaults.window})")
 
 
-def add_figure_options(cmd, resumable: bool = False):
-    """--figures, --format and --curves; ``resumable``: their defaults are applied later (a
-    resumed map draws where and as its store says)."""
-    tail = "; with --resume: the store's" if resumable else ""
-    cmd.add_argument("--figures", metavar="DIR", default=None if resumable else "figures",
+def add_figure_options(cmd, stored: str = ""):
+    """--figures, --format and --curves; ``stored``: when the store's folder and format apply
+    instead of figures/ and png ("with --resume"), their defaults then set by
+    `geardyn.cli.map.figure_settings`."""
+    tail = f"; {stored}: the store's" if stored else ""
+    cmd.add_argument("--figures", metavar="DIR", default=None if stored else "figures",
                      help=f"directory of the figures, made in an existing directory (figures{tail})")
-    cmd.add_argument("--format", choices=("png", "pdf", "svg"), default=None if resumable else "png",
+    cmd.add_argument("--format", choices=("png", "pdf", "svg"), default=None if stored else "png",
                      help=f"png, or pdf/svg for vector figures (png{tail})")
     cmd.add_argument("--curves", metavar="FILE", help="draw the curves of FILE (from geardyn curves --out)")
 

@@ -23,7 +23,7 @@ def add_parser(sub) -> None:
                      help="also find every attractor: follow each along the line, K Sobol states per point (0: off)")
     mp_.add_argument("--max-attractors", type=int, metavar="N",
                      help="with --census: attractors kept per point (8)")
-    add_figure_options(mp_, resumable=True)
+    add_figure_options(mp_, stored="with --resume")
     mapaxes.add_map_options(mp_)
     mp_.set_defaults(run=_cmd_map)
 
@@ -93,7 +93,7 @@ def figure_settings(args, stored: dict | None) -> dict:
     """Where and how the map is drawn: the options typed, else a resumed store's own folder and
     format, else figures/ and png. Sets ``args.figures`` (None: no figures) and ``args.format``;
     returns what the store records ({"dir": absolute path or "", "format"})."""
-    if args.no_plot:
+    if getattr(args, "no_plot", False):
         args.figures = None
     elif args.figures is None:
         args.figures = (stored["dir"] or None) if stored else "figures"

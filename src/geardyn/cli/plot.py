@@ -1,19 +1,23 @@
-"""``geardyn plot``: the figures of a map store again, from the store."""
+"""``geardyn plot``: the figures of a map store again, from the store.
+
+They go where and as ``geardyn map --figures DIR --format F`` drew them (the store
+records both), unless ``--figures`` or ``--format`` says otherwise; a store begun
+with ``--no-plot`` or older than that record draws into figures/ as PNG.
+"""
 
 from __future__ import annotations
 
 from geardyn.cli.common import add_figure_options
 from geardyn.cli.curves import load_curves_file
-from geardyn.cli.map import map_figure_names, map_figures
+from geardyn.cli.map import figure_settings, map_figure_names, map_figures
 from geardyn.store.outputs import figure_dir
 
 
 def add_parser(sub) -> None:
     pl = sub.add_parser("plot")
     pl.add_argument("store", help="Zarr store written by geardyn map")
-    add_figure_options(pl)
+    add_figure_options(pl, stored="by default")
     pl.set_defaults(run=_cmd_plot)
-
 
 
 def _cmd_plot(args) -> int:
@@ -21,8 +25,11 @@ def _cmd_plot(args) -> int:
 
     curves = load_curves_file(args.curves)
     ds = load_map(args.store)
-    figure_dir("--figures", args.figures, map_figure_names(ds.attrs.get("sweep", "up"), args.format,
-                                                            "n_attractors" in ds, "mesh_force_max" in ds))
+    typed = args.figures is not None
+    figure_settings(args, {"dir": ds.attrs.get("figures") or "figures",
+                           "format": ds.attrs.get("figure_format") or "png"})
+    figure_dir("--figures" if typed else f"the figure folder {args.store!r} records (map --figures)",
+               args.figures, map_figure_names(ds.attrs.get("sweep", "up"), args.format,
+                                              "n_attractors" in ds, "mesh_force_max" in ds))
     map_figures(ds, args, curves)
     return 0
-
