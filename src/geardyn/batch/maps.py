@@ -69,10 +69,13 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
         Show a progress bar (default: when attached to a terminal).
     start_method : {"fork", "forkserver", "spawn"}, optional
         How the local workers start; by default fork where it exists and no other
-        thread runs in this process, else spawn. Writing a ``store`` starts zarr's
-        I/O thread, so a script that passes ``store`` with more than one worker
-        needs the ``if __name__ == "__main__":`` guard (without it the spawned
-        workers fail, BrokenProcessPool; seen 2026-12-17).
+        thread runs in this process, else spawn. A store written or read before
+        (an earlier ``compute_map(store=...)``, `load_map`) leaves zarr's I/O
+        threads running, so the next call spawns, and spawned workers run the
+        main script again: a script that does so needs the
+        ``if __name__ == "__main__":`` guard, and without it the call is refused
+        (`GeardynError`, before any worker or store exists) rather than failing
+        in the workers (docs/reference/api.md, "Scripts and worker processes").
 
     Returns
     -------

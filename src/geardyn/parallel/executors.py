@@ -107,6 +107,11 @@ def start_method(requested: str | None = None) -> str:
 
 
 def process_pool(workers: int, requested: str | None = None, initializer=None) -> ProcessPoolExecutor:
-    """A pool of ``workers`` processes started by `start_method`."""
-    context = multiprocessing.get_context(start_method(requested))
+    """A pool of ``workers`` processes started by `start_method` (refused where spawned workers would
+    run the caller's unguarded script again: `geardyn.parallel.mainguard`)."""
+    from geardyn.parallel.mainguard import check_guard
+
+    method = start_method(requested)
+    check_guard(method, requested)
+    context = multiprocessing.get_context(method)
     return ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=initializer)
