@@ -220,3 +220,23 @@ def test_helical_harmonics_are_the_spur_ones_times_the_face_sinc():
     a_h, a_s = ms._coefficients(g, 5), ms._coefficients(spur, 5)
     j = np.arange(1, 6)
     np.testing.assert_allclose(a_h, a_s * np.sin(np.pi * j * eps_b) / (np.pi * j * eps_b), rtol=1e-9, atol=1e-14)
+
+
+def test_the_last_default_harmonic_still_moves_the_answer():
+    """docs/physical.md, "What the harmonics cost": the geometry's 21 harmonics of the example pair
+    cost five times the steps of one, but none can be dropped at the solver's accuracy: without
+    only the 21st (1.2 % of k_m) the DLC of the 1/1 orbit at 3439 rpm moves by about 0.015."""
+    import tomllib
+    from pathlib import Path
+
+    from geardyn import find_attractor
+    from geardyn.physical.gearfile import pair_from_mapping
+
+    data = tomllib.loads((Path(__file__).resolve().parent.parent / "examples" / "pair.toml").read_text())
+    del data["mesh"]["stiffness_variation"]
+    p = pair_from_mapping(data).params(speed_rpm=3439)
+    assert len(p.alpha) == 21 and p.alpha[-1] == pytest.approx(0.0116, abs=5e-5)
+    full = find_attractor(p)
+    cut = find_attractor(p.replace(alpha=p.alpha[:-1], phi=p.phi[:-1]))
+    assert full.label == cut.label == "1/1"
+    assert 5e-3 < abs(full.metrics.dlc - cut.metrics.dlc) < 5e-2
