@@ -55,6 +55,18 @@ def test_resume_draws_where_and_as_the_store_was_begun(tmp_path, monkeypatch, ca
     assert main(["map", "--resume", "--out", str(out), "--workers", "1", "--figures", "other",
                  "--format", "svg"]) == 0
     assert sorted(p.suffix for p in (tmp_path / "other").iterdir()) == [".svg"] * len(first)
+    # geardyn plot draws where and as the store was begun too (--resume above did not change that)
+    for p in figs.iterdir():
+        p.unlink()
+    capsys.readouterr()
+    assert main(["plot", str(out)]) == 0
+    assert sorted(p.name for p in figs.iterdir()) == first and not (tmp_path / "figures").exists()
+    assert f"figures written to {figs}/" in capsys.readouterr().out
+    # ... unless told otherwise, each option on its own
+    assert main(["plot", str(out), "--format", "png"]) == 0
+    assert sorted(p.name for p in figs.iterdir() if p.suffix == ".png") == [n[:-4] + ".png" for n in first]
+    assert main(["plot", str(out), "--figures", "third"]) == 0
+    assert sorted(p.name for p in (tmp_path / "third").iterdir()) == first
 
 
 def test_resume_of_a_store_begun_without_figures_draws_none(tmp_path, monkeypatch, capsys):
@@ -63,6 +75,9 @@ def test_resume_of_a_store_begun_without_figures_draws_none(tmp_path, monkeypatc
     assert main(["map", *TINY, "--out", str(out), "--no-plot"]) == 0
     assert main(["map", "--resume", "--out", str(out), "--workers", "1"]) == 0
     assert "no figures: " in capsys.readouterr().out and not (tmp_path / "figures").exists()
+    # asked for figures, such a store draws them into figures/ as PNG
+    assert main(["plot", str(out)]) == 0
+    assert {p.suffix for p in (tmp_path / "figures").iterdir()} == {".png"}
 
 
 def test_resume_of_a_missing_store_is_refused(tmp_path, capsys):
@@ -218,6 +233,14 @@ def _pair_file(tmp_path, table, key, value):
     ("mesh", "backlash", '"10 mm"', "mesh.backlash = '10 mm': outside the plausible range 0 .. 2e+03 um"),
     ("mesh", "stiffness", '"1e9 N/mm"', "mesh.stiffness = '1e9 N/mm': outside the plausible range"),
     ("pinion", "base_radius", "56", "pinion.base_radius = 56 (56000 mm)"),
+    ("pinion", "tip_diameter", "45.6", "pinion.tip_diameter = 45.6 (45600 mm): outside the plausible range "
+                                       "1 .. 1.2e+04 mm of a gear pair's tip diameter (a plain number is in "
+                                       "SI units, m)"),
+    ("gear", "tip_diameter", '"80 um"', "gear.tip_diameter = '80 um': outside the plausible range 1 .. 1.2e+04 mm"),
+    ("gear", "web_thickness", "20", "gear.web_thickness = 20 (20000 mm): outside the plausible range "
+                                    "0.1 .. 2e+03 mm of a gear pair's web thickness"),
+    ("gear", "rim_thickness", '"6 um"', "gear.rim_thickness = '6 um': outside the plausible range "
+                                        "0.1 .. 1e+03 mm of a gear pair's rim thickness"),
     ("pinion", "mass", '"1000 t"', "pinion.mass = '1000 t'"),
     ("gear", "inertia", '"0.13 g mm^2"', "gear.inertia = '0.13 g mm^2'"),
     ("gear", "bearing_stiffness", '"2e9 N/mm"', "gear.bearing_stiffness = '2e9 N/mm'"),
