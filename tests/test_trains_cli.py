@@ -98,7 +98,7 @@ def test_diagram_and_map_on_a_train(capsys, tmp_path):
     (["point", "--train", str(EXAMPLES / "pair.toml")], "unknown table [pinion]"),
     (["point", "--train", TWO_STAGE, "--speed-rpm", "1e9"], "gives Omega = 107857"),
     (["map", "--train", TWO_STAGE, "--omega", "1:2:3", "--y", "b_stage1=0:1:2", "--scheduler", "x:1"],
-     "map --train runs on local processes only"),
+     "--scheduler: cannot reach"),
     (["campbell", "--train", TWO_STAGE, "--speed-rpm", "5000"], "--speed-rpm: expected START:STOP"),
 ])
 def test_refusals_are_one_line(capsys, argv, message):

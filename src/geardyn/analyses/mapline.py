@@ -86,9 +86,9 @@ def _exact(x: float) -> str:
 def map_line(params: dict, b: float, omegas: np.ndarray, direction: str, method: str,
                options: dict, names: tuple[str, str] = ("b", "omega")):
     """One line (picklable, for worker processes and Dask): ``names`` = (y axis, x axis)."""
-    model = models.get(params.get("model", "gear6"))
+    model = models.get(params.get("model", "gear6"), params.get("built_from"))   # a train: rebuilt
     base = model.params_class.from_mapping(
-        {k: v for k, v in params.items() if k not in (*names, "model")})
+        {k: v for k, v in params.items() if k not in (*names, "model", "built_from")})
     order = omegas if direction == "up" else omegas[::-1]
     line = [base.replace(**{names[0]: float(b), names[1]: float(w)}) for w in order]
     opts = MapOptions(**options)
@@ -96,6 +96,9 @@ def map_line(params: dict, b: float, omegas: np.ndarray, direction: str, method:
     if opts.census:
         from geardyn.analyses.census_line import census_line
         out.update(census_line(line, opts, opts.census, opts.max_attractors))
+    if model.meshes:      # a train: every mesh's metrics too (a mesh dimension in the store)
+        from geardyn.analyses.train import mesh_line
+        out.update(mesh_line(line, out, opts))
     if direction == "down":
         out = {k: v[::-1] for k, v in out.items()}
     return out

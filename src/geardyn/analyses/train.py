@@ -23,6 +23,17 @@ from geardyn.kernel import layout as KL
 
 #: Samples per mesh period of the first pass for the peak force.
 SAMPLES = 64
+#: Section periods over which a non-periodic point's per-mesh metrics are taken (point's window too).
+WINDOW = 64
+
+#: Per-mesh fields of a train's map line, along the store's ``mesh`` dimension (names and long
+#: names in `geardyn.store.schema`): name -> (dtype, value before computing).
+MESH_FIELDS = {
+    "mesh_impact": (np.int8, -1), "mesh_label": ("<U16", ""), "mesh_dc1": (np.float64, np.nan),
+    "mesh_dc2": (np.float64, np.nan), "mesh_dlc": (np.float64, np.nan),
+    "mesh_peak_force": (np.float64, np.nan), "mesh_min": (np.float64, np.nan),
+    "mesh_max": (np.float64, np.nan),
+}
 
 
 @dataclass(frozen=True, slots=True)
@@ -113,6 +124,38 @@ def mesh_metrics(params, x0, periods: int = 1, tol: Tolerances = DEFAULT_TOL) ->
             x_max=float(fl.stats[KL.extremum_slot(m, "max")]),
             peak_force_n=float(peak * unit), static_force_n=static * unit, length=a.length))
     return tuple(out)
+
+
+def mesh_line(line_params, out: dict, options) -> dict:
+    """The per-mesh fields (`MESH_FIELDS`, each (points, meshes)) of a computed map line ``out``.
+
+    Each point whose status is ok is integrated again from its stored section
+    point: over its period when periodic, over ``min(options.window, WINDOW)``
+    section periods otherwise (as ``geardyn point`` does). A point whose mesh
+    metrics fail keeps NaN and its line's status says why (a failure is a value).
+    """
+    from geardyn.errors import GeardynError
+    from geardyn.numerics.metrics import label
+    from geardyn.status import Status
+
+    n, nm = len(line_params), len(models.of(line_params[0]).meshes)
+    fields = {k: np.full((n, nm), fill, dtype=dtype) for k, (dtype, fill) in MESH_FIELDS.items()}
+    for i, p in enumerate(line_params):
+        if out["status"][i] != Status.OK.code:
+            continue
+        period = int(out["period"][i])
+        try:
+            metrics = mesh_metrics(p, out["state"][i], period or min(options.window, WINDOW))
+        except (GeardynError, RuntimeError) as exc:
+            out["status"][i], out["message"][i] = Status.FAILED.code, f"failed: per-mesh metrics: {exc}"
+            continue
+        for m, mm in enumerate(metrics):
+            fields["mesh_impact"][i, m] = mm.impact
+            fields["mesh_label"][i, m] = label(mm.impact, period or out["motion"][i])
+            fields["mesh_dc1"][i, m], fields["mesh_dc2"][i, m] = mm.dc1, mm.dc2
+            fields["mesh_dlc"][i, m], fields["mesh_peak_force"][i, m] = mm.kv, mm.peak_force_n
+            fields["mesh_min"][i, m], fields["mesh_max"][i, m] = mm.x_min, mm.x_max
+    return fields
 
 
 def mesh_records(metrics) -> list[dict]:

@@ -140,7 +140,10 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
             else:
                 done = np.zeros((len(sweeps), b.count), dtype=bool)
             todo = [(k, j) for k in range(len(sweeps)) for j in range(b.count) if not done[k, j]]
-            pdict = {**params.as_dict(), "model": models.of(params).name}
+            model = models.of(params)
+            pdict = {**params.as_dict(), "model": model.name}
+            if getattr(model, "built_from", None):    # a train: a Dask worker builds it again
+                pdict["built_from"] = model.built_from
             odict, om = dataclasses.asdict(options), omega.values
             where = None if store is None else str(store.absolute())   # the workers write it
 

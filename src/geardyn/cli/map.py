@@ -130,17 +130,23 @@ def map_settings(args) -> dict:
     return {**defaults, **typed, "params": params, "options": MapOptions(**options)}
 
 
-def map_figure_names(sweep: str, fmt: str, census: bool = False, gear: bool = False) -> list[str]:
+def map_figure_names(sweep: str, fmt: str, census: bool = False, gear: bool = False,
+                     meshes: tuple[str, ...] = ()) -> list[str]:
+    """The figures a map writes; a train's (``meshes``: the meshes drawn) ip_NAME, dc1_NAME, ... per mesh."""
     suffixes = ("_up", "_down") if sweep == "both" else ("",)
-    names = ("ip", "dc1", "dc2", "dlc", "rms") + (("n_attractors", "worst_impact", "worst_dlc")
-                                                   if census else ()) + (("mesh_force_max", "dte_pp") if gear else ())
+    census_names = ("n_attractors", "worst_impact", "worst_dlc") if census else ()
+    if meshes:
+        return [f"{v}_{m}{s}.{fmt}" for m in meshes for s in suffixes for v in ("ip", "dc1", "dc2", "dlc")] + \
+            [f"{v}{s}.{fmt}" for s in suffixes for v in census_names]
+    names = ("ip", "dc1", "dc2", "dlc", "rms") + census_names + (("mesh_force_max", "dte_pp") if gear else ())
     return [f"{v}{s}.{fmt}" for s in suffixes for v in names]
 
 
 def map_figures(ds, args, curves=None) -> None:
     from geardyn.plots.maps import map_figures
 
-    paths = map_figures(ds, args.figures, args.format, curves=curves)
+    mesh = getattr(args, "mesh", None)
+    paths = map_figures(ds, args.figures, args.format, curves=curves, mesh=(mesh,) if mesh else ())
     print(f"figures written to {args.figures}/: " + ", ".join(p.name for p in paths))
 
 

@@ -12,6 +12,8 @@ def add_parser(sub) -> None:
     pl = sub.add_parser("plot", help="figures of a map store")
     pl.add_argument("store", help="Zarr store written by geardyn map")
     add_figure_options(pl)
+    pl.add_argument("--mesh", metavar="NAME", help="a train's store: the figures of this mesh only (its name in "
+                    "the train file, or 1..M); default: every mesh's (ip_NAME.png, dc1_NAME.png, ...)")
     pl.set_defaults(run=_cmd_plot)
 
 
@@ -19,10 +21,15 @@ def add_parser(sub) -> None:
 def _cmd_plot(args) -> int:
     from geardyn.store.mapstore import load_map
 
+    from geardyn.store.trains import choose_mesh, meshes
+
     curves = load_curves_file(args.curves)
     ds = load_map(args.store)
+    if args.mesh is not None:
+        args.mesh = choose_mesh(ds, args.mesh)        # a name or 1..M, refused naming the meshes
     figure_dir("--figures", args.figures, map_figure_names(ds.attrs.get("sweep", "up"), args.format,
-                                                            "n_attractors" in ds, "mesh_force_max" in ds))
+                                                            "n_attractors" in ds, "mesh_force_max" in ds,
+                                                            (args.mesh,) if args.mesh else meshes(ds)))
     map_figures(ds, args, curves)
     return 0
 

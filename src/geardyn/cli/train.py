@@ -282,9 +282,6 @@ def _map(args) -> int:
         if getattr(args, opt, None):
             raise GeardynError(f"map --train takes no --{opt} (a train's clearances are --y b_NAME=...; a "
                                "train's store is not resumed: its model is rebuilt from the file)")
-    if args.scheduler:
-        raise GeardynError("map --train runs on local processes only (a Dask worker cannot rebuild the train's "
-                           "model yet); drop --scheduler")
     model = _train_model(args)
     base = model.params_class()
     a = base.assembly
@@ -305,11 +302,14 @@ def _map(args) -> int:
     y = Axis(name, *_grid("--y", grid))
     options = MapOptions(**_given(args, max_period="max_period", max_transient="max_transient",
                                   window="window", census="census", max_attractors="max_attractors"))
+    args.figures, args.format = args.figures or "figures", args.format or "png"   # (map's are applied late)
     if not args.no_plot:
-        figure_dir("--figures", args.figures, map_figure_names(args.sweep or "up", args.format))
-    # forked workers inherit the train's model (models.register); spawned ones would not know it
+        figure_dir("--figures", args.figures, map_figure_names(args.sweep or "up", args.format,
+                                                                options.census > 0, meshes=model.meshes))
+    # forked workers inherit the train's model (models.register); spawned and Dask workers build it
+    # again from its description (TrainModel.built_from), the same model to the bit
     ds = compute_map(base, x, y, method=args.method or "cpnf", sweep=args.sweep or "up", options=options,
-                     store=args.out, overwrite=args.overwrite, workers=args.workers, start_method="fork")
+                     store=args.out, overwrite=args.overwrite, workers=args.workers, scheduler=args.scheduler)
     print(map_summary(ds, args.out))
     if not args.no_plot:
         from geardyn.plots.maps import map_figures

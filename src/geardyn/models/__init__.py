@@ -88,6 +88,9 @@ class Model:
     of a basin portrait (default: the census box on those two components).
     ``section``: the state component a store records at the section points
     and whose extrema it keeps (default the contact coordinate).
+    ``meshes``: the names of the meshes whose metrics a map store records one
+    by one along a ``mesh`` dimension (a train's; surfaces 0..M-1 are its
+    meshes); empty (the default): the contact surface's metrics only.
     """
 
     name: str
@@ -107,6 +110,7 @@ class Model:
     census_box: Callable | None = None
     basin_range: Callable | None = None
     section: int | None = None
+    meshes: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         problem = _inconsistency(self)
@@ -305,6 +309,10 @@ def _inconsistency(m: Model) -> str:
         return f"descriptions of {', '.join(unknown)}, which are no parameters"
     if m.section is not None and not (isinstance(m.section, int) and 0 <= m.section < n):
         return f"section = {m.section!r} is not one of the {n} state indices"
+    if len(set(m.meshes)) != len(m.meshes) or len(m.meshes) > len(m.surfaces) \
+            or not all(isinstance(s, str) and s for s in m.meshes):
+        return (f"meshes must be at most {len(m.surfaces)} different names (one per mesh surface), "
+                f"got {m.meshes!r}")
     eq = np.asarray(m.static_equilibrium(default), dtype=float)
     if eq.shape != (n,) or not np.all(np.isfinite(eq)):
         return f"static_equilibrium gives {eq.shape} values, expected {n} finite ones"
@@ -323,10 +331,23 @@ def register(model: Model) -> None:
     _BUILT[model.name] = model
 
 
-def get(name: str) -> Model:
-    """The model called ``name`` (one of `NAMES`, or one built and `register`-ed in this process)."""
+def get(name: str, built_from: tuple | None = None) -> Model:
+    """The model called ``name`` (one of `NAMES`, or one built and `register`-ed in this process).
+
+    ``built_from``: a model built from a description, as its ``built_from`` says
+    (``(module, description)``, picklable): where this process does not know
+    ``name`` (a Dask worker, a spawned one), ``module.rebuild(description)``
+    builds it again, and it must come out with the same name.
+    """
     if name in _BUILT:
         return _BUILT[name]
+    if built_from:
+        module, description = built_from
+        model = importlib.import_module(module).rebuild(description)
+        if model.name != name:
+            raise GeardynError(f"model {name!r}: its description builds {model.name!r} in this process "
+                               "(another geardyn version, or the description changed)")
+        return model
     if name not in NAMES:
         raise GeardynError(f"unknown model {name!r} (known: {', '.join(NAMES)})")
     return importlib.import_module(f"geardyn.models.{name}").MODEL

@@ -494,6 +494,7 @@ class TrainModel(Model):
 
     kernel_name: str = ""
     source: str = ""        # the train file it was read from, for the commands it prints
+    built_from: tuple = ()  # ("geardyn.models.train", (Train, source)): `rebuild` makes it again
 
     def point_words(self, params) -> list[str]:
         """The options of ``geardyn point`` for these parameters (``--train FILE --omega ... --set ...``)."""
@@ -519,6 +520,7 @@ def train_model(a: Assembly, source: str = "") -> Model:
     digest = hashlib.sha256(cls().to_array().tobytes() + " ".join(a.coords).encode()).hexdigest()[:10]
     model = TrainModel(
         kernel_name=f"train_{nx}x{nq}", source=str(source),
+        built_from=(__name__, (a.train, str(source))),
         name=f"train_{nx}x{nq}_{digest}",
         description=f"gear train: {a.nm} mesh(es), {nq - a.nm} bearing clearance(s), {nx} coordinates",
         state_names=tuple(a.coords) + tuple(c + "'" for c in a.coords),
@@ -528,6 +530,7 @@ def train_model(a: Assembly, source: str = "") -> Model:
         liouville_rate=lambda p: p.trace,
         tangent_seed=tuple(float(v) for v in rng.uniform(-1, 1, 2 * nx)),
         compiled=train_field,
+        meshes=tuple(c.split(".", 1)[1] for c in a.coords[:a.nm]),
         descriptions={"omega": "stage 1's mesh frequency over its natural frequency w_n",
                       "fm": "stage 1's static mesh force over k_m L (the torques scale with it)",
                       **{n: f"half clearance of {a.coords[q]} over L" for q, n in enumerate(clear)}},
@@ -536,6 +539,13 @@ def train_model(a: Assembly, source: str = "") -> Model:
     from geardyn import models
     models.register(model)
     return model
+
+
+def rebuild(description) -> Model:
+    """The model of ``description`` = (Train, source), its `TrainModel.built_from`: how a process that
+    did not read the train file (a Dask worker) makes the model of a map line."""
+    train, source = description
+    return load(train, source)
 
 
 def load(train, source: str = "") -> Model:

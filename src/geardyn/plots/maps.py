@@ -169,12 +169,28 @@ def draw_physical_map(part, fig_name: str, title_sweep: str = ""):
     return fig
 
 
+def _contact_words(part) -> tuple[str, str]:
+    """TeX names of the contact coordinate and its clearance: of the mesh of a train's mesh view
+    (or of stage 1 in a train's store, whose model need not be loaded), else of the model."""
+    from geardyn.store.trains import meshes
+    mesh = part.attrs.get("mesh") or (meshes(part) or (None,))[0]
+    if mesh is not None:
+        return rf"x_{{\rm {mesh}}}", rf"b_{{\rm {mesh}}}"
+    return contact_names(models.get(part.attrs.get("model", "gear6")))[0], "b"
+
+
+def _words(text: str, x: str, b: str) -> str:
+    """A FIELDS text in the words of the contact ``x`` and its clearance ``b``."""
+    text = text.replace("x_5", x)
+    return text if b == "b" else text.replace("< b$", f"< {b}$").replace("-b$", f"-{b}$").replace(", b)", f", {b})")
+
+
 @styled
 def draw_field_map(part, var: str, title_sweep: str = ""):
     """Pseudo-colour map of one quantity; where exact zero means something (DC1, DC2) those
     cells get a neutral colour of their own, so that small non-zero values stay visible."""
-    x = contact_names(models.get(part.attrs.get("model", "gear6")))[0]
-    cbar_label, title, cmap_name, zero_words = (t.replace("x_5", x) if t else t for t in FIELDS[var])
+    x, b = _contact_words(part)
+    cbar_label, title, cmap_name, zero_words = (_words(t, x, b) if t else t for t in FIELDS[var])
     (x_name, x_label), (y_name, y_label) = map_axes(part)
     om, bb = part[x_name].values, part[y_name].values
     values = np.asarray(part[var].values, dtype=float)
@@ -199,29 +215,40 @@ def draw_field_map(part, var: str, title_sweep: str = ""):
     return fig
 
 
-def map_figures(ds, outdir, fmt: str = "png", curves=None) -> list[Path]:
+def map_figures(ds, outdir, fmt: str = "png", curves=None, mesh: tuple[str, ...] = ()) -> list[Path]:
     """I/P map and pseudo-colour maps of DC1, DC2, DLC and RMS, one file each (per sweep when
     both were computed); a --gear store draws DLC as K_v, RMS as the DTE's RMS about its mean
     in µm, and adds the peak mesh force (kN) and the DTE peak to peak (µm); returns the paths written. ``curves`` (a
-    `geardyn.analyses.curves.compute_curves` Dataset) are drawn over every map."""
+    `geardyn.analyses.curves.compute_curves` Dataset) are drawn over every map.
+
+    A train's store draws the I/P, DC1, DC2 and DLC (K_v) maps of each mesh
+    (``ip_NAME.png``, ...; of the meshes ``mesh`` only, when given), through
+    `geardyn.store.trains.mesh_view`."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
+    from geardyn.store.trains import mesh_view, meshes
+    if meshes(ds) and "mesh" not in ds.attrs:     # a train's store: every mesh's figures
+        return [p for m in (mesh or meshes(ds)) for p in map_figures(mesh_view(ds, m), outdir, fmt, curves)]
     sweeps = list(ds["sweep"].values)
     written = []
     for sw in sweeps:
         part = ds.sel(sweep=sw)
-        suffix = f"_{sw}" if len(sweeps) > 1 else ""
-        title_sweep = f", {sweep_words(ds)} swept {sw}"
+        suffix = (f"_{ds.attrs['mesh']}" if "mesh" in ds.attrs else "") + (f"_{sw}" if len(sweeps) > 1 else "")
+        title_sweep = (f", mesh {ds.attrs['mesh']}" if "mesh" in ds.attrs else "") + \
+            f", {sweep_words(ds)} swept {sw}"
         written.append(save(_overlay(draw_ip_map(part, title_sweep), curves, part),
                              outdir / f"ip{suffix}.{fmt}"))
         for var in FIELDS:
+            if var not in part:     # a mesh view has no RMS (of stage 1 only)
+                continue
             draw = draw_physical_map if var in PHYSICAL_FIELDS and "mesh_force_max" in ds else draw_field_map
             written.append(save(_overlay(draw(part, var, title_sweep), curves, part),
                                 outdir / f"{var}{suffix}.{fmt}"))
         for var in physical_figures(ds):
             written.append(save(_overlay(draw_physical_map(part, var, title_sweep), curves, part),
                                 outdir / f"{var}{suffix}.{fmt}"))
-    if "n_attractors" in ds:   # a census map (geardyn map --census K)
+    if "n_attractors" in ds and ds.attrs.get("mesh") in (None, meshes(ds)[:1] and meshes(ds)[0]):
+        # a census map (geardyn map --census K); of a train's, once (stage 1's attractors)
         from geardyn.plots.census import census_figures
         written += census_figures(ds, outdir, fmt)
     return written

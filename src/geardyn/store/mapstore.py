@@ -122,11 +122,18 @@ def store_variables(omega, b, sweeps, attrs) -> tuple[dict, dict]:
     options = json.loads(attrs["options"])
     if options.get("census"):   # a census map: the attractor dimension (census_line)
         data.update(census_variables(shape, options["max_attractors"], dims, model))
+    if model.meshes:            # a train: every mesh's metrics along the mesh dimension
+        from geardyn.analyses.train import MESH_FIELDS
+        data.update({k: ((*dims, "mesh"), np.full((*shape, len(model.meshes)), fill, dtype=dtype),
+                         cf_attrs(k, model)) for k, (dtype, fill) in MESH_FIELDS.items()})
+        data["mesh_impact"][2].update(_IMPACT_FLAGS)
     # an axis other than Omega or b is named by its parameter
     coords = {"sweep": (("sweep",), np.array(list(sweeps)), cf_attrs("sweep", model)),
               b.name: ((b.name,), b.values, cf_attrs(b.name, model)),
               omega.name: ((omega.name,), omega.values, cf_attrs(omega.name, model)),
               "component": (("component",), np.array(list(components)), cf_attrs("component", model))}
+    if model.meshes:
+        coords["mesh"] = (("mesh",), np.array(list(model.meshes)), cf_attrs("mesh", model))
     return coords, data
 
 

@@ -8,7 +8,7 @@ the templates hold ``{x}`` (the contact coordinate), ``{b}`` (its clearance
 parameter), ``{load}`` (the parameter that normalises the contact force) and
 ``{states}`` (the state names). Every quantity of the model is
 dimensionless (time tau, displacements over the length scale), so
-``units`` is "1"; a physical store adds its own coordinates in SI units.
+``units`` is "1" (but a train's peak mesh force, in newtons); a physical store adds its own coordinates in SI units.
 """
 
 from __future__ import annotations
@@ -50,6 +50,16 @@ VARIABLES = {
     "att_dlc": "DLC of the attractor",
     "att_basin": "share of the census's Sobol states that reach the attractor",
     "att_basin_se": "binomial standard error of att_basin",
+    # a train's maps: each mesh along the mesh dimension (docs/trains.md)
+    "mesh": "mesh of the train (its name in the train file)",
+    "mesh_impact": "impact state of the mesh (0 no impact, 1 single-sided, 2 double-sided)",
+    "mesh_label": "I/P label of the mesh: its impact state / the period",
+    "mesh_dc1": "DC1 of the mesh: fraction of time with its teeth apart, |x_m| < b_m",
+    "mesh_dc2": "DC2 of the mesh: fraction of time in back-side contact, x_m < -b_m",
+    "mesh_dlc": "DLC of the mesh: max |k_m(tau) f(x_m, b_m)| over its static mesh force (its K_v)",
+    "mesh_peak_force": "peak elastic mesh force max |k_m k_m(tau) f(x_m, b_m)| L",
+    "mesh_min": "minimum of the mesh deflection x_m along the orbit",
+    "mesh_max": "maximum of the mesh deflection x_m along the orbit",
     # diagrams
     "branch": "index of the branch",
     "stable": "orbit is stable (all multipliers inside the unit circle)",
@@ -73,6 +83,9 @@ VARIABLES = {
     "att_fraction": "share of the slice's states that reach the attractor",
     "att_section": "section points of the attractor",
 }
+
+#: Units of the variables that are not dimensionless (every other one: "1").
+UNITS = {"mesh_peak_force": "N"}
 
 #: Parameters that are no field of the model's description, by name.
 _PARAMETERS = {"omega": "mesh frequency ratio Omega", "b": "mesh backlash b"}
@@ -103,5 +116,6 @@ def parameter_long_name(name: str, model) -> str:
 
 
 def cf_attrs(name: str, model) -> dict:
-    """``{"long_name": ..., "units": "1"}`` of variable ``name`` (every model quantity is dimensionless)."""
-    return {"long_name": long_name(name, model), "units": "1"}
+    """``{"long_name": ..., "units": "1"}`` of variable ``name`` (every model quantity is dimensionless,
+    but for the few of `UNITS`)."""
+    return {"long_name": long_name(name, model), "units": UNITS.get(name, "1")}

@@ -1,0 +1,48 @@
+"""A train's map store seen through one of its meshes (docs/trains.md, "Maps of a train").
+
+A train's store keeps every mesh's metrics along its ``mesh`` dimension
+(``mesh_label``, ``mesh_impact``, ``mesh_dc1``, ... of `geardyn.store.schema`) beside the
+stage-1 variables every map has. `mesh_view` gives the store as if the chosen
+mesh were the contact: its label, impact, DC1, DC2, DLC (its K_v) and extrema
+in place of stage 1's, so that the map figures and the explorer draw it
+unchanged. `choose_mesh` turns a ``--mesh`` value (a name, or 1..M) into the
+mesh's name, refusing anything else naming the store's meshes.
+"""
+
+from __future__ import annotations
+
+from geardyn.errors import GeardynError
+
+#: The per-mesh variable shown in place of each map variable.
+VIEW = {"label": "mesh_label", "impact": "mesh_impact", "dc1": "mesh_dc1", "dc2": "mesh_dc2",
+        "dlc": "mesh_dlc", "contact_min": "mesh_min", "contact_max": "mesh_max"}
+
+
+def meshes(ds) -> tuple[str, ...]:
+    """The names of a train store's meshes (empty for a store without a mesh dimension)."""
+    return tuple(str(m) for m in ds["mesh"].values) if "mesh" in ds.dims else ()
+
+
+def choose_mesh(ds, mesh: str) -> str:
+    """The name of the mesh ``mesh`` (its name, or its number 1..M in the train file's order)."""
+    names = meshes(ds)
+    if not names:
+        raise GeardynError(f"--mesh {mesh}: the store has no meshes (a train's map store has; this is a "
+                           f"map of model {ds.attrs.get('model', 'gear6')!r})")
+    if mesh in names:
+        return mesh
+    if mesh.isdigit() and 1 <= int(mesh) <= len(names):
+        return names[int(mesh) - 1]
+    raise GeardynError(f"--mesh {mesh}: expected one of {', '.join(names)} or 1..{len(names)}")
+
+
+def mesh_view(ds, mesh: str):
+    """``ds`` with mesh ``mesh``'s metrics as its label, impact, dc1, dc2, dlc, contact_min and
+    contact_max (``rms``, of stage 1 only, left out); ``attrs["mesh"]`` names the mesh."""
+    name = choose_mesh(ds, mesh)
+    view = ds.drop_vars([v for v in ("rms", "contact_mean") if v in ds])
+    for var, per_mesh in VIEW.items():
+        if per_mesh in ds:
+            view[var] = ds[per_mesh].sel(mesh=name, drop=True).assign_attrs(ds[per_mesh].attrs)
+    view.attrs = {**ds.attrs, "mesh": name}
+    return view
