@@ -1,4 +1,7 @@
 import math
+import os
+import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -57,3 +60,36 @@ def assert_crossings_agree(located, crossings, omega_box, tol=1e-6):
         if omega_box[0] + tol < x < omega_box[1] - tol:
             near = [abs(w - x) for k, m, w in located if k == kind and m == n]
             assert near and min(near) < tol, (kind, n, x, near)
+
+
+# -- headless Chromium (tests/test_explore_browser.py, test_verdict_report.py, test_trains_browser.py)
+
+CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                  "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+INSTALL = ("the browser test needs Chromium and Playwright: apt-get install chromium chromium-driver "
+           "(Debian/Ubuntu; or set GEARDYN_CHROMIUM to a Chromium binary) and pip install playwright")
+
+
+def chromium_path() -> str | None:
+    """Debian's Chromium (or GEARDYN_CHROMIUM), if there is one."""
+    path = os.environ.get("GEARDYN_CHROMIUM") or shutil.which("chromium") or shutil.which("chromium-browser")
+    return path if path and Path(path).exists() else None
+
+
+@pytest.fixture(scope="module")
+def browser():
+    """Headless Chromium driven by Playwright, one per test module; on CI (CI=true) a missing
+    browser fails the test, elsewhere it skips and says how to install one."""
+    path = chromium_path()
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        path = None
+    if path is None:
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"no browser on CI: {INSTALL}")
+        pytest.skip(INSTALL)
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=path, args=CHROMIUM_FLAGS)
+        yield b
+        b.close()

@@ -2,12 +2,12 @@
 
 The server runs as the user starts it (``python -m geardyn.cli explore``) on a
 free loopback port; every request that leaves 127.0.0.1 is blocked and
-recorded, so the page is shown to work offline. On CI (CI=true) a missing
-browser fails the test; elsewhere it skips and says how to install one.
+recorded, so the page is shown to work offline. The browser is the ``browser``
+fixture of tests/conftest.py (on CI a missing browser fails the test; elsewhere
+it skips and says how to install one).
 """
 
 import os
-import shutil
 import socket
 import subprocess
 import sys
@@ -21,11 +21,6 @@ import test_explore  # the small store both test files share
 from geardyn.explore.orbit import SAMPLES_PER_PERIOD
 from geardyn.explore.store import selector_title, title
 from geardyn.status import Status
-
-CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                  "--disable-background-networking", "--disable-component-update", "--disable-sync"]
-INSTALL = ("the browser test needs Chromium and Playwright: apt-get install chromium chromium-driver "
-           "(Debian/Ubuntu; or set GEARDYN_CHROMIUM to a Chromium binary) and pip install playwright")
 
 # Finds the map figure by name and reads it: the plot is a canvas, so where a
 # data point is drawn comes from the frame's scales, and the colour bar title
@@ -66,28 +61,6 @@ _BANDS_VISIBLE = """() => { const out = [];
     if (m.type === 'BoxAnnotation' && m.fill_color === '#f2a7a7') out.push(m.visible); } }
   return out; }"""
 _COLORBAR_IS = _js("return bar !== null && bar.title === arg;")
-
-
-def _chromium() -> str | None:
-    path = os.environ.get("GEARDYN_CHROMIUM") or shutil.which("chromium") or shutil.which("chromium-browser")
-    return path if path and Path(path).exists() else None
-
-
-@pytest.fixture(scope="module")
-def browser():
-    path = _chromium()
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        path = None
-    if path is None:
-        if os.environ.get("CI") == "true":
-            pytest.fail(f"no browser on CI: {INSTALL}")
-        pytest.skip(INSTALL)
-    with sync_playwright() as pw:
-        b = pw.chromium.launch(executable_path=path, args=CHROMIUM_FLAGS)
-        yield b
-        b.close()
 
 
 def _free_port() -> int:

@@ -100,6 +100,10 @@ def test_diagram_and_map_on_a_train(capsys, tmp_path):
     (["map", "--train", TWO_STAGE, "--omega", "1:2:3", "--y", "b_stage1=0:1:2", "--scheduler", "x:1"],
      "--scheduler: cannot reach"),
     (["campbell", "--train", TWO_STAGE, "--speed-rpm", "5000"], "--speed-rpm: expected START:STOP"),
+    (["curves", "--train", TWO_STAGE, "--omega", "1:2", "--set", "b_stage1=0:0.5", "--seeds", "0"],
+     "--max-period and --seeds must be >= 1"),      # the one curves runner of cli/curves.py
+    (["curves", "--train", TWO_STAGE, "--omega", "1:2"], "curves --train: give the speed range"),
+    (["curves", "--omega", "1:2", "--b", "0:0.5", "--max-period", "0"], "--max-period and --seeds must be >= 1"),
 ])
 def test_refusals_are_one_line(capsys, argv, message):
     assert main(argv) == 2

@@ -1,11 +1,9 @@
 """geardyn report: one HTML file that opens in headless Chromium offline, every image loaded, no
 console error, no request leaving the machine; a second run resumes from its work files."""
 
-import os
 from pathlib import Path
 
 import pytest
-from test_explore_browser import CHROMIUM_FLAGS, INSTALL, _chromium
 
 from geardyn.cli.main import main
 
@@ -31,16 +29,7 @@ def test_report_is_self_contained_and_says_its_verdict(report):
         assert part in text
 
 
-def test_report_in_headless_chromium(report, tmp_path):
-    path = _chromium()
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        path = None
-    if path is None:
-        if os.environ.get("CI") == "true":
-            pytest.fail(f"no browser on CI: {INSTALL}")
-        pytest.skip(INSTALL)
+def test_report_in_headless_chromium(browser, report, tmp_path):
     errors, left = [], []
 
     def route(r):
@@ -50,17 +39,15 @@ def test_report_in_headless_chromium(report, tmp_path):
             left.append(r.request.url)
             r.abort()
 
-    with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=path, args=CHROMIUM_FLAGS)
-        page = browser.new_page(viewport={"width": 1200, "height": 900})
-        page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
-        page.on("pageerror", lambda e: errors.append(str(e)))
-        page.route("**/*", route)
-        page.goto(report.resolve().as_uri())
-        page.wait_for_load_state("load")
-        images = page.evaluate("Array.from(document.images).map(i => [i.complete, i.naturalWidth, i.alt])")
-        page.screenshot(path=str(tmp_path / "report.png"), full_page=True)
-        browser.close()
+    page = browser.new_page(viewport={"width": 1200, "height": 900})
+    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.route("**/*", route)
+    page.goto(report.resolve().as_uri())
+    page.wait_for_load_state("load")
+    images = page.evaluate("Array.from(document.images).map(i => [i.complete, i.naturalWidth, i.alt])")
+    page.screenshot(path=str(tmp_path / "report.png"), full_page=True)
+    page.close()
     assert len(images) == 3 and all(done and width > 300 for done, width, _ in images)
     assert errors == [] and left == []
 

@@ -40,9 +40,6 @@ def load_curves_file(path):
 
 
 def _cmd_curves(args) -> int:
-    from geardyn.batch.curves import compute_curves
-    from geardyn.store.curves import curves_record, save_curves
-
     ranges: dict = {}
     params = params_from_args(args, ranges)
     axes = models.of(params).default_axes        # Omega and the contact clearance
@@ -64,15 +61,25 @@ def _cmd_curves(args) -> int:
                            f"--{axes[1]} 0:0.5), got {len(ranges)}: {', '.join(ranges) or 'none'}"
                            + ("; geardyn diagram is the one-parameter tool" if len(ranges) == 1 else ""))
     names = axes if set(ranges) == set(defaults) else tuple(ranges)
+    box = [parse_range(n, ranges[n]) for n in names]
+    return run_curves(args, params, names, box, workers=args.workers or os.cpu_count() or 1)
+
+
+def run_curves(args, params, names, box, workers: int) -> int:
+    """The curves in the plane ``names`` over ``box`` ((lo, hi) each), saved, drawn and printed as
+    the options say: what ``geardyn curves`` does once the plane is known (a pair's or, with
+    ``--train``, a train's: `geardyn.cli.train`)."""
+    from geardyn.batch.curves import compute_curves
+    from geardyn.store.curves import curves_record, save_curves
+
     if args.max_period < 1 or args.seeds < 1:
         raise GeardynError(f"--max-period and --seeds must be >= 1, got {args.max_period}, {args.seeds}")
     # every output checked before the work, not after it
     if args.out:
         output_file("--out", args.out, overwrite=args.overwrite, suffixes=(".nc", ".json"))
     replaces = figure_file("--plot", args.plot) if args.plot else False
-    box = [parse_range(n, ranges[n]) for n in names]
-    ds = compute_curves(params, box[0], box[1], names=names, seeds=args.seeds,
-                        max_period=args.max_period, workers=args.workers or os.cpu_count() or 1)
+    ds = compute_curves(params, box[0], box[1], names=tuple(names), seeds=args.seeds,
+                        max_period=args.max_period, workers=workers)
     if args.out:
         save_curves(ds, args.out)
     if args.plot:

@@ -320,11 +320,7 @@ def _map(args) -> int:
 
 # -- curves -----------------------------------------------------------------------------
 def _curves(args) -> int:
-    from geardyn.batch.curves import compute_curves
-    from geardyn.cli.common import written as _written
-    from geardyn.cli.curves import curves_table
-    from geardyn.store.curves import curves_record, save_curves
-    from geardyn.store.outputs import figure_file, output_file
+    from geardyn.cli.curves import run_curves
 
     _refuse_pair_options(args, allowed=("omega",))
     model = _train_model(args)
@@ -333,24 +329,10 @@ def _curves(args) -> int:
     if len(ranges) != 2 or "omega" not in ranges:
         raise GeardynError("curves --train: give the speed range (--speed-rpm START:STOP or --omega "
                            "START:STOP) and one more as --set NAME=START:STOP, e.g. b_stage1=0:0.5")
-    if args.max_period < 1 or args.seeds < 1:
-        raise GeardynError(f"--max-period and --seeds must be >= 1, got {args.max_period}, {args.seeds}")
-    if args.out:
-        output_file("--out", args.out, overwrite=args.overwrite, suffixes=(".nc", ".json"))
-    replaces = figure_file("--plot", args.plot) if args.plot else False
     other = next(n for n in ranges if n != "omega")
     box = [tuple(float(v) for v in str(ranges[n]).split(":")) for n in ("omega", other)]
-    ds = compute_curves(params, box[0], box[1], names=("omega", other), seeds=args.seeds,
-                        max_period=args.max_period, workers=args.workers or 1)
-    if args.out:
-        save_curves(ds, args.out)
-    if args.plot:
-        from geardyn.plots.curves import curves_figure
-        curves_figure(ds, args.plot)
-    print(json.dumps(curves_record(ds)) if args.json else curves_table(ds))
-    if args.plot:
-        print(_written(args.plot, replaces), file=sys.stderr if args.json else sys.stdout)
-    return 0
+    # one process unless told: the seeding diagrams' workers get the train's parameters pickled
+    return run_curves(args, params, ("omega", other), box, workers=args.workers or 1)
 
 
 # -- convert ----------------------------------------------------------------------------
@@ -437,13 +419,16 @@ def _explore(args) -> int:
 
     model = _train_model(args)
     stores = args.store if isinstance(args.store, list) else [args.store]   # explore takes one or more
+    if args.mesh is not None:
+        from geardyn.store.trains import choose_mesh
+        args.mesh = choose_mesh(load_map(stores[0]), args.mesh)          # refused here, in one line
     for store in stores:
         stored = load_map(store).attrs.get("model")
         if stored != model.name:
             raise GeardynError(f"explore --train {args.train}: the store {store} was made by model {stored!r}, "
                                f"this file's model is {model.name!r} (another train, or the file changed)")
     return serve(stores, curves=args.curves, port=args.port, address=args.address,
-                 show=not args.no_browser)
+                 show=not args.no_browser, mesh=args.mesh)
 
 
 # -- registration -----------------------------------------------------------------------
@@ -451,6 +436,8 @@ def _wrap(parser, runner) -> None:
     original = parser.get_default("run")
 
     def run(args):
+        if getattr(args, "mesh", None) is not None and not getattr(args, "train", None):
+            raise GeardynError(f"--mesh {args.mesh}: a train's option, give --train FILE (the train of the store)")
         return runner(args) if getattr(args, "train", None) else original(args)
     parser.set_defaults(run=run)
 
@@ -463,6 +450,8 @@ def extend(sub, names) -> None:
         if name == "explore":
             parser.add_argument("--train", metavar="FILE", help="the train file of a store written by map "
                                 "--train (its model is rebuilt from the file; a store of another train is refused)")
+            parser.add_argument("--mesh", metavar="NAME", help="with --train: the maps of this mesh (its name, or "
+                                "1..M; default: stage 1's); a click tables every mesh")
             _wrap(parser, _explore)
             continue
         group = parser.add_argument_group("gear trains (docs/trains.md)")

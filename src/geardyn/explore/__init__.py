@@ -47,14 +47,19 @@ def _check_port(address: str, port: int):
             raise GeardynError(f"--port: cannot listen on {address}:{port} ({exc.strerror})") from None
 
 
-def serve(store, *, curves=None, port: int = 5006, address: str = LOOPBACK, show: bool = True) -> int:
+def serve(store, *, curves=None, port: int = 5006, address: str = LOOPBACK, show: bool = True,
+          mesh: str | None = None) -> int:
     """Serve the page of ``store`` (a path, or a list of paths shown side by side) until
-    interrupted (Ctrl-C)."""
+    interrupted (Ctrl-C); ``mesh``: a train's store through that mesh (`geardyn.store.trains.mesh_view`;
+    by default its stage 1)."""
     from geardyn.explore.store import grid, load_curves, side_by_side
     from geardyn.store.mapstore import load_map
 
     paths = [store] if isinstance(store, (str, Path)) else list(store)
     datasets = [load_map(p) for p in paths]
+    if mesh is not None:
+        from geardyn.store.trains import mesh_view
+        datasets = [mesh_view(ds, mesh) for ds in datasets]
     for ds in datasets:
         grid(ds)
     for path, other in zip(paths[1:], datasets[1:]):

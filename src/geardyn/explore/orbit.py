@@ -111,6 +111,7 @@ class PixelOrbit:
     message: str                     # why it failed, or a note (empty when all is well)
     t: np.ndarray                    # (k,) sample times of the time history
     x: np.ndarray                    # (k, n) samples of the model's n states
+    meshes: tuple = ()               # a train's: each mesh's metrics (geardyn.analyses.train.MeshMetrics)
 
     @property
     def ok(self) -> bool:
@@ -134,6 +135,10 @@ class PixelOrbit:
         if u is not None:      # the physical values of a --gear store
             rows += [("max mesh force", f"{m.dlc * self.pixel.params.fm * u.kn:.4g} kN"),
                      ("RMS of the DTE", f"{m.rms * u.um:.4g} µm")]
+        for mm in self.meshes:      # a train: every mesh, as geardyn point tables them
+            rows += [(f"{mm.name} impact", str(mm.impact)), (f"{mm.name} DC1", f"{mm.dc1:.6f}"),
+                     (f"{mm.name} DC2", f"{mm.dc2:.6f}"), (f"{mm.name} K_v", f"{mm.kv:.6f}"),
+                     (f"{mm.name} peak force", f"{mm.peak_force_n / 1e3:.4g} kN")]
         if att.floquet is not None:
             rows += [(f"multiplier {k + 1}", _complex(z)) for k, z in enumerate(att.floquet.multipliers)]
             rows.append(("max |multiplier|", f"{att.floquet.max_modulus:.6f}"))
@@ -264,11 +269,15 @@ def orbit_at(px: Pixel) -> PixelOrbit:
         shown = att.period if att.kind == PERIODIC else SHOWN_PERIODS
         t = np.linspace(0.0, shown * px.params.period, SAMPLES_PER_PERIOD * shown + 1)
         fl = flow(px.params, att.state, shown, t_eval=t).raise_on_failure()
+        meshes = ()
+        if models.of(px.params).meshes:      # a train: every mesh's metrics over what is shown
+            from geardyn.analyses.train import mesh_metrics
+            meshes = mesh_metrics(px.params, att.state, shown)
     except GeardynError as exc:
         return failed_orbit(px, str(exc))
     if att.kind not in (PERIODIC, "QP", "CH"):   # the map's own verdict says more than 1 period
         note = (f"unresolved: {status}" if x is not None and status not in ("", "ok") else att.message)
-    return PixelOrbit(px, att, note, fl.t, fl.x)
+    return PixelOrbit(px, att, note, fl.t, fl.x, meshes)
 
 
 def line_diagram(ds, px: Pixel, *, brute: int = 0, max_period: int = 8, progress=None):

@@ -43,6 +43,8 @@ def mesh_view(ds, mesh: str):
     view = ds.drop_vars([v for v in ("rms", "contact_mean") if v in ds])
     for var, per_mesh in VIEW.items():
         if per_mesh in ds:
-            view[var] = ds[per_mesh].sel(mesh=name, drop=True).assign_attrs(ds[per_mesh].attrs)
+            attrs = dict(ds[per_mesh].attrs)
+            attrs["long_name"] = f"{attrs.get('long_name', per_mesh)} ({name})"
+            view[var] = ds[per_mesh].sel(mesh=name, drop=True).assign_attrs(attrs)
     view.attrs = {**ds.attrs, "mesh": name}
     return view
