@@ -134,3 +134,23 @@ def test_explore_pixels_of_a_train_store_reproduce_the_map_and_print_a_runnable_
     other = str(EXAMPLES / "two_stage.toml")
     assert main(["explore", str(store), "--train", other, "--no-browser"]) == 2
     assert "was made by model" in capsys.readouterr().err
+
+
+def test_the_first_compile_of_a_train_size_says_so_and_later_runs_do_not(tmp_path, monkeypatch):
+    import io
+
+    from geardyn.cli.train import compile_train
+    from geardyn.kernel import _cache
+    from geardyn.models import train as T
+    from geardyn.numerics.integrate import warm_up
+    from geardyn.physical.trainfile import Train
+    model = T.load(Train.from_toml(TWO_STAGE))
+    warm_up(model)                      # this process has the kernel: no compile below
+    monkeypatch.setattr(_cache, "CACHE_DIR", tmp_path)     # a cache that has never seen this size
+    first, later = io.StringIO(), io.StringIO()
+    assert compile_train(model, first) is not None
+    lines = first.getvalue().splitlines()
+    assert lines[0].startswith(f"geardyn: compiling the train model ({model.kernel_name}: 26 states, 3 surfaces; "
+                               "first time for this size, ~30 s") and lines[1].startswith("geardyn: compiled in ")
+    assert [p.name for p in tmp_path.iterdir()] == [f"geardyn-train_13x3-{_cache.source_stamp()[:16]}.compiled"]
+    assert compile_train(model, later) is None and later.getvalue() == ""

@@ -65,10 +65,11 @@ def _cmd_curves(args) -> int:
     return run_curves(args, params, names, box, workers=args.workers or os.cpu_count() or 1)
 
 
-def run_curves(args, params, names, box, workers: int) -> int:
+def run_curves(args, params, names, box, workers: int, prepare=None) -> int:
     """The curves in the plane ``names`` over ``box`` ((lo, hi) each), saved, drawn and printed as
     the options say: what ``geardyn curves`` does once the plane is known (a pair's or, with
-    ``--train``, a train's: `geardyn.cli.train`)."""
+    ``--train``, a train's: `geardyn.cli.train`). ``prepare``: called once every option is
+    checked, before the work (a train compiles its kernel there)."""
     from geardyn.batch.curves import compute_curves
     from geardyn.store.curves import curves_record, save_curves
 
@@ -78,6 +79,8 @@ def run_curves(args, params, names, box, workers: int) -> int:
     if args.out:
         output_file("--out", args.out, overwrite=args.overwrite, suffixes=(".nc", ".json"))
     replaces = figure_file("--plot", args.plot) if args.plot else False
+    if prepare is not None:
+        prepare()
     ds = compute_curves(params, box[0], box[1], names=tuple(names), seeds=args.seeds,
                         max_period=args.max_period, workers=workers)
     if args.out:

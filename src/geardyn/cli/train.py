@@ -29,6 +29,44 @@ def _train_model(args):
     return T.load(Train.from_toml(args.train), args.train)
 
 
+#: The first compile of a train's kernel, measured (docs/trains.md): 29 s for two_stage.toml (13
+#: coordinates, 3 surfaces) and 48 s for pair_as_train.toml (3, 1) on a shared 2-core machine under a
+#: load of 6-8; loading it from the cache afterwards takes 0.6 s.
+COMPILE_SECONDS = 30
+
+
+def _compile_marker(model):
+    """The file that says this train size's kernel is in the cache for this code (None: no cache)."""
+    from geardyn.kernel import _cache
+    if _cache.CACHE_DIR is None or not _cache.CACHED:
+        return None
+    return _cache.CACHE_DIR / f"geardyn-{model.kernel_name}-{_cache.source_stamp()[:16]}.compiled"
+
+
+def compile_train(model, stream=None) -> float | None:
+    """Compile (or load) the train's kernel now; the first time for its size (nothing in the cache)
+    say so on ``stream`` (stderr) before and how long it took after. Returns the seconds it took when
+    it compiled, else None."""
+    import time
+
+    from geardyn.numerics.integrate import warm_up
+    stream = sys.stderr if stream is None else stream
+    marker = _compile_marker(model)
+    if marker is not None and marker.exists():
+        warm_up(model)
+        return None
+    print(f"geardyn: compiling the train model ({model.kernel_name}: {model.dimension} states, "
+          f"{len(model.surfaces)} surfaces; first time for this size, ~{COMPILE_SECONDS} s; cached for "
+          "later runs)", file=stream, flush=True)
+    t0 = time.perf_counter()
+    warm_up(model)
+    seconds = time.perf_counter() - t0
+    if marker is not None:
+        marker.touch()
+    print(f"geardyn: compiled in {seconds:.0f} s", file=stream, flush=True)
+    return seconds
+
+
 def _refuse_pair_options(args, allowed=()):
     from geardyn.cli.common import param_fields
     for name in param_fields():
@@ -122,7 +160,13 @@ def _point(args) -> int:
         raise GeardynError(f"--period must be >= 1, got {args.period}")
     guess = _parse_state(args.guess, model) if args.guess else None
     if args.all:
+        if args.period is not None or args.plot:
+            raise GeardynError("--all finds every attractor: it takes neither --period nor --plot")
+        if args.samples < 1:
+            raise GeardynError(f"--samples must be >= 1, got {args.samples}")
+        compile_train(model)
         return _point_census(args, params, guess)
+    compile_train(model)
     options = AttractorOptions(**_given(args, max_period="max_period", max_transient="max_transient",
                                         window="window"))
     if args.period is not None:
@@ -179,10 +223,6 @@ def _point_census(args, params, guess) -> int:
     from geardyn.cli.common import given as _given
     from geardyn.cli.point import point_record
 
-    if args.period is not None or args.plot:
-        raise GeardynError("--all finds every attractor: it takes neither --period nor --plot")
-    if args.samples < 1:
-        raise GeardynError(f"--samples must be >= 1, got {args.samples}")
     options = CensusOptions(samples=args.samples, search=dataclasses.replace(
         CensusOptions().search, **_given(args, max_period="max_period", max_transient="max_transient",
                                          window="window")))
@@ -239,6 +279,7 @@ def _diagram(args) -> int:
     replaces = figure_file("--plot", args.plot)
     options = ContinuationOptions(locate_tol=args.locate_tol, ds_max=args.ds_max, ds=min(0.01, args.ds_max))
     guess = _parse_state(args.guess, model) if args.guess else None
+    compile_train(model)
     d = continue_orbits(params.replace(**{name: lo}), name, lo, hi, period=args.period, guess=guess,
                         max_period=args.max_period, options=options)
     if args.brute:
@@ -306,6 +347,11 @@ def _map(args) -> int:
     if not args.no_plot:
         figure_dir("--figures", args.figures, map_figure_names(args.sweep or "up", args.format,
                                                                 options.census > 0, meshes=model.meshes))
+    if args.scheduler:
+        from geardyn.parallel.lines import connect
+        with connect(args.scheduler):       # an unreachable scheduler is refused before the compile
+            pass
+    compile_train(model)
     # forked workers inherit the train's model (models.register); spawned and Dask workers build it
     # again from its description (TrainModel.built_from), the same model to the bit
     ds = compute_map(base, x, y, method=args.method or "cpnf", sweep=args.sweep or "up", options=options,
@@ -332,7 +378,8 @@ def _curves(args) -> int:
     other = next(n for n in ranges if n != "omega")
     box = [tuple(float(v) for v in str(ranges[n]).split(":")) for n in ("omega", other)]
     # one process unless told: the seeding diagrams' workers get the train's parameters pickled
-    return run_curves(args, params, ("omega", other), box, workers=args.workers or 1)
+    return run_curves(args, params, ("omega", other), box, workers=args.workers or 1,
+                      prepare=lambda: compile_train(model))
 
 
 # -- convert ----------------------------------------------------------------------------
@@ -427,6 +474,7 @@ def _explore(args) -> int:
         if stored != model.name:
             raise GeardynError(f"explore --train {args.train}: the store {store} was made by model {stored!r}, "
                                f"this file's model is {model.name!r} (another train, or the file changed)")
+    compile_train(model)
     return serve(stores, curves=args.curves, port=args.port, address=args.address,
                  show=not args.no_browser, mesh=args.mesh)
 
