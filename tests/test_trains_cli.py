@@ -84,8 +84,11 @@ def test_point_all_on_a_train_tables_each_attractor_per_mesh(capsys):
 
 def test_diagram_and_map_on_a_train(capsys, tmp_path):
     assert main(["diagram", "--train", PAIR_TRAIN, "--speed-rpm", "4300:4700", "--brute", "4",
-                 "--plot", str(tmp_path / "d.png")]) == 0
-    assert "P1" in capsys.readouterr().out and (tmp_path / "d.png").exists()
+                 "--plot", str(tmp_path / "d.png"), "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert (tmp_path / "d.png").exists() and rec["meshes"]["names"] == ["mesh"]
+    dlc = [v for b in rec["branches"] for v in b["dlc"]]       # the one mesh's K_v is stage 1's DLC
+    assert len(dlc) > 2 and [m[0] for m in rec["meshes"]["mesh_dlc"]] == pytest.approx(dlc, rel=1e-8)
     assert main(["map", "--train", PAIR_TRAIN, "--omega", "1.4:1.6:3", "--y", "b_mesh=0.1:0.2:2",
                  "--out", str(tmp_path / "m.zarr"), "--workers", "1", "--no-plot"]) == 0
     assert "3 x 2 points" in capsys.readouterr().out

@@ -1,4 +1,5 @@
-"""Maps of a gear train (docs/trains.md, "Maps of a train"): every mesh along a mesh dimension.
+"""Maps and diagrams of a gear train (docs/trains.md, "Maps of a train"): every mesh along a mesh
+dimension.
 
 - the pair as a one-mesh train gives the pair's map, its stage-1 variables and its one
   mesh's (1e-8);
@@ -6,7 +7,9 @@
   `mesh_metrics` gives for the orbit shot again from scratch at that point (1e-8);
 - the map is bit-identical in this process and on a Dask worker process, which builds the
   train again from its description;
-- ``geardyn plot`` draws each mesh, ``--mesh`` one, and a bad ``--mesh`` is refused.
+- ``geardyn plot`` draws each mesh, ``--mesh`` one, and a bad ``--mesh`` is refused;
+- a diagram of a train records every mesh at every branch point: stage 1's columns are the
+  kernel's own metrics of the contact surface (1e-8), the others each orbit's.
 """
 
 import json
@@ -132,3 +135,31 @@ def test_the_mesh_view_is_the_meshs_columns(reducer_map):
     np.testing.assert_array_equal(view["label"].values, ds["mesh_label"].sel(mesh="stage2").values)
     np.testing.assert_array_equal(view["dlc"].values, ds["mesh_dlc"].sel(mesh="stage2").values)
     assert json.loads(view.attrs["params"]) == json.loads(ds.attrs["params"])
+
+
+def test_a_diagram_records_every_mesh_at_every_branch_point(two_stage, reducer_map, tmp_path):
+    import xarray as xr
+
+    from geardyn.analyses.diagram import continue_orbits
+    from geardyn.store.results import save_diagram
+    ds, _ = reducer_map
+    lo = float(ds["omega"].values[1])       # from the map's 2/1 orbit, over a short range
+    base = two_stage.params_class(b_stage1=0.1)
+    d = continue_orbits(base.replace(omega=lo), "omega", lo, lo + 0.004, period=1,
+                        guess=ds["state"].values[0, 0, 1])
+    points = [(b.period, p) for b in d.branches for p in b.points]
+    assert len(points) >= 2 and d.meshes["mesh_dc1"].shape == (len(points), 2)
+    for i, (period, pt) in enumerate(points):
+        assert d.meshes["mesh_dc1"][i, 0] == pytest.approx(pt.metrics.dc1, rel=1e-8, abs=1e-12)
+        assert d.meshes["mesh_dlc"][i, 0] == pytest.approx(pt.metrics.dlc, rel=1e-8)
+        assert d.meshes["mesh_impact"][i, 0] == pt.metrics.impact
+        stage2 = mesh_metrics(base.replace(omega=pt.lam), pt.x, period)[1]
+        assert d.meshes["mesh_dlc"][i, 1] == stage2.kv and d.meshes["mesh_label"][i, 1] == f"{stage2.impact}/{period}"
+    save_diagram(d, tmp_path / "d.nc")
+    save_diagram(d, tmp_path / "d.csv")
+    ds = xr.open_dataset(tmp_path / "d.nc")
+    assert ds["mesh_dlc"].dims == ("point", "mesh") and ds["mesh"].values.tolist() == ["stage1", "stage2"]
+    assert ds["mesh_peak_force"].attrs["units"] == "N"
+    np.testing.assert_array_equal(ds["mesh_dc2"].values, d.meshes["mesh_dc2"])
+    header = (tmp_path / "d.csv").read_text().splitlines()[0].split(",")
+    assert "mesh_dlc_stage1" in header and "mesh_dlc_stage2" in header

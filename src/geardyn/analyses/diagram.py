@@ -90,7 +90,10 @@ class Diagram:
     """A bifurcation diagram along one parameter.
 
     ``branches`` are the continued branches, ``bifurcations`` the located points on
-    them, ``sweeps`` the brute-force sweeps drawn behind them.
+    them, ``sweeps`` the brute-force sweeps drawn behind them. ``meshes``: a train's
+    per-mesh metrics over every branch point, the branches one after the other
+    (`geardyn.analyses.train.MESH_FIELDS`, each (points, meshes); empty for a model
+    without meshes).
     """
 
     params: GearParams
@@ -100,6 +103,7 @@ class Diagram:
     branches: list[Branch] = field(default_factory=list)
     bifurcations: list[Bifurcation] = field(default_factory=list)
     sweeps: list[Sweep] = field(default_factory=list)
+    meshes: dict = field(default_factory=dict)
 
 
 def _continue_branch(problem, start_ev, t0, index, parent, lo, hi, options, switched, progress):
@@ -265,6 +269,9 @@ def continue_orbits(params: GearParams, name: str, lo: float, hi: float, *,
                 queue.append((doubled, ev2, np.append(bif.eigenvector, 0.0), bif.branch, True))
         # a queued switch whose PD was reached by a merging branch is dropped
         queue = deque(q for q in queue if not _reached(q, switches))
+    if models.of(params).meshes:     # a train: every mesh's metrics at every branch point too
+        from geardyn.analyses.train import branch_meshes
+        diagram.meshes = branch_meshes(diagram)
     return diagram
 
 

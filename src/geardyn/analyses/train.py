@@ -158,6 +158,25 @@ def mesh_line(line_params, out: dict, options) -> dict:
     return fields
 
 
+def branch_meshes(diagram) -> dict:
+    """The per-mesh fields (`MESH_FIELDS`, each (points, meshes)) of every point of a diagram's
+    branches, the branches one after the other (the order of the diagram's ``point`` dimension)."""
+    from geardyn.numerics.metrics import label
+
+    points = [(b.period, p) for b in diagram.branches for p in b.points]
+    nm = len(models.of(diagram.params).meshes)
+    fields = {k: np.full((len(points), nm), fill, dtype=dtype) for k, (dtype, fill) in MESH_FIELDS.items()}
+    for i, (period, pt) in enumerate(points):
+        params = diagram.params.replace(**{diagram.parameter: pt.lam})
+        for m, mm in enumerate(mesh_metrics(params, pt.x, period)):
+            fields["mesh_impact"][i, m] = mm.impact
+            fields["mesh_label"][i, m] = label(mm.impact, period)
+            fields["mesh_dc1"][i, m], fields["mesh_dc2"][i, m] = mm.dc1, mm.dc2
+            fields["mesh_dlc"][i, m], fields["mesh_peak_force"][i, m] = mm.kv, mm.peak_force_n
+            fields["mesh_min"][i, m], fields["mesh_max"][i, m] = mm.x_min, mm.x_max
+    return fields
+
+
 def mesh_records(metrics) -> list[dict]:
     return [{"mesh": mm.name, "impact": mm.impact, "dc1": mm.dc1, "dc2": mm.dc2, "kv": mm.kv,
              "peak_force_n": mm.peak_force_n, "static_force_n": mm.static_force_n,

@@ -289,7 +289,12 @@ def _diagram(args) -> int:
     path = diagram_figure(d, args.plot)
     if args.out:
         save_diagram(d, args.out)
-    print(json.dumps(diagram_record(d)) if args.json else diagram_table(d))
+    if args.json:       # every mesh at every branch point, the branches one after the other
+        rec = diagram_record(d)
+        rec["meshes"] = {"names": list(model.meshes), **{k: v.tolist() for k, v in d.meshes.items()}}
+        print(json.dumps(rec))
+    else:
+        print(diagram_table(d))
     print(_written(path, replaces) + (f"; branches saved to {args.out}" if args.out else ""),
           file=sys.stderr if args.json else sys.stdout)
     return 0

@@ -5,7 +5,8 @@ continuation point of every branch (``branch`` says which), ``section`` over
 the section points of an orbit (padded with NaN to the longest period), and
 ``sample``/``record`` over the brute-force sweeps, ``bifurcation`` over the
 bifurcation points (with ``bifurcation_located`` and the residual of the
-defining condition). Every parameter and the bifurcation list are
+defining condition); a train's diagram adds each mesh's metrics over ``(point,
+mesh)`` (``mesh_dc1``, ... as a train's map store). Every parameter and the bifurcation list are
 attributes too, so the file says how it was made; every variable has a CF
 ``long_name`` and ``units`` ("1": the model is nondimensional). ``.nc``
 writes NetCDF-4 (h5netcdf), ``.csv`` one row per continuation point.
@@ -21,7 +22,7 @@ import numpy as np
 from geardyn import __version__, models
 from geardyn.analyses.diagram import Diagram
 from geardyn.errors import GeardynError
-from geardyn.store.schema import long_name
+from geardyn.store.schema import UNITS, long_name
 
 _METRICS = ("impact", "dc1", "dc2", "dlc", "rms", "contact_min", "contact_max")
 def diagram_dataset(d: Diagram):
@@ -82,9 +83,13 @@ def diagram_dataset(d: Diagram):
              "branch_ends": json.dumps({b.index: b.end for b in d.branches}),
              "branch_parents": json.dumps({b.index: b.parent for b in d.branches})}
     model = models.of(d.params)
-    ds = xr.Dataset(data, coords={"component": list(model.state_names)}, attrs={**attrs, "model": model.name})
+    coords = {"component": list(model.state_names)}
+    for name, values in d.meshes.items():      # a train's: every mesh along the mesh dimension
+        data[name] = (("point", "mesh"), values)
+        coords["mesh"] = list(model.meshes)
+    ds = xr.Dataset(data, coords=coords, attrs={**attrs, "model": model.name})
     for name, var in ds.variables.items():
-        var.attrs.update(long_name=_long_name(name, d.parameter, model), units="1")
+        var.attrs.update(long_name=_long_name(name, d.parameter, model), units=UNITS.get(name, "1"))
     return ds
 
 
@@ -113,5 +118,8 @@ def save_diagram(d: Diagram, path: str | Path) -> Path:
         flat = ds[[v for v in ds.data_vars if ds[v].dims == ("point",)]].to_dataframe()
         for j in range(ds.sizes["section"]):
             flat[f"section_contact_{j}"] = ds["section_contact"].values[:, j]
+        for name in d.meshes:       # a train's mesh columns, one per mesh (a CSV is flat)
+            for m, mesh in enumerate(ds["mesh"].values):
+                flat[f"{name}_{mesh}"] = ds[name].values[:, m]
         flat.to_csv(path, index=False)
     return path
