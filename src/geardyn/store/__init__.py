@@ -8,5 +8,6 @@
 ``basins``       basin portraits as a Dataset, NetCDF / Zarr
 ``outputs``      output paths checked before any work (writable, ours to replace)
 ``runup``        a run-up (DTE, mesh force, order spectrum) as CF NetCDF
+``trains``       a train's map store seen through one mesh (``--mesh``)
 ================ ============================================================
 """
