@@ -191,6 +191,8 @@ def draw_field_map(part, var: str, title_sweep: str = ""):
     cells get a neutral colour of their own, so that small non-zero values stay visible."""
     x, b = _contact_words(part)
     cbar_label, title, cmap_name, zero_words = (_words(t, x, b) if t else t for t in FIELDS[var])
+    if var == "dlc" and "mesh" in part.attrs:     # a train's mesh: over its own static force
+        cbar_label, title = r"$K_v$ = peak / static mesh force", "DLC, dynamic load coefficient $K_v$"
     (x_name, x_label), (y_name, y_label) = map_axes(part)
     om, bb = part[x_name].values, part[y_name].values
     values = np.asarray(part[var].values, dtype=float)
