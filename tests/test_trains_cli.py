@@ -84,8 +84,11 @@ def test_point_all_on_a_train_tables_each_attractor_per_mesh(capsys):
 
 def test_diagram_and_map_on_a_train(capsys, tmp_path):
     assert main(["diagram", "--train", PAIR_TRAIN, "--speed-rpm", "4300:4700", "--brute", "4",
-                 "--plot", str(tmp_path / "d.png")]) == 0
-    assert "P1" in capsys.readouterr().out and (tmp_path / "d.png").exists()
+                 "--plot", str(tmp_path / "d.png"), "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert (tmp_path / "d.png").exists() and rec["meshes"]["names"] == ["mesh"]
+    dlc = [v for b in rec["branches"] for v in b["dlc"]]       # the one mesh's K_v is stage 1's DLC
+    assert len(dlc) > 2 and [m[0] for m in rec["meshes"]["mesh_dlc"]] == pytest.approx(dlc, rel=1e-8)
     assert main(["map", "--train", PAIR_TRAIN, "--omega", "1.4:1.6:3", "--y", "b_mesh=0.1:0.2:2",
                  "--out", str(tmp_path / "m.zarr"), "--workers", "1", "--no-plot"]) == 0
     assert "3 x 2 points" in capsys.readouterr().out
@@ -98,8 +101,12 @@ def test_diagram_and_map_on_a_train(capsys, tmp_path):
     (["point", "--train", str(EXAMPLES / "pair.toml")], "unknown table [pinion]"),
     (["point", "--train", TWO_STAGE, "--speed-rpm", "1e9"], "gives Omega = 107857"),
     (["map", "--train", TWO_STAGE, "--omega", "1:2:3", "--y", "b_stage1=0:1:2", "--scheduler", "x:1"],
-     "map --train runs on local processes only"),
+     "--scheduler: cannot reach"),
     (["campbell", "--train", TWO_STAGE, "--speed-rpm", "5000"], "--speed-rpm: expected START:STOP"),
+    (["curves", "--train", TWO_STAGE, "--omega", "1:2", "--set", "b_stage1=0:0.5", "--seeds", "0"],
+     "--max-period and --seeds must be >= 1"),      # the one curves runner of cli/curves.py
+    (["curves", "--train", TWO_STAGE, "--omega", "1:2"], "curves --train: give the speed range"),
+    (["curves", "--omega", "1:2", "--b", "0:0.5", "--max-period", "0"], "--max-period and --seeds must be >= 1"),
 ])
 def test_refusals_are_one_line(capsys, argv, message):
     assert main(argv) == 2
@@ -130,3 +137,23 @@ def test_explore_pixels_of_a_train_store_reproduce_the_map_and_print_a_runnable_
     other = str(EXAMPLES / "two_stage.toml")
     assert main(["explore", str(store), "--train", other, "--no-browser"]) == 2
     assert "was made by model" in capsys.readouterr().err
+
+
+def test_the_first_compile_of_a_train_size_says_so_and_later_runs_do_not(tmp_path, monkeypatch):
+    import io
+
+    from geardyn.cli.train import compile_train
+    from geardyn.kernel import _cache
+    from geardyn.models import train as T
+    from geardyn.numerics.integrate import warm_up
+    from geardyn.physical.trainfile import Train
+    model = T.load(Train.from_toml(TWO_STAGE))
+    warm_up(model)                      # this process has the kernel: no compile below
+    monkeypatch.setattr(_cache, "CACHE_DIR", tmp_path)     # a cache that has never seen this size
+    first, later = io.StringIO(), io.StringIO()
+    assert compile_train(model, first) is not None
+    lines = first.getvalue().splitlines()
+    assert lines[0].startswith(f"geardyn: compiling the train model ({model.kernel_name}: 26 states, 3 surfaces; "
+                               "first time for this size, ~30 s") and lines[1].startswith("geardyn: compiled in ")
+    assert [p.name for p in tmp_path.iterdir()] == [f"geardyn-train_13x3-{_cache.source_stamp()[:16]}.compiled"]
+    assert compile_train(model, later) is None and later.getvalue() == ""

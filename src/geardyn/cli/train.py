@@ -29,6 +29,44 @@ def _train_model(args):
     return T.load(Train.from_toml(args.train), args.train)
 
 
+#: The first compile of a train's kernel, measured (docs/trains.md): 29 s for two_stage.toml (13
+#: coordinates, 3 surfaces) and 48 s for pair_as_train.toml (3, 1) on a shared 2-core machine under a
+#: load of 6-8; loading it from the cache afterwards takes 0.6 s.
+COMPILE_SECONDS = 30
+
+
+def _compile_marker(model):
+    """The file that says this train size's kernel is in the cache for this code (None: no cache)."""
+    from geardyn.kernel import _cache
+    if _cache.CACHE_DIR is None or not _cache.CACHED:
+        return None
+    return _cache.CACHE_DIR / f"geardyn-{model.kernel_name}-{_cache.source_stamp()[:16]}.compiled"
+
+
+def compile_train(model, stream=None) -> float | None:
+    """Compile (or load) the train's kernel now; the first time for its size (nothing in the cache)
+    say so on ``stream`` (stderr) before and how long it took after. Returns the seconds it took when
+    it compiled, else None."""
+    import time
+
+    from geardyn.numerics.integrate import warm_up
+    stream = sys.stderr if stream is None else stream
+    marker = _compile_marker(model)
+    if marker is not None and marker.exists():
+        warm_up(model)
+        return None
+    print(f"geardyn: compiling the train model ({model.kernel_name}: {model.dimension} states, "
+          f"{len(model.surfaces)} surfaces; first time for this size, ~{COMPILE_SECONDS} s; cached for "
+          "later runs)", file=stream, flush=True)
+    t0 = time.perf_counter()
+    warm_up(model)
+    seconds = time.perf_counter() - t0
+    if marker is not None:
+        marker.touch()
+    print(f"geardyn: compiled in {seconds:.0f} s", file=stream, flush=True)
+    return seconds
+
+
 def _refuse_pair_options(args, allowed=()):
     from geardyn.cli.common import param_fields
     for name in param_fields():
@@ -122,7 +160,13 @@ def _point(args) -> int:
         raise GeardynError(f"--period must be >= 1, got {args.period}")
     guess = _parse_state(args.guess, model) if args.guess else None
     if args.all:
+        if args.period is not None or args.plot:
+            raise GeardynError("--all finds every attractor: it takes neither --period nor --plot")
+        if args.samples < 1:
+            raise GeardynError(f"--samples must be >= 1, got {args.samples}")
+        compile_train(model)
         return _point_census(args, params, guess)
+    compile_train(model)
     options = AttractorOptions(**_given(args, max_period="max_period", max_transient="max_transient",
                                         window="window"))
     if args.period is not None:
@@ -179,10 +223,6 @@ def _point_census(args, params, guess) -> int:
     from geardyn.cli.common import given as _given
     from geardyn.cli.point import point_record
 
-    if args.period is not None or args.plot:
-        raise GeardynError("--all finds every attractor: it takes neither --period nor --plot")
-    if args.samples < 1:
-        raise GeardynError(f"--samples must be >= 1, got {args.samples}")
     options = CensusOptions(samples=args.samples, search=dataclasses.replace(
         CensusOptions().search, **_given(args, max_period="max_period", max_transient="max_transient",
                                          window="window")))
@@ -239,6 +279,7 @@ def _diagram(args) -> int:
     replaces = figure_file("--plot", args.plot)
     options = ContinuationOptions(locate_tol=args.locate_tol, ds_max=args.ds_max, ds=min(0.01, args.ds_max))
     guess = _parse_state(args.guess, model) if args.guess else None
+    compile_train(model)
     d = continue_orbits(params.replace(**{name: lo}), name, lo, hi, period=args.period, guess=guess,
                         max_period=args.max_period, options=options)
     if args.brute:
@@ -248,7 +289,12 @@ def _diagram(args) -> int:
     path = diagram_figure(d, args.plot)
     if args.out:
         save_diagram(d, args.out)
-    print(json.dumps(diagram_record(d)) if args.json else diagram_table(d))
+    if args.json:       # every mesh at every branch point, the branches one after the other
+        rec = diagram_record(d)
+        rec["meshes"] = {"names": list(model.meshes), **{k: v.tolist() for k, v in d.meshes.items()}}
+        print(json.dumps(rec))
+    else:
+        print(diagram_table(d))
     print(_written(path, replaces) + (f"; branches saved to {args.out}" if args.out else ""),
           file=sys.stderr if args.json else sys.stdout)
     return 0
@@ -282,9 +328,6 @@ def _map(args) -> int:
         if getattr(args, opt, None):
             raise GeardynError(f"map --train takes no --{opt} (a train's clearances are --y b_NAME=...; a "
                                "train's store is not resumed: its model is rebuilt from the file)")
-    if args.scheduler:
-        raise GeardynError("map --train runs on local processes only (a Dask worker cannot rebuild the train's "
-                           "model yet); drop --scheduler")
     model = _train_model(args)
     base = model.params_class()
     a = base.assembly
@@ -305,11 +348,19 @@ def _map(args) -> int:
     y = Axis(name, *_grid("--y", grid))
     options = MapOptions(**_given(args, max_period="max_period", max_transient="max_transient",
                                   window="window", census="census", max_attractors="max_attractors"))
+    args.figures, args.format = args.figures or "figures", args.format or "png"   # (map's are applied late)
     if not args.no_plot:
-        figure_dir("--figures", args.figures, map_figure_names(args.sweep or "up", args.format))
-    # forked workers inherit the train's model (models.register); spawned ones would not know it
+        figure_dir("--figures", args.figures, map_figure_names(args.sweep or "up", args.format,
+                                                                options.census > 0, meshes=model.meshes))
+    if args.scheduler:
+        from geardyn.parallel.lines import connect
+        with connect(args.scheduler):       # an unreachable scheduler is refused before the compile
+            pass
+    compile_train(model)
+    # forked workers inherit the train's model (models.register); spawned and Dask workers build it
+    # again from its description (TrainModel.built_from), the same model to the bit
     ds = compute_map(base, x, y, method=args.method or "cpnf", sweep=args.sweep or "up", options=options,
-                     store=args.out, overwrite=args.overwrite, workers=args.workers, start_method="fork")
+                     store=args.out, overwrite=args.overwrite, workers=args.workers, scheduler=args.scheduler)
     print(map_summary(ds, args.out))
     if not args.no_plot:
         from geardyn.plots.maps import map_figures
@@ -320,11 +371,7 @@ def _map(args) -> int:
 
 # -- curves -----------------------------------------------------------------------------
 def _curves(args) -> int:
-    from geardyn.batch.curves import compute_curves
-    from geardyn.cli.common import written as _written
-    from geardyn.cli.curves import curves_table
-    from geardyn.store.curves import curves_record, save_curves
-    from geardyn.store.outputs import figure_file, output_file
+    from geardyn.cli.curves import run_curves
 
     _refuse_pair_options(args, allowed=("omega",))
     model = _train_model(args)
@@ -333,24 +380,11 @@ def _curves(args) -> int:
     if len(ranges) != 2 or "omega" not in ranges:
         raise GeardynError("curves --train: give the speed range (--speed-rpm START:STOP or --omega "
                            "START:STOP) and one more as --set NAME=START:STOP, e.g. b_stage1=0:0.5")
-    if args.max_period < 1 or args.seeds < 1:
-        raise GeardynError(f"--max-period and --seeds must be >= 1, got {args.max_period}, {args.seeds}")
-    if args.out:
-        output_file("--out", args.out, overwrite=args.overwrite, suffixes=(".nc", ".json"))
-    replaces = figure_file("--plot", args.plot) if args.plot else False
     other = next(n for n in ranges if n != "omega")
     box = [tuple(float(v) for v in str(ranges[n]).split(":")) for n in ("omega", other)]
-    ds = compute_curves(params, box[0], box[1], names=("omega", other), seeds=args.seeds,
-                        max_period=args.max_period, workers=args.workers or 1)
-    if args.out:
-        save_curves(ds, args.out)
-    if args.plot:
-        from geardyn.plots.curves import curves_figure
-        curves_figure(ds, args.plot)
-    print(json.dumps(curves_record(ds)) if args.json else curves_table(ds))
-    if args.plot:
-        print(_written(args.plot, replaces), file=sys.stderr if args.json else sys.stdout)
-    return 0
+    # one process unless told: the seeding diagrams' workers get the train's parameters pickled
+    return run_curves(args, params, ("omega", other), box, workers=args.workers or 1,
+                      prepare=lambda: compile_train(model))
 
 
 # -- convert ----------------------------------------------------------------------------
@@ -437,13 +471,17 @@ def _explore(args) -> int:
 
     model = _train_model(args)
     stores = args.store if isinstance(args.store, list) else [args.store]   # explore takes one or more
+    if args.mesh is not None:
+        from geardyn.store.trains import choose_mesh
+        args.mesh = choose_mesh(load_map(stores[0]), args.mesh)          # refused here, in one line
     for store in stores:
         stored = load_map(store).attrs.get("model")
         if stored != model.name:
             raise GeardynError(f"explore --train {args.train}: the store {store} was made by model {stored!r}, "
                                f"this file's model is {model.name!r} (another train, or the file changed)")
+    compile_train(model)
     return serve(stores, curves=args.curves, port=args.port, address=args.address,
-                 show=not args.no_browser)
+                 show=not args.no_browser, mesh=args.mesh)
 
 
 # -- registration -----------------------------------------------------------------------
@@ -451,6 +489,8 @@ def _wrap(parser, runner) -> None:
     original = parser.get_default("run")
 
     def run(args):
+        if getattr(args, "mesh", None) is not None and not getattr(args, "train", None):
+            raise GeardynError(f"--mesh {args.mesh}: a train's option, give --train FILE (the train of the store)")
         return runner(args) if getattr(args, "train", None) else original(args)
     parser.set_defaults(run=run)
 
@@ -463,6 +503,8 @@ def extend(sub, names) -> None:
         if name == "explore":
             parser.add_argument("--train", metavar="FILE", help="the train file of a store written by map "
                                 "--train (its model is rebuilt from the file; a store of another train is refused)")
+            parser.add_argument("--mesh", metavar="NAME", help="with --train: the maps of this mesh (its name, or "
+                                "1..M; default: stage 1's); a click tables every mesh")
             _wrap(parser, _explore)
             continue
         group = parser.add_argument_group("gear trains (docs/trains.md)")
