@@ -277,8 +277,9 @@ def test_a_physical_pixel_says_rpm_and_micrometres_and_its_command_uses_the_gear
     assert force == pytest.approx(o.attractor.metrics.dlc * px.params.fm * u.kn, rel=1e-3)
     cmd = o.command()
     words = shlex.split(cmd)
-    assert words[:4] == ["geardyn", "point", "--gear", PAIR] and "--speed-rpm=3000" in words
-    assert not any(w.startswith(("--z13", "--k11", "--omega")) for w in words), cmd
+    # exactly --gear FILE --speed-rpm N --backlash X (in the units of the axes), then the orbit
+    assert words[:8] == ["geardyn", "point", "--gear", PAIR, "--speed-rpm", "3000", "--backlash", "17.5um"], cmd
+    assert words[8].startswith("--period=") and words[9].startswith("--guess=") and len(words) == 10, cmd
     assert main(words[1:] + ["--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["label"] == o.attractor.label

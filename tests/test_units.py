@@ -256,6 +256,35 @@ def test_point_physical_key(capsys):
     assert ph["static_mesh_force_n"] == pytest.approx(400 / read_pair(PAIR).pinion.base_radius)
 
 
+def test_point_takes_a_physical_backlash(capsys):
+    """--backlash 5um is the pair with a 5 um half backlash: the same attractor as the pair whose file
+    says so, and b = b_h / L."""
+    assert main(["point", "--gear", str(PAIR), "--speed-rpm", "3439", "--backlash", "5um", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    pair = read_pair(PAIR)
+    assert out["physical"]["half_backlash_m"] == pytest.approx(5e-6, rel=1e-14)
+    assert out["params"]["b"] == pytest.approx(5e-6 / pair.scales().length, rel=1e-14)
+    att = find_attractor(pair.replace(mesh=dataclasses.replace(pair.mesh, backlash=5e-6)).params(3439.0))
+    assert out["label"] == att.label and out["dlc"] == pytest.approx(att.metrics.dlc, rel=1e-9)
+    assert main(["point", "--gear", str(PAIR), "--speed-rpm", "3439", "--backlash", "0.005 mm", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["params"]["b"] == pytest.approx(out["params"]["b"], rel=1e-14)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["point", "--gear", "PAIR", "--speed-rpm", "3000", "--backlash", "8.75"], "--backlash: '8.75' has no unit"),
+    (["point", "--gear", "PAIR", "--speed-rpm", "3000", "--backlash", "8.75mm"],
+     "--backlash = '8.75mm': outside the plausible range"),
+    (["point", "--gear", "PAIR", "--speed-rpm", "3000", "--backlash", "-1um"], "outside the plausible range"),
+    (["point", "--gear", "PAIR", "--speed-rpm", "3000", "--backlash", "3kg"], "expected a length, got a mass"),
+    (["point", "--gear", "PAIR", "--speed-rpm", "3000", "--backlash", "0:3um:3"], "one half backlash for a point"),
+    (["point", "--gear", "PAIR", "--speed-rpm", "3000", "--backlash", "3um", "--b", "0.1"],
+     "--backlash and --b exclude each other"),
+    (["point", "--backlash", "3um"], "--backlash 3um: needs --gear FILE"),
+])
+def test_point_backlash_mistakes_are_one_line(capsys, argv, message):
+    assert_one_line_error(capsys, argv, message)
+
+
 @pytest.mark.parametrize("argv, message", [
     (["point", "--gear", "PAIR", "--speed-rpm", "abc"], "--speed-rpm: expected a number, got 'abc'"),
     (["point", "--speed-rpm", "3000"], "--speed-rpm needs --gear"),

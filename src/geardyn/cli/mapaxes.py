@@ -192,6 +192,12 @@ def _to_dimensionless(where: str, name: str, grid: str, pair) -> str:
     return repr(lo_d) if n is None else f"{lo_d!r}:{hi_d!r}:{n}"
 
 
+def physical_value(where: str, name: str, text: str, pair) -> float:
+    """One physical value typed (``8.75um`` for ``backlash``) as its dimensionless parameter, by the
+    rules of a physical axis (`_to_dimensionless`): its unit, the plausible range, no absurd value."""
+    return float(_to_dimensionless(where, name, text.strip(), pair))
+
+
 def _refuse_absurd(where: str, dim: str, value: float, dimensionless: float, pair) -> None:
     """The checks of `GearPair.params` for an axis value: Omega in (0, 10), b and fm below 100."""
     from geardyn.physical.gearpair import OMEGA_MAX, RATIO_MAX

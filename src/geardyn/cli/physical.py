@@ -13,14 +13,20 @@ import math
 from geardyn.errors import GeardynError
 
 
-def add_gear_options(cmd, speed_range: bool = False, range_is: str = "the diagram's parameter") -> None:
-    """--gear FILE and --speed-rpm (a value, or START:STOP with ``speed_range``)."""
+def add_gear_options(cmd, speed_range: bool = False, range_is: str = "the diagram's parameter",
+                     backlash: bool = False) -> None:
+    """--gear FILE and --speed-rpm (a value, or START:STOP with ``speed_range``); with ``backlash``
+    also --backlash, one half backlash with its unit (``geardyn point``)."""
     group = cmd.add_argument_group("physical units (docs/physical.md)")
     group.add_argument("--gear", metavar="FILE", help="gear-pair TOML file in physical units "
                        "(instead of --params; dimensionless options still override it)")
     group.add_argument("--speed-rpm", metavar="N" + (" or START:STOP" if speed_range else ""),
                        help="pinion speed in rpm (needs --gear or --train; sets Omega)"
                        + (f"; START:STOP makes it {range_is}" if speed_range else ""))
+    if backlash:
+        group.add_argument("--backlash", dest="backlash_length", metavar="LENGTH",
+                           help="half backlash along the line of action b_h with its unit, e.g. 8.75um "
+                                "(needs --gear; sets b = b_h / L; a plain number is refused)")
 
 
 def gear_base(args, need_speed: bool = True):
@@ -33,16 +39,39 @@ def gear_base(args, need_speed: bool = True):
     Omega is no speed of this pair.
     """
     gear, speed = getattr(args, "gear", None), getattr(args, "speed_rpm", None)
+    length = getattr(args, "backlash_length", None)      # geardyn point --backlash 8.75um
     map_ = hasattr(args, "map_axes")
     need_speed = need_speed and not getattr(args, "speed_in_store", False)
     if gear is None:
         if speed is not None:
             raise GeardynError("--speed-rpm needs --gear FILE (the pair's teeth and natural frequency)")
+        if length is not None:
+            raise GeardynError(f"--backlash {length}: needs --gear FILE (the pair's length scale turns it "
+                               "into b; without a pair give the dimensionless --b)")
         return None
     if getattr(args, "params", None):
         raise GeardynError("--gear and --params exclude each other (give the pair in one file)")
     if speed is not None and getattr(args, "omega", None) is not None:
         raise GeardynError("--speed-rpm and --omega exclude each other (both set the speed)")
+    if length is not None and getattr(args, "b", None) is not None:
+        raise GeardynError("--backlash and --b exclude each other (both set the backlash)")
+    params = _gear_params(args, gear, speed, map_, need_speed)
+    return params if length is None else params.replace(b=_backlash(length, args.gear_pair))
+
+
+def _backlash(text: str, pair) -> float:
+    """--backlash LENGTH as the dimensionless b of ``pair``: the rules of map's --backlash axis (a
+    unit, the plausible range of a half backlash, b below 100 L), one value."""
+    from geardyn.cli.mapaxes import physical_value
+
+    if ":" in text:
+        raise GeardynError(f"--backlash: one half backlash for a point (e.g. 8.75um), got {text!r} "
+                           "(geardyn map takes START:STOPunit:COUNT)")
+    return physical_value("--backlash", "backlash", text, pair)
+
+
+def _gear_params(args, gear, speed, map_: bool, need_speed: bool):
+    """The parameters of --gear at --speed-rpm (a value or a range), before --backlash."""
     from geardyn.physical.gearfile import read_pair
 
     pair = getattr(args, "gear_pair", None) or read_pair(gear)   # the map has read it already

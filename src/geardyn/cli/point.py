@@ -29,7 +29,7 @@ def add_parser(sub) -> None:
     add_attractor_options(point, AttractorOptions())
     point.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     point.add_argument("--plot", metavar="FILE", help="write the figure (.png, .pdf or .svg)")
-    physical.add_gear_options(point)
+    physical.add_gear_options(point, backlash=True)
     point.add_argument("--all", action="store_true",
                        help="every attractor reached from the equilibrium, --guess and --samples states")
     point.add_argument("--samples", type=int, default=32, metavar="K",

@@ -16,6 +16,7 @@ from __future__ import annotations
 import dataclasses
 import io
 import json
+import shlex
 from dataclasses import dataclass
 
 import numpy as np
@@ -165,8 +166,8 @@ def point_command(px: Pixel, att: Attractor | None) -> str:
     """``geardyn point`` that computes this orbit, its numbers as a reader types them.
 
     A --gear store whose gear file still describes the map's pair gets
-    ``geardyn point --gear FILE --speed-rpm N --b X`` (plus any parameter the
-    map set apart from the file); otherwise every parameter that differs from
+    ``geardyn point --gear FILE --speed-rpm N --backlash Xum`` (plus any parameter
+    the map set apart from the file); otherwise every parameter that differs from
     the defaults. A periodic orbit gets ``--period N --guess=...`` (Newton from
     the section point finds the same orbit); other motion starts from its
     stored state.
@@ -196,8 +197,8 @@ def _parameter_words(px: Pixel) -> list[str]:
 
 
 def _gear_words(px: Pixel) -> list[str] | None:
-    """--gear FILE --speed-rpm N --b X (and what differs from the file), or None when the store's
-    gear file is gone or no longer the map's pair."""
+    """--gear FILE --speed-rpm N --backlash Xum (and what differs from the file), or None when the
+    store's gear file is gone or no longer the map's pair."""
     u = px.units
     if u is None or not u.gear_file or "speed_rpm" not in px.stored:
         return None
@@ -211,11 +212,10 @@ def _gear_words(px: Pixel) -> list[str] | None:
         return None
     speed = float(nice(px.stored["speed_rpm"]))
     base = pair.params(speed).as_dict()
-    words = ["--gear", u.gear_file, f"--speed-rpm={nice(speed)}"]
+    words = ["--gear", shlex.quote(u.gear_file), "--speed-rpm", nice(speed),
+             "--backlash", f"{nice(px.params.b * u.um)}um"]
     for name, value in px.params.as_dict().items():
-        if name == "omega":
-            continue
-        if name == "b" or not np.allclose(value, base[name], rtol=1e-12, atol=0):
+        if name not in ("omega", "b") and not np.allclose(value, base[name], rtol=1e-12, atol=0):
             words.append(f"--{name}={_text(value)}")
     return words
 
