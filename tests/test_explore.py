@@ -308,6 +308,35 @@ def test_a_census_pixel_lists_what_the_store_keeps():
     assert orb.stored_attractors(orb.Pixel("up", px.where, px.params, px.options, {})) == []
 
 
+def test_a_physical_census_store_keeps_kv_per_attractor_as_point_computes_it(tmp_path, capsys):
+    """att_kv of a --gear census map: each attractor's K_v, the one geardyn point --gear gives for
+    that attractor (its command, from the attractor computed again at the pixel)."""
+    store = tmp_path / "census.zarr"
+    assert main(["map", "--gear", PAIR, "--speed-rpm", "3400:3600:2", "--backlash", "8.75um", "--census", "4",
+                 "--out", str(store), "--workers", "1", "--no-plot"]) == 0
+    ds = load_map(store)
+    assert ds["att_kv"].dims == ds["att_dlc"].dims and ds["att_kv"].attrs["units"] == "1"
+    assert "K_v" in ds["att_kv"].attrs["long_name"]
+    # no attractor, no K_v; every attractor, its K_v
+    np.testing.assert_array_equal(np.isfinite(ds["att_kv"].values), ds["att_motion"].values != "")
+    capsys.readouterr()
+    checked = 0
+    for omega in ds["omega"].values:
+        px = orb.pixel(ds, "up", float(ds["b"][0]), float(omega))
+        stored = {a.label: a for a in orb.stored_attractors(px)}
+        assert stored and all(a.kv is not None and a.force_kn is not None for a in stored.values())
+        for o in orb.census_orbits(px):
+            if o.attractor.label not in stored:
+                continue
+            assert main(shlex.split(o.command())[1:] + ["--json"]) == 0
+            phys = json.loads(capsys.readouterr().out)["physical"]
+            a = stored[o.attractor.label]
+            assert a.kv == pytest.approx(phys["kv"], rel=1e-6)
+            assert a.force_kn == pytest.approx(phys["max_mesh_force_n"] / 1e3, rel=1e-6)
+            checked += 1
+    assert checked >= 2
+
+
 def test_the_census_of_a_pixel_finds_its_attractors_again(small):
     # b = 0.05, Omega = 1.35: 1/1 and 2/1 coexist (the census map of these settings says so)
     px = orb.pixel(small, "up", 0.05, 1.35)

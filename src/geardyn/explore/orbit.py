@@ -312,11 +312,13 @@ class StoredAttractor:
     basin_se: float         # its binomial standard error
     dlc: float
     impact: int
-    kv: float | None = None     # the dynamic factor K_v of a --gear census store, when it has one
+    kv: float | None = None     # the dynamic factor K_v of a --gear census store (``att_kv``)
+    force_kn: float | None = None   # its peak mesh force in kN (a --gear store)
 
     def words(self) -> str:
         load = f"K_v {self.kv:.3f}" if self.kv is not None else f"DLC {self.dlc:.3f}"
-        return f"{self.label}: basin {100 * self.basin:.0f} ± {100 * self.basin_se:.0f} %, {load}"
+        force = f" ({self.force_kn:.3g} kN)" if self.force_kn is not None else ""
+        return f"{self.label}: basin {100 * self.basin:.0f} ± {100 * self.basin_se:.0f} %, {load}{force}"
 
 
 def stored_attractors(px: Pixel) -> list[StoredAttractor]:
@@ -333,9 +335,10 @@ def stored_attractors(px: Pixel) -> list[StoredAttractor]:
         impact = int(st["att_impact"][k])
         label = f"{impact}/{period if period else ('?' if motion == 'unresolved' else motion)}"
         kv = st.get("att_kv")
-        out.append(StoredAttractor(label, float(st["att_basin"][k]), float(st["att_basin_se"][k]),
-                                   float(st["att_dlc"][k]), impact,
-                                   float(kv[k]) if kv is not None and np.isfinite(kv[k]) else None))
+        dlc = float(st["att_dlc"][k])
+        force = dlc * px.params.fm * px.units.kn if px.units is not None and np.isfinite(dlc) else None
+        out.append(StoredAttractor(label, float(st["att_basin"][k]), float(st["att_basin_se"][k]), dlc, impact,
+                                   float(kv[k]) if kv is not None and np.isfinite(kv[k]) else None, force))
     return out
 
 

@@ -88,6 +88,11 @@ def _message(exc: BaseException) -> str:
     return f"internal error ({type(exc).__name__}: {exc}); the server log has the details"
 
 
+def _number(value, spec: str) -> str:
+    """A table cell's number ("n/a" for a missing one)."""
+    return "n/a" if value is None or not np.isfinite(value) else format(value, spec)
+
+
 def map_palette(ds, name: str, cats: list[str]) -> list[str]:
     """The colours of a categorical map's categories: the figures' palette for I/P labels."""
     if name == "label":
@@ -239,12 +244,16 @@ class StoreView:
                             float(self.ds[self.y_name].sel({self.grid.y: at[self.grid.y]})))])
         if self.census:
             rows = orb.stored_attractors(px)
-            lines = "".join(f"<tr><td>{html.escape(a.label)}</td><td>{100 * a.basin:.0f} ± "
-                            f"{100 * a.basin_se:.0f} %</td><td>{a.kv if a.kv is not None else a.dlc:.3f}"
-                            f"</td><td>{a.impact}</td></tr>" for a in rows)
-            load = "K_v" if any(a.kv is not None for a in rows) else "DLC"
+            kv = any(a.kv is not None for a in rows)        # a --gear census store: K_v and kN
+            force = any(a.force_kn is not None for a in rows)
+            lines = "".join(
+                f"<tr><td>{html.escape(a.label)}</td><td>{100 * a.basin:.0f} ± {100 * a.basin_se:.0f} %</td>"
+                f"<td>{_number(a.kv if kv else a.dlc, '.3f')}</td>"
+                + (f"<td>{_number(a.force_kn, '.3g')}</td>" if force else "")
+                + f"<td>{a.impact}</td></tr>" for a in rows)
+            head = ("<th>K_v</th>" if kv else "<th>DLC</th>") + ("<th>peak force [kN]</th>" if force else "")
             self.attractors.object = (
-                f"<table class='attractors'><tr><th>attractor</th><th>basin</th><th>{load}</th>"
+                f"<table class='attractors'><tr><th>attractor</th><th>basin</th>{head}"
                 f"<th>impact</th></tr>{lines}</table>"
                 f"<div class='msg'>{len(rows)} attractor{'s' * (len(rows) != 1)} in the map's census "
                 f"here</div>")

@@ -10,6 +10,7 @@ section 4):
 | ``kv`` (1) | dynamic factor: that peak over the static mesh force F_m | DLC |
 | ``dte_pp`` (m) | peak-to-peak of the DTE y3 | (x5_max - x5_min) L |
 | ``dte_rms`` (m) | RMS of the DTE about its mean | sqrt(rms^2 - mean^2) L |
+| ``att_kv`` (1) | a census map's K_v of each attractor (dims sweep, y, x, attractor) | att_dlc |
 
 fm is the map's own (its axis when the map has a torque axis, else the
 value it was computed with), so a map whose options override the file's
@@ -30,6 +31,7 @@ VARIABLES = {
     "kv": ("dynamic factor K_v: peak dynamic over static mesh force", "1"),
     "dte_pp": ("peak-to-peak dynamic transmission error y3", "m"),
     "dte_rms": ("RMS of the dynamic transmission error y3 about its mean", "m"),
+    "att_kv": ("dynamic factor K_v of the attractor: its peak dynamic over the static mesh force", "1"),
 }
 #: long_name of each physical coordinate of a map store.
 COORD_NAMES = {"speed_rpm": "pinion speed", "backlash_um": "half backlash along the line of action",
@@ -62,7 +64,11 @@ def gear_map_variables(ds, scales) -> dict:
         variance = np.maximum(ds["rms"] ** 2 - ds["contact_mean"] ** 2, 0.0)
     out = {"mesh_force_max": force, "kv": kv, "dte_pp": (ds["contact_max"] - ds["contact_min"]) * L,
            "dte_rms": np.sqrt(variance) * L}
+    if "att_dlc" in ds:        # a census map: the same force metric per attractor (point --all's DLC)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out["att_kv"] = (ds["att_dlc"] * static) / static if np.all(np.asarray(static) != 0) \
+                else ds["att_dlc"] * np.nan
     for name, value in out.items():
         value.attrs = {"long_name": VARIABLES[name][0], "units": VARIABLES[name][1]}
-        out[name] = value.transpose(*ds["dlc"].dims)
+        out[name] = value.transpose(*ds["att_dlc" if name.startswith("att_") else "dlc"].dims)
     return out
