@@ -287,6 +287,37 @@ def test_a_physical_pixel_says_rpm_and_micrometres_and_its_command_uses_the_gear
     assert out["params"]["b"] == pytest.approx(px.params.b, rel=1e-11)
 
 
+def test_the_orbit_panels_of_a_physical_store_are_in_micrometres_kilonewtons_and_milliseconds(physical_store, small):
+    """The force panel's curve peaks at the kernel's located peak force (DLC fm, in kN), its dashed line
+    is the static force; the time axes are in ms, the displacement in µm. A dimensionless store's force
+    is over fm, so its peak is the DLC."""
+    from geardyn.explore.figures import OrbitFigures
+    from geardyn.explore.store import units
+    ds = load_map(physical_store)
+    u = units(ds)
+    px = orb.pixel(ds, "up", float(ds["b"][1]), float(ds["omega"][1]))
+    o = orb.orbit_at(px)
+    fig = OrbitFigures(u)
+    fig.update(o)
+    static = px.params.fm * u.kn
+    peak, located = max(np.max(np.abs(y)) for y in fig.force.data["ys"]), o.attractor.metrics.dlc * static
+    assert peak == pytest.approx(located, rel=5e-4) and peak <= located * (1 + 1e-12)   # samples: never above
+    assert fig.static.location == pytest.approx(static, rel=1e-15) and fig.static.visible
+    assert fig.f_force.yaxis[0].axis_label == "mesh force [kN]"
+    assert fig.f_force.xaxis[0].axis_label == fig.f_history.xaxis[0].axis_label == "t [ms]"
+    assert fig.f_history.yaxis[0].axis_label == "x5 [µm]"
+    np.testing.assert_allclose(fig.force.data["xs"][0], o.t * u.ms, rtol=1e-15)
+    np.testing.assert_allclose(fig.history.data["ys"][0], o.x[:, 4] * u.um, rtol=1e-15)
+    assert dict(o.rows())["static mesh force"] == f"{static:.4g} kN"
+    plain = orb.orbit_at(orb.pixel(small, "up", 0.1, 1.4))
+    fig = OrbitFigures()
+    fig.update(plain)
+    assert fig.f_force.yaxis[0].axis_label == "mesh force / fm"
+    assert max(np.max(np.abs(y)) for y in fig.force.data["ys"]) == pytest.approx(plain.attractor.metrics.dlc, rel=5e-4)
+    fig.clear()
+    assert not fig.static.visible and fig.force.data["xs"] == []
+
+
 def test_without_its_gear_file_a_physical_pixel_gets_the_full_command(physical_store):
     import dataclasses
     px = orb.pixel(load_map(physical_store), "up", 0.0, 1.0)

@@ -1,22 +1,22 @@
-"""The orbit panel as four Bokeh figures made once per session and updated in place.
+"""The orbit panel as five Bokeh figures made once per session and updated in place.
 
 Changing only the data sources, bands and titles on a click sends a small
 patch to the browser instead of a new set of plots, which keeps the answer
 to a click well within a second. A physical (``--gear``) store's orbits are
-drawn in µm and ms; several coexisting attractors can be drawn at once, each
-in its own colour.
+drawn in µm, kN and ms (displacement, mesh force, time); several coexisting
+attractors can be drawn at once, each in its own colour.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from bokeh.layouts import gridplot
-from bokeh.models import BoxAnnotation, ColumnDataSource, Label, Range1d
+from bokeh.models import BoxAnnotation, ColumnDataSource, Label, Range1d, Span
 from bokeh.plotting import figure
 
 from geardyn import models
 from geardyn.analyses.attractor import PERIODIC
-from geardyn.explore.orbit import SHOWN_PERIODS, PixelOrbit
+from geardyn.explore.orbit import SHOWN_PERIODS, PixelOrbit, mesh_force
 from geardyn.explore.store import Units
 from geardyn.plots.palette import ATTRACTOR_COLOURS
 
@@ -38,10 +38,10 @@ def _bands(fig, dimension: str) -> tuple[BoxAnnotation, BoxAnnotation]:
 
 
 class OrbitFigures:
-    """Time history of x5 with the +-b bands, phase portrait, section points, multipliers."""
+    """Time history of x5 with the +-b bands, mesh force, phase portrait, section points, multipliers."""
 
     def __init__(self, units: Units | None = None, name: str = ""):
-        self.units = units
+        self.units, self.prefix = units, name
         self.length = units.um if units else 1.0        # µm per unit of x5
         self.time = units.ms if units else 1.0          # ms per unit of tau
         x5 = "x5 [µm]" if units else "x5"
@@ -57,6 +57,16 @@ class OrbitFigures:
                                 y_range=Range1d(-1, 1), **_SIZE)
         self.f_history.multi_line("xs", "ys", source=self.history, color="color")
         self.h_bands = _bands(self.f_history, "height")
+
+        self.kn = units.kn if units else None          # kN per unit of force (over k_m L)
+        self.force = ColumnDataSource({"xs": [], "ys": [], "color": []})
+        self.f_force = figure(title=f"{name}mesh force (dashed: static)", x_axis_label="t [ms]" if units else "tau",
+                              y_axis_label="mesh force [kN]" if units else "mesh force / fm",
+                              x_range=self.f_history.x_range, **_SIZE)   # zooms with the time history
+        self.f_force.multi_line("xs", "ys", source=self.force, color="color")
+        self.static = Span(location=0.0, dimension="width", line_dash="dashed", line_color="grey",
+                           visible=False)
+        self.f_force.add_layout(self.static)
 
         self.f_phase = figure(title="phase portrait (dots: section tau = 0)", x_axis_label=x5,
                               y_axis_label=x6, x_range=Range1d(-1, 1), **_SIZE)
@@ -77,14 +87,15 @@ class OrbitFigures:
         self.note = Label(x=0, y=0, text="", text_align="center", text_baseline="middle",
                           text_font_size="11px")
         self.f_mult.add_layout(self.note)
-        self.layout = gridplot([[self.f_history, self.f_phase], [self.f_section, self.f_mult]],
-                               toolbar_location="right")
+        self.layout = gridplot([[self.f_history, self.f_force], [self.f_phase, self.f_section],
+                                [self.f_mult, None]], toolbar_location="right")
 
     def clear(self, note: str = ""):
-        for src in (self.history, self.trajectory, self.section, self.multipliers):
+        for src in (self.history, self.force, self.trajectory, self.section, self.multipliers):
             src.data = {k: [] for k in src.data}
         for band in (*self.h_bands, *self.p_bands):
             band.visible = False
+        self.static.visible = False
         self.note.text = note
 
     def update(self, o: PixelOrbit):
@@ -99,8 +110,12 @@ class OrbitFigures:
             return
         colours = colours or [ATTRACTOR_COLOURS[k % len(ATTRACTOR_COLOURS)] for k in range(len(ok))]
         L, T = self.length, self.time
-        hist, traj, sec, mult = ({"xs": [], "ys": [], "color": []}, {"xs": [], "ys": [], "color": []},
-                                 {"x5": [], "x6": [], "color": []}, {"re": [], "im": [], "color": []})
+        hist, force, traj, sec, mult = ({"xs": [], "ys": [], "color": []}, {"xs": [], "ys": [], "color": []},
+                                        {"xs": [], "ys": [], "color": []}, {"x5": [], "x6": [], "color": []},
+                                        {"re": [], "im": [], "color": []})
+        p = ok[0].pixel.params
+        # kN for a --gear store, else over the load fm (its maximum is the DLC)
+        per_force = self.kn if self.kn is not None else 1.0 / getattr(p, models.of(p).load)
         model = models.of(ok[0].pixel.params)   # the data keys stay x5, x6; the labels are the model's
         c, v, xc = model.contact_component, model.contact_rate, model.contact_name
         bn = model.contact_clearance
@@ -115,6 +130,11 @@ class OrbitFigures:
             hist["xs"].append(o.t * T)
             hist["ys"].append(x5)
             hist["color"].append(colour)
+            f = mesh_force(o.pixel.params, o.t, o.x)
+            if f is not None:
+                force["xs"].append(o.t * T)
+                force["ys"].append(f * per_force)
+                force["color"].append(colour)
             traj["xs"].append(x5)
             traj["ys"].append(x6)
             traj["color"].append(colour)
@@ -127,6 +147,11 @@ class OrbitFigures:
                 mult["im"] += list(mu.imag)
                 mult["color"] += [colour if len(ok) > 1 else "#1f77b4"] * len(mu)
         self.history.data, self.trajectory.data, self.section.data = hist, traj, sec
+        self.force.data = force
+        self.static.location = getattr(p, models.of(p).load) * per_force     # fm: the static mesh force
+        self.static.visible = bool(force["xs"])
+        self.f_force.title.text = self.prefix + ("mesh force (dashed: static)" if force["xs"] else
+                                                 f"mesh force: not drawn for model {model.name}")
         self.multipliers.data = mult
         b = getattr(ok[0].pixel.params, bn) * L
         every = np.concatenate(traj["xs"])
@@ -144,7 +169,7 @@ class OrbitFigures:
         att = ok[0].attractor
         n = att.period if att.kind == PERIODIC else SHOWN_PERIODS
         span = f"{len(ok)} attractors" if len(ok) > 1 else f"{n} period{'s' * (n > 1)}"
-        self.f_history.title.text = f"{xc} over {span} (bands: |{xc}| < {bn}, {xc} < -{bn})"
+        self.f_history.title.text = f"{self.prefix}{xc} over {span} (bands: |{xc}| < {bn}, {xc} < -{bn})"
         self.f_section.title.text = f"Poincare section ({len(sec['x5'])} points)"
         self.dots.glyph.size = 3 if len(sec["x5"]) > 50 else 7
         with_mu = [o.attractor for o in ok if o.attractor.floquet is not None]

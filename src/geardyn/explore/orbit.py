@@ -67,6 +67,19 @@ class Pixel:
         return None if x is None or not np.all(np.isfinite(x)) else np.asarray(x, float)
 
 
+def mesh_force(params, t: np.ndarray, x: np.ndarray) -> np.ndarray | None:
+    """The contact force k(tau) f(x_c, b) of the model along samples (t, x) (dimensionless: over the
+    mesh stiffness times the length scale, so that max |force| / load is the DLC), or None for a
+    model whose stiffness is not k = 1 + sum_j alpha_j cos(j Omega tau + phi_j) (a train)."""
+    if not (hasattr(params, "alpha") and hasattr(params, "phi")):
+        return None
+    from geardyn.analyses.runup import dead_zone, stiffness
+
+    model = models.of(params)
+    k = stiffness(params, params.omega * np.asarray(t, float))
+    return k * dead_zone(np.asarray(x)[:, model.contact_component], float(getattr(params, model.contact_clearance)))
+
+
 def store_model(ds) -> models.Model:
     """The model of a map store (its ``model`` attribute; stores from before it: gear6)."""
     return models.get(ds.attrs.get("model", "gear6"))
@@ -133,8 +146,9 @@ class PixelOrbit:
                  ("DLC", f"{m.dlc:.6f}"), ("RMS", f"{m.rms:.6f}")]
         u = self.pixel.units
         if u is not None:      # the physical values of a --gear store
-            rows += [("max mesh force", f"{m.dlc * self.pixel.params.fm * u.kn:.4g} kN"),
-                     ("RMS of the DTE", f"{m.rms * u.um:.4g} µm")]
+            static = self.pixel.params.fm * u.kn
+            rows += [("max mesh force", f"{m.dlc * static:.4g} kN"), ("static mesh force", f"{static:.4g} kN"),
+                     ("K_v", f"{m.dlc:.4f}"), ("RMS of the DTE", f"{m.rms * u.um:.4g} µm")]
         if att.floquet is not None:
             rows += [(f"multiplier {k + 1}", _complex(z)) for k, z in enumerate(att.floquet.multipliers)]
             rows.append(("max |multiplier|", f"{att.floquet.max_modulus:.6f}"))
