@@ -87,8 +87,10 @@ class OrbitFigures:
         self.note = Label(x=0, y=0, text="", text_align="center", text_baseline="middle",
                           text_font_size="11px")
         self.f_mult.add_layout(self.note)
-        self.layout = gridplot([[self.f_history, self.f_force], [self.f_phase, self.f_section],
-                                [self.f_mult, None]], toolbar_location="right")
+        # the multipliers stand apart (the page puts them under the orbit's table)
+        self.layout = gridplot([[self.f_history, self.f_force], [self.f_phase, self.f_section]],
+                               toolbar_location="right")
+        self.mult_layout = gridplot([[self.f_mult]], toolbar_location="right")
 
     def clear(self, note: str = ""):
         for src in (self.history, self.force, self.trajectory, self.section, self.multipliers):
@@ -170,7 +172,7 @@ class OrbitFigures:
         n = att.period if att.kind == PERIODIC else SHOWN_PERIODS
         span = f"{len(ok)} attractors" if len(ok) > 1 else f"{n} period{'s' * (n > 1)}"
         self.f_history.title.text = f"{self.prefix}{xc} over {span} (bands: |{xc}| < {bn}, {xc} < -{bn})"
-        self.f_section.title.text = f"Poincare section ({len(sec['x5'])} points)"
+        self.f_section.title.text = f"Poincare section ({len(sec['x5'])} point{'s' * (len(sec['x5']) != 1)})"
         self.dots.glyph.size = 3 if len(sec["x5"]) > 50 else 7
         with_mu = [o.attractor for o in ok if o.attractor.floquet is not None]
         r = max([1.15] + [1.1 * a.floquet.max_modulus for a in with_mu])

@@ -82,6 +82,11 @@ def _say(pane, text: str):
     pane.object = f"<div class='msg'>{text}</div>"
 
 
+def _seconds(seconds: float) -> str:
+    """A duration as the status line says it: "4 ms", "1.62 s"."""
+    return f"{1000 * seconds:.0f} ms" if seconds < 0.1 else f"{seconds:.2f} s"
+
+
 def _message(exc: BaseException) -> str:
     if isinstance(exc, GeardynError):
         return str(exc)
@@ -122,11 +127,16 @@ class StoreView:
                                        visible=self.census, stylesheets=WRAP)
         self.pick = pn.widgets.Select(label="Attractor drawn", options=[], width=300, visible=False)
         self.table = pn.pane.HTML("", css_classes=["orbit-table"], width=330)
-        self.figures = OrbitFigures(self.units, f"{name}: " if index else "")
+        self.figures = OrbitFigures(self.units)        # the panel is headed by the store when there are several
         self.command = pn.widgets.TextAreaInput(label=f"The same orbit from the command line ({name})",
                                                 value="", rows=1, auto_grow=True, max_rows=8,
                                                 width=1100, css_classes=["orbit-command"],
                                                 stylesheets=COMMAND_CSS)
+        self.download = pn.widgets.FileDownload(callback=self._csv, filename="orbit.csv",
+                                                label="Download orbit CSV", disabled=True,
+                                                color="primary", width=CONTROLS_WIDTH - 20)
+        self.diagram_pane = pn.pane.HoloViews(sizing_mode="fixed")   # the line diagram of this store
+        self.named = False          # several stores on the page: names in labels and file names
         self.pick.param.watch(self._draw_pick, "value")
 
     # -- the map --------------------------------------------------------------
@@ -206,14 +216,18 @@ class StoreView:
                 color=colour, line_dash=dash, line_width=1.5))
         return out
 
+    def _along(self, dim: str, name: str, v):
+        """Values of grid dimension ``dim`` in the page's coordinate ``name`` (linear along the axis)."""
+        if name == dim:
+            return np.asarray(v)
+        a, c = self.ds[dim].values, self.ds[name].values
+        if len(a) > 1:
+            return c[0] + (np.asarray(v) - a[0]) * (c[-1] - c[0]) / (a[-1] - a[0])
+        return np.asarray(v) * (c[0] / a[0]) if a[0] != 0 else np.asarray(v)   # one value: c = f a
+
     def _to_axes(self, x, y):
         """Grid values (e.g. Omega, b) to the page's axes (rpm, µm for a --gear store)."""
-        def along(dim, name, v):
-            if name == dim:
-                return np.asarray(v)
-            a, c = self.ds[dim].values, self.ds[name].values
-            return c[0] + (np.asarray(v) - a[0]) * (c[-1] - c[0]) / (a[-1] - a[0]) if len(a) > 1 else v
-        return along(self.grid.x, self.x_name, x), along(self.grid.y, self.y_name, y)
+        return self._along(self.grid.x, self.x_name, x), self._along(self.grid.y, self.y_name, y)
 
     def overlay(self, variable: str, sweep: str, on_tap):
         img = self.map_element(variable, sweep)
@@ -279,7 +293,9 @@ class StoreView:
                 entries[ALL_ATTRACTORS] = -1
             self.pick.options = entries
             self.pick.visible = bool(entries)
-            first = next(iter(entries.values()), 0)
+            swept = str(px.stored.get("label", ""))      # the attractor the map's pixel shows, if found
+            first = next((k for k, o in enumerate(result) if o.ok and o.attractor.label == swept),
+                         next(iter(entries.values()), 0))
             if self.pick.value == first:
                 self._draw_pick()
             else:
@@ -293,11 +309,19 @@ class StoreView:
             found = (f"; {len(self.orbits)} attractor{'s' * (len(self.orbits) != 1)} found again"
                      if self.census else "")
             _say(self.status, f"<b>{html.escape(shown.attractor.label)}</b> at {where} "
-                              f"(computed in {seconds:.2f} s{found}){note}")
+                              f"(computed in {_seconds(seconds)}{found}){note}")
         else:
             msg = shown.message if shown is not None else "no orbit"
             _say(self.status, f"<span style='color:#b00'><b>no orbit at {where}:</b> "
                               f"{html.escape(msg)}</span>")
+        stem = safe_name(self.name.rsplit("/", 1)[-1].removesuffix(".zarr")) + "_" if self.named else ""
+        self.download.filename = f"orbit_{stem}" + "_".join(f"{k}{v:.6g}" for k, v in px.where.items()) + ".csv"
+        self.download.disabled = not (shown is not None and shown.ok)
+
+    def _csv(self):
+        from io import StringIO
+        o = self.orbit
+        return StringIO(o.csv() if o is not None and o.ok else "")
 
     def _draw_pick(self, *_):
         if not self.orbits:
@@ -330,11 +354,55 @@ class StoreView:
                        f"<td class='v-{safe_name(k)}'>{html.escape(v)}</td></tr>" for k, v in o.rows())
         self.table.object = f"<table class='orbit'>{rows}</table>"
 
-    def panel(self, named: bool = False):
-        """The orbit panel (status, attractors, table, figures); ``named``: headed by the store."""
-        head = [pn.pane.HTML(f"<b>{html.escape(self.name)}</b>")] if named else []
-        left = pn.Column(*head, self.status, self.attractors, self.pick, self.table)
-        return pn.Row(left, pn.pane.Bokeh(self.figures.layout))
+    def panel(self):
+        """The orbit panel: status, attractors, table and multipliers beside the orbit's figures, its
+        command under them; headed by the store's name when the page has several."""
+        head = [pn.pane.HTML(f"<h3 style='margin:8px 0 0 0'>{html.escape(self.name)}</h3>")] if self.named else []
+        left = pn.Column(self.status, self.attractors, self.pick, self.table, pn.pane.Bokeh(self.figures.mult_layout))
+        return pn.Column(*head, pn.Row(left, pn.pane.Bokeh(self.figures.layout)), self.command)
+
+    # -- the diagram along the line ------------------------------------------
+    def diagram_plot(self, d, px: orb.Pixel):
+        """Section points of the branches (stable opaque, unstable faint), bifurcations, the pixel;
+        in the map's axes (rpm, and µm of the contact coordinate, for a --gear store)."""
+        model = models.of(d.params)
+        c, xc = model.contact_component, model.contact_name
+        um = self.units.um if self.units is not None else 1.0
+        if d.parameter == self.grid.x:
+            along, x_title = (lambda v: self._along(self.grid.x, self.x_name, v)), self.x_title
+        else:
+            along, x_title = np.asarray, d.parameter
+        y_title = f"section {xc}" + (" [µm]" if self.units is not None else "")
+        kdim, vdim = hv.Dimension("parameter", label=x_title), hv.Dimension("section", label=y_title)
+        layers = []
+        for sw in d.sweeps:
+            v = np.repeat(along(sw.values), sw.section_contact.shape[1])
+            layers.append(hv.Scatter((v, sw.section_contact.ravel() * um), kdim, vdim,
+                                     label="brute force").opts(color="#bbbbbb", size=2))
+        for br in d.branches:
+            lam, sec, stable = along(br.column("values")), br.column("section_contact") * um, br.column("stable")
+            colour = _PERIOD_COLOURS.get(br.period, "#7f7f7f")
+            for keep, alpha, label in ((stable, 1.0, f"P{br.period}"), (~stable, 0.25, None)):
+                if keep.any():
+                    pts = (np.repeat(lam[keep], sec.shape[1]), sec[keep].ravel())
+                    el = hv.Scatter(pts, kdim, vdim, label=label or "")
+                    layers.append(el.opts(color=colour, alpha=alpha, size=3))
+        if d.bifurcations:
+            bif = hv.Scatter([(float(along(bf.value)), float(bf.state[c]) * um, bf.type) for bf in d.bifurcations],
+                             kdim, [vdim, "type"], label="bifurcations")
+            layers.append(bif.opts(marker="triangle", size=9, color="black", tools=["hover"]))
+        layers.append(hv.VLine(float(along(px.params.as_dict()[d.parameter]))).opts(color="red", line_dash="dashed"))
+        name = f"{self.name}: " if self.named else ""
+        return hv.Overlay(layers).opts(width=560, height=430, legend_position="right", show_legend=True,
+                                       title=f"{name}diagram along the line, {self.line_words(px)}")
+
+    def line_words(self, px: orb.Pixel) -> str:
+        """The fixed value of the line through ``px``: "b = 0.1", or "half backlash = 8.75 µm"."""
+        g = self.grid
+        if self.y_name != g.y and self.y_name in px.stored:
+            words, _, unit = self.y_title.partition(" [")
+            return f"{words} = {px.stored[self.y_name]:.6g} {unit.rstrip(']')}"
+        return f"{g.y} = {px.where[g.y]:.6g}"
 
 
 class Explorer:
@@ -345,6 +413,9 @@ class Explorer:
         for k, (other, other_name) in enumerate(others):
             side_by_side(ds, other, (name, other_name))
             self.views.append(StoreView(other, other_name, k + 1))
+        for view in self.views if len(self.views) > 1 else ():
+            view.named = True
+            view.download.label = f"Download orbit CSV ({view.name})"
         first = self.views[0]
         self.ds, self.name, self.grid = ds, name, first.grid
         self.variables = list(dict.fromkeys(v for view in self.views for v in view.variables))
@@ -362,9 +433,6 @@ class Explorer:
         self.sweep = pn.widgets.Select(label="Sweep", options=sweeps, value=sweeps[0],
                                        visible=len(sweeps) > 1, width=CONTROLS_WIDTH - 20)
         self.map_pane = pn.pane.HoloViews(sizing_mode="fixed")
-        self.download = pn.widgets.FileDownload(callback=self._csv, filename="orbit.csv",
-                                                label="Download orbit CSV", disabled=True,
-                                                color="primary", width=200)
         self.diagram_button = pn.widgets.Button(label="Diagram along this line", disabled=True,
                                                 color="primary", width=200)
         self.with_brute = pn.widgets.Checkbox(label=f"with a brute-force sweep ({BRUTE_POINTS} points)")
@@ -372,7 +440,6 @@ class Explorer:
                                                css_classes=["diagram-progress"])
         self.diagram_status = pn.pane.HTML("", css_classes=["diagram-status"], width=CONTROLS_WIDTH - 20,
                                            stylesheets=WRAP)
-        self.diagram_pane = pn.pane.HoloViews(sizing_mode="fixed")
         self.diagram_button.on_click(self._start_diagram)
         self.variable.param.watch(self._redraw_map, "value")
         self.sweep.param.watch(self._redraw_map, "value")
@@ -422,34 +489,25 @@ class Explorer:
                 if click != self._clicks:          # the user has clicked elsewhere since
                     return
                 view.show(result, px, time.perf_counter() - started)
-                if view.index == 0:
-                    o = view.orbit
-                    self.download.filename = "orbit_" + "_".join(
-                        f"{k}{v:.6g}" for k, v in px.where.items()) + ".csv"
-                    self.download.disabled = not (o is not None and o.ok)
-                    self.diagram_button.disabled = self._diagram_running
+                self.diagram_button.disabled = self._diagram_running
             _background(self._orbit_pool, doc, lambda view=view, px=px: view.work(px), done)
 
     def _show_orbit(self, o: orb.PixelOrbit, seconds: float):
         """Show ``o`` in the first store's panel (as a click does)."""
         self.views[0].show([o], o.pixel, seconds)
 
-    def _csv(self):
-        from io import StringIO
-        o = self.orbit
-        return StringIO(o.csv() if o is not None and o.ok else "")
-
     # -- the diagram along the line -----------------------------------------
     def _start_diagram(self, *_):
-        px = self.pixel
-        if px is None:
+        """The diagram along the clicked line of every store (one after the other, one progress bar)."""
+        work = [(view, view.pixel) for view in self.views if view.pixel is not None]
+        if not work:
             return
         doc = pn.state.curdoc
         brute = BRUTE_POINTS if self.with_brute.value else 0
         self.diagram_button.disabled = self._diagram_running = True
         self.progress.value, self.progress.visible = 0, True
-        y = self.grid.y
-        _say(self.diagram_status, f"computing the diagram along {y} = {px.where[y]:.6g} ...")
+        lines = ", ".join(view.line_words(px) for view, px in work)
+        _say(self.diagram_status, f"computing the diagram along {html.escape(lines)} ...")
         started = time.perf_counter()
 
         def report(text, fraction):   # worker thread: throttle, then hand over to the page
@@ -459,52 +517,43 @@ class Explorer:
             self._last_progress = now
             doc.add_next_tick_callback(lambda: self._show_progress(text, fraction))
 
+        def compute():
+            out = []
+            for k, (view, px) in enumerate(work):
+                name = f"{view.name}: " if view.named else ""
+
+                def step(text, fraction, k=k, name=name):
+                    report(name + text, (k + fraction) / len(work))
+                try:         # one store's failure is its own
+                    out.append(orb.line_diagram(view.ds, px, brute=brute, progress=step))
+                except Exception as exc:  # noqa: BLE001 - shown as that store's message
+                    if not isinstance(exc, GeardynError):
+                        log.error("the line diagram failed:\n%s", traceback.format_exc())
+                    out.append(exc)
+            return out
+
         def done(result):
             self.progress.visible = self._diagram_running = False
             self.diagram_button.disabled = self.pixel is None
             if isinstance(result, BaseException):
-                _say(self.diagram_status, f"<span style='color:#b00'>no diagram: "
-                                          f"{html.escape(_message(result))}</span>")
-                return
-            self.diagram_pane.object = self.diagram_plot(result, px)
-            nbif = len(result.bifurcations)
-            _say(self.diagram_status, f"diagram along {y} = {px.where[y]:.6g}: "
-                                      f"{len(result.branches)} branches, {nbif} bifurcations "
-                                      f"({time.perf_counter() - started:.1f} s)")
+                result = [result] * len(work)
+            said = []
+            for (view, px), d in zip(work, result):
+                name = f"{html.escape(view.name)}: " if view.named else ""
+                if isinstance(d, BaseException):
+                    said.append(f"<span style='color:#b00'>{name}no diagram: {html.escape(_message(d))}</span>")
+                    continue
+                view.diagram_pane.object = view.diagram_plot(d, px)
+                said.append(f"{name}diagram along {html.escape(view.line_words(px))}: {len(d.branches)} "
+                            f"branches, {len(d.bifurcations)} bifurcations")
+            _say(self.diagram_status, "<br>".join(said) + f" ({time.perf_counter() - started:.1f} s)")
 
-        _background(self._diagram_pool, doc,
-                    lambda: orb.line_diagram(self.ds, px, brute=brute, progress=report), done)
+        _background(self._diagram_pool, doc, compute, done)
 
     def _show_progress(self, text, fraction):
         if self.progress.visible:
             self.progress.value = int(100 * fraction)
             _say(self.diagram_status, html.escape(text))
-
-    def diagram_plot(self, d, px: orb.Pixel):
-        """Section x5 of the branches (stable opaque, unstable faint), bifurcations, the pixel."""
-        layers = []
-        for sw in d.sweeps:
-            v = np.repeat(sw.values, sw.section_contact.shape[1])
-            layers.append(hv.Scatter((v, sw.section_contact.ravel()), d.parameter, "section x5",
-                                     label="brute force").opts(color="#bbbbbb", size=2))
-        for br in d.branches:
-            lam, sec, stable = br.column("values"), br.column("section_contact"), br.column("stable")
-            colour = _PERIOD_COLOURS.get(br.period, "#7f7f7f")
-            for keep, alpha, label in ((stable, 1.0, f"P{br.period}"), (~stable, 0.25, None)):
-                if keep.any():
-                    pts = (np.repeat(lam[keep], sec.shape[1]), sec[keep].ravel())
-                    el = hv.Scatter(pts, d.parameter, "section x5", label=label or "")
-                    layers.append(el.opts(color=colour, alpha=alpha, size=3))
-        if d.bifurcations:
-            c = models.of(d.params).contact_component
-            bif = hv.Scatter([(bf.value, float(bf.state[c]), bf.type) for bf in d.bifurcations],
-                             d.parameter, ["section x5", "type"], label="bifurcations")
-            layers.append(bif.opts(marker="triangle", size=9, color="black", tools=["hover"]))
-        where = px.params.as_dict()[d.parameter]
-        layers.append(hv.VLine(where).opts(color="red", line_dash="dashed"))
-        return hv.Overlay(layers).opts(
-            width=560, height=430, legend_position="right", show_legend=True,
-            title=f"diagram along the line, {self.grid.y} = {px.where[self.grid.y]:.6g}")
 
     def close(self, *_):
         """Stop the worker threads (the session has ended)."""
@@ -517,10 +566,12 @@ class Explorer:
             pn.state.on_session_destroyed(self.close)
         controls = pn.Column(self.variable, self.sweep, pn.layout.Divider(),
                              self.diagram_button, self.with_brute, self.progress,
-                             self.diagram_status, self.download, width=CONTROLS_WIDTH)
+                             self.diagram_status, *[view.download for view in self.views],
+                             width=CONTROLS_WIDTH)
         names = " and ".join(html.escape(v.name) for v in self.views)
+        one = len(self.views) == 1       # one store: its diagram beside the map; several: a row below
         return pn.Column(
             pn.pane.HTML(f"<h2 style='margin:4px 0'>geardyn explore: {names}</h2>"),
-            pn.Row(controls, self.map_pane, self.diagram_pane),
-            *[view.panel(named=len(self.views) > 1) for view in self.views],
-            *[view.command for view in self.views])
+            pn.Row(controls, self.map_pane, *([self.views[0].diagram_pane] if one else [])),
+            *([] if one else [pn.Row(pn.Spacer(width=CONTROLS_WIDTH), *[v.diagram_pane for v in self.views])]),
+            *[view.panel() for view in self.views])
