@@ -66,6 +66,12 @@ _BANDS_VISIBLE = """() => { const out = [];
     if (m.type === 'BoxAnnotation' && m.fill_color === '#f2a7a7') out.push(m.visible); } }
   return out; }"""
 _COLORBAR_IS = _js("return bar !== null && bar.title === arg;")
+# every axis label and every title of the page's Bokeh models (the orbit panels, the diagrams)
+_TEXTS = """(what) => { const out = [];
+  for (const doc of Bokeh.documents) { for (const m of doc._all_models.values()) {
+    if (what === 'axes' && typeof m.axis_label === 'string') out.push(m.axis_label);
+    if (what === 'titles' && m.type === 'Title') out.push(m.text); } }
+  return out; }"""
 
 
 def _chromium() -> str | None:
@@ -317,6 +323,7 @@ def test_a_click_shows_the_orbit_for_every_model(browser, tmp_path, name):
         page.wait_text(".orbit-status .msg", label, timeout=60_000)
         pg = page.page
         assert pg.locator(".orbit-table td.v-label").inner_text() == label
+        assert "mesh force / fm" in pg.evaluate(_TEXTS, "axes")       # the force panel, in the model's load
         command = _eventually(lambda: pg.locator("textarea").input_value(), "--omega=")
         assert command.startswith("geardyn point") and (f"--model={name}" in command) == (name != "gear6")
         with pg.expect_download(timeout=20_000) as info:
@@ -392,14 +399,22 @@ def physical_store(tmp_path_factory):
     store = tmp_path_factory.mktemp("phys") / "pair.zarr"
     pair = Path(__file__).parents[1] / "examples" / "pair.toml"
     assert main(["map", "--gear", str(pair), "--speed-rpm", "3000:4500:4", "--backlash", "0:17.5um:3",
-                 "--out", str(store), "--workers", "1", "--no-plot"]) == 0
+                 "--census", "4", "--out", str(store), "--workers", "1", "--no-plot"]) == 0
     return store
 
 
-def test_a_physical_store_is_shown_in_rpm_and_micrometres(browser, physical_store, tmp_path):
+def test_a_physical_store_is_shown_in_rpm_micrometres_kilonewtons_and_milliseconds(browser, physical_store,
+                                                                                  tmp_path, capsys):
+    import json
+    import shlex
+
     import xarray as xr
 
+    from geardyn.cli import main
+
     ds = xr.open_zarr(physical_store, consolidated=False).load()
+    at = ds.sel(sweep="up").swap_dims(omega="speed_rpm").sel(speed_rpm=3500, method="nearest").isel(b=1)
+    kv = float(at["att_kv"].isel(attractor=0))
     proc, url = _serve(physical_store)
     try:
         page = _Page(browser, url)
@@ -409,16 +424,35 @@ def test_a_physical_store_is_shown_in_rpm_and_micrometres(browser, physical_stor
         page.click(3500.0, 8.75)
         status = page.wait_text(".orbit-status .msg", "computed in", timeout=30_000)
         assert "3500 rpm" in status and "8.75 µm" in status
+        label = status.split()[0]
         table = p.locator(".orbit-table table").first.inner_text()
         assert "kN" in table and "µm" in table
+        # the census's attractors with their K_v (att_kv) and peak force in kN
+        attractors = p.locator(".attractor-table table").first.inner_text()
+        assert "K_v" in attractors and "kN" in attractors and f"{kv:.3f}" in attractors, attractors
+        # the orbit panels: displacement in µm, force in kN, time in ms
+        axes = p.evaluate(_TEXTS, "axes")
+        assert {"x5 [µm]", "mesh force [kN]", "t [ms]"} <= set(axes), axes
+        # the command: --gear FILE --speed-rpm N --backlash X, and it gives the clicked point's label
         command = _eventually(lambda: p.locator("textarea").input_value(), "--gear")
-        assert "--speed-rpm=3500 " in command and "--z13" not in command, command
+        pair = str(Path(__file__).parents[1] / "examples" / "pair.toml")
+        assert command.startswith(f"geardyn point --gear {pair} --speed-rpm 3500 --backlash 8.75um --period="), command
+        capsys.readouterr()
+        assert main(shlex.split(command)[1:] + ["--json"]) == 0
+        assert json.loads(capsys.readouterr().out)["label"] == label
+        # the line's diagram in rpm and µm
+        p.get_by_role("button", name="Diagram along this line").click()
+        page.wait_text(".diagram-status .msg", "branches", timeout=60_000)
+        assert "half backlash = 8.75 µm" in page.wait_text(".diagram-status .msg", "branches")
+        axes = p.evaluate(_TEXTS, "axes")
+        assert axes.count("pinion speed [rpm]") == 2 and "section x5 [µm]" in axes, axes
         p.wait_for_timeout(1000)
         p.screenshot(path=str(tmp_path / "physical.png"), full_page=True)
         assert page.errors == [] and page.offline == []
         assert float(ds["speed_rpm"].max()) == 4500
     finally:
-        _stop(proc)
+        log = _stop(proc)
+    assert "Traceback" not in log, log
 
 
 def test_two_stores_side_by_side_and_a_click_updates_both(browser, small_store, tmp_path):
@@ -444,6 +478,18 @@ def test_two_stores_side_by_side_and_a_click_updates_both(browser, small_store, 
             assert "2/2" in msg.inner_text()
         commands = [t.input_value() for t in p.locator("textarea").all()]
         assert len(commands) == 2 and all("--omega=1.4 " in c for c in commands)
+        # a CSV of each store's orbit, each with its own command
+        for name, command in zip((small_store.name, store.name), commands):
+            with p.expect_download(timeout=20_000) as info:
+                p.get_by_role("button", name=f"Download orbit CSV ({name})").click()
+            assert Path(info.value.path()).read_text().splitlines()[0] == "# " + command
+            assert info.value.suggested_filename.startswith(f"orbit_{name.removesuffix('.zarr')}_")
+        # the diagram along the line in each store
+        p.get_by_role("button", name="Diagram along this line").click()
+        text = page.wait_text(".diagram-status .msg", "branches", timeout=90_000)
+        assert all(f"{name}: diagram along b = 0.1" in text for name in (small_store.name, store.name)), text
+        titles = p.evaluate(_TEXTS, "titles")
+        assert sum("diagram along the line" in t for t in titles) == 2, titles
         p.screenshot(path=str(tmp_path / "two.png"), full_page=True)
         assert page.errors == [] and page.offline == []
     finally:
