@@ -153,7 +153,7 @@ class OrbitFigures:
         self.static.location = getattr(p, models.of(p).load) * per_force     # fm: the static mesh force
         self.static.visible = bool(force["xs"])
         self.f_force.title.text = self.prefix + ("mesh force (dashed: static)" if force["xs"] else
-                                                 f"mesh force: not drawn for model {model.name}")
+                                                 "mesh force: not drawn for this model")
         self.multipliers.data = mult
         b = getattr(ok[0].pixel.params, bn) * L
         every = np.concatenate(traj["xs"])

@@ -54,7 +54,8 @@ COMMAND_CHARS = 120
 CONTROLS_WIDTH = 340
 #: Stylesheets of the page's panes (each Panel component has its own shadow DOM): messages wrap
 #: inside their column, the command box is monospace and never scrolls.
-WRAP = [".msg, table, td { white-space: normal; overflow-wrap: anywhere; }"]
+WRAP = [".msg, table, td { white-space: normal; overflow-wrap: anywhere; }",
+        "table.attractors th, table.attractors td { padding: 0 0.8em 0 0; text-align: left; }"]
 COMMAND_CSS = ["textarea { font-family: monospace; font-size: 12px; overflow-y: hidden; }"]
 
 
