@@ -394,8 +394,12 @@ class StoreView:
             layers.append(bif.opts(marker="triangle", size=9, color="black", tools=["hover"]))
         layers.append(hv.VLine(float(along(px.params.as_dict()[d.parameter]))).opts(color="red", line_dash="dashed"))
         name = f"{self.name}: " if self.named else ""
+        # the map's extent: Panel links the diagram's x axis to the map's, which would widen the map
+        x = self.ds[self.x_name].values
+        half = (x[-1] - x[0]) / (2 * (len(x) - 1)) if len(x) > 1 else 0.5 * abs(x[0]) or 0.5
+        extent = {"xlim": (float(x[0] - half), float(x[-1] + half))} if d.parameter == self.grid.x else {}
         return hv.Overlay(layers).opts(width=560, height=430, legend_position="right", show_legend=True,
-                                       title=f"{name}diagram along the line, {self.line_words(px)}")
+                                       title=f"{name}diagram along the line, {self.line_words(px)}", **extent)
 
     def line_words(self, px: orb.Pixel) -> str:
         """The fixed value of the line through ``px``: "b = 0.1", or "half backlash = 8.75 µm"."""
