@@ -277,13 +277,45 @@ def test_a_physical_pixel_says_rpm_and_micrometres_and_its_command_uses_the_gear
     assert force == pytest.approx(o.attractor.metrics.dlc * px.params.fm * u.kn, rel=1e-3)
     cmd = o.command()
     words = shlex.split(cmd)
-    assert words[:4] == ["geardyn", "point", "--gear", PAIR] and "--speed-rpm=3000" in words
-    assert not any(w.startswith(("--z13", "--k11", "--omega")) for w in words), cmd
+    # exactly --gear FILE --speed-rpm N --backlash X (in the units of the axes), then the orbit
+    assert words[:8] == ["geardyn", "point", "--gear", PAIR, "--speed-rpm", "3000", "--backlash", "17.5um"], cmd
+    assert words[8].startswith("--period=") and words[9].startswith("--guess=") and len(words) == 10, cmd
     assert main(words[1:] + ["--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["label"] == o.attractor.label
     assert out["params"]["omega"] == pytest.approx(px.params.omega, rel=1e-12)
     assert out["params"]["b"] == pytest.approx(px.params.b, rel=1e-11)
+
+
+def test_the_orbit_panels_of_a_physical_store_are_in_micrometres_kilonewtons_and_milliseconds(physical_store, small):
+    """The force panel's curve peaks at the kernel's located peak force (DLC fm, in kN), its dashed line
+    is the static force; the time axes are in ms, the displacement in µm. A dimensionless store's force
+    is over fm, so its peak is the DLC."""
+    from geardyn.explore.figures import OrbitFigures
+    from geardyn.explore.store import units
+    ds = load_map(physical_store)
+    u = units(ds)
+    px = orb.pixel(ds, "up", float(ds["b"][1]), float(ds["omega"][1]))
+    o = orb.orbit_at(px)
+    fig = OrbitFigures(u)
+    fig.update(o)
+    static = px.params.fm * u.kn
+    peak, located = max(np.max(np.abs(y)) for y in fig.force.data["ys"]), o.attractor.metrics.dlc * static
+    assert peak == pytest.approx(located, rel=5e-4) and peak <= located * (1 + 1e-12)   # samples: never above
+    assert fig.static.location == pytest.approx(static, rel=1e-15) and fig.static.visible
+    assert fig.f_force.yaxis[0].axis_label == "mesh force [kN]"
+    assert fig.f_force.xaxis[0].axis_label == fig.f_history.xaxis[0].axis_label == "t [ms]"
+    assert fig.f_history.yaxis[0].axis_label == "x5 [µm]"
+    np.testing.assert_allclose(fig.force.data["xs"][0], o.t * u.ms, rtol=1e-15)
+    np.testing.assert_allclose(fig.history.data["ys"][0], o.x[:, 4] * u.um, rtol=1e-15)
+    assert dict(o.rows())["static mesh force"] == f"{static:.4g} kN"
+    plain = orb.orbit_at(orb.pixel(small, "up", 0.1, 1.4))
+    fig = OrbitFigures()
+    fig.update(plain)
+    assert fig.f_force.yaxis[0].axis_label == "mesh force / fm"
+    assert max(np.max(np.abs(y)) for y in fig.force.data["ys"]) == pytest.approx(plain.attractor.metrics.dlc, rel=5e-4)
+    fig.clear()
+    assert not fig.static.visible and fig.force.data["xs"] == []
 
 
 def test_without_its_gear_file_a_physical_pixel_gets_the_full_command(physical_store):
@@ -305,6 +337,35 @@ def test_a_census_pixel_lists_what_the_store_keeps():
     kv = dict(px.stored, att_kv=np.array([1.9, 1.2, np.nan]))
     assert orb.stored_attractors(orb.Pixel("up", px.where, px.params, px.options, kv))[1].kv == 1.2
     assert orb.stored_attractors(orb.Pixel("up", px.where, px.params, px.options, {})) == []
+
+
+def test_a_physical_census_store_keeps_kv_per_attractor_as_point_computes_it(tmp_path, capsys):
+    """att_kv of a --gear census map: each attractor's K_v, the one geardyn point --gear gives for
+    that attractor (its command, from the attractor computed again at the pixel)."""
+    store = tmp_path / "census.zarr"
+    assert main(["map", "--gear", PAIR, "--speed-rpm", "3400:3600:2", "--backlash", "8.75um", "--census", "4",
+                 "--out", str(store), "--workers", "1", "--no-plot"]) == 0
+    ds = load_map(store)
+    assert ds["att_kv"].dims == ds["att_dlc"].dims and ds["att_kv"].attrs["units"] == "1"
+    assert "K_v" in ds["att_kv"].attrs["long_name"]
+    # no attractor, no K_v; every attractor, its K_v
+    np.testing.assert_array_equal(np.isfinite(ds["att_kv"].values), ds["att_motion"].values != "")
+    capsys.readouterr()
+    checked = 0
+    for omega in ds["omega"].values:
+        px = orb.pixel(ds, "up", float(ds["b"][0]), float(omega))
+        stored = {a.label: a for a in orb.stored_attractors(px)}
+        assert stored and all(a.kv is not None and a.force_kn is not None for a in stored.values())
+        for o in orb.census_orbits(px):
+            if o.attractor.label not in stored:
+                continue
+            assert main(shlex.split(o.command())[1:] + ["--json"]) == 0
+            phys = json.loads(capsys.readouterr().out)["physical"]
+            a = stored[o.attractor.label]
+            assert a.kv == pytest.approx(phys["kv"], rel=1e-6)
+            assert a.force_kn == pytest.approx(phys["max_mesh_force_n"] / 1e3, rel=1e-6)
+            checked += 1
+    assert checked >= 2
 
 
 def test_the_census_of_a_pixel_finds_its_attractors_again(small):

@@ -16,6 +16,7 @@ from __future__ import annotations
 import dataclasses
 import io
 import json
+import shlex
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,6 +65,19 @@ class Pixel:
     def state(self) -> np.ndarray | None:
         x = self.stored.get("state")
         return None if x is None or not np.all(np.isfinite(x)) else np.asarray(x, float)
+
+
+def mesh_force(params, t: np.ndarray, x: np.ndarray) -> np.ndarray | None:
+    """The contact force k(tau) f(x_c, b) of the model along samples (t, x) (dimensionless: over the
+    mesh stiffness times the length scale, so that max |force| / load is the DLC), or None for a
+    model whose stiffness is not k = 1 + sum_j alpha_j cos(j Omega tau + phi_j) (a train)."""
+    if not (hasattr(params, "alpha") and hasattr(params, "phi")):
+        return None
+    from geardyn.analyses.runup import dead_zone, stiffness
+
+    model = models.of(params)
+    k = stiffness(params, params.omega * np.asarray(t, float))
+    return k * dead_zone(np.asarray(x)[:, model.contact_component], float(getattr(params, model.contact_clearance)))
 
 
 def store_model(ds) -> models.Model:
@@ -133,8 +147,9 @@ class PixelOrbit:
                  ("DLC", f"{m.dlc:.6f}"), ("RMS", f"{m.rms:.6f}")]
         u = self.pixel.units
         if u is not None:      # the physical values of a --gear store
-            rows += [("max mesh force", f"{m.dlc * self.pixel.params.fm * u.kn:.4g} kN"),
-                     ("RMS of the DTE", f"{m.rms * u.um:.4g} µm")]
+            static = self.pixel.params.fm * u.kn
+            rows += [("max mesh force", f"{m.dlc * static:.4g} kN"), ("static mesh force", f"{static:.4g} kN"),
+                     ("K_v", f"{m.dlc:.4f}"), ("RMS of the DTE", f"{m.rms * u.um:.4g} µm")]
         for mm in self.meshes:      # a train: every mesh, as geardyn point tables them
             rows += [(f"{mm.name} impact", str(mm.impact)), (f"{mm.name} DC1", f"{mm.dc1:.6f}"),
                      (f"{mm.name} DC2", f"{mm.dc2:.6f}"), (f"{mm.name} K_v", f"{mm.kv:.6f}"),
@@ -170,8 +185,8 @@ def point_command(px: Pixel, att: Attractor | None) -> str:
     """``geardyn point`` that computes this orbit, its numbers as a reader types them.
 
     A --gear store whose gear file still describes the map's pair gets
-    ``geardyn point --gear FILE --speed-rpm N --b X`` (plus any parameter the
-    map set apart from the file); otherwise every parameter that differs from
+    ``geardyn point --gear FILE --speed-rpm N --backlash Xum`` (plus any parameter
+    the map set apart from the file); otherwise every parameter that differs from
     the defaults. A periodic orbit gets ``--period N --guess=...`` (Newton from
     the section point finds the same orbit); other motion starts from its
     stored state.
@@ -201,8 +216,8 @@ def _parameter_words(px: Pixel) -> list[str]:
 
 
 def _gear_words(px: Pixel) -> list[str] | None:
-    """--gear FILE --speed-rpm N --b X (and what differs from the file), or None when the store's
-    gear file is gone or no longer the map's pair."""
+    """--gear FILE --speed-rpm N --backlash Xum (and what differs from the file), or None when the
+    store's gear file is gone or no longer the map's pair."""
     u = px.units
     if u is None or not u.gear_file or "speed_rpm" not in px.stored:
         return None
@@ -216,11 +231,10 @@ def _gear_words(px: Pixel) -> list[str] | None:
         return None
     speed = float(nice(px.stored["speed_rpm"]))
     base = pair.params(speed).as_dict()
-    words = ["--gear", u.gear_file, f"--speed-rpm={nice(speed)}"]
+    words = ["--gear", shlex.quote(u.gear_file), "--speed-rpm", nice(speed),
+             "--backlash", f"{nice(px.params.b * u.um)}um"]
     for name, value in px.params.as_dict().items():
-        if name == "omega":
-            continue
-        if name == "b" or not np.allclose(value, base[name], rtol=1e-12, atol=0):
+        if name not in ("omega", "b") and not np.allclose(value, base[name], rtol=1e-12, atol=0):
             words.append(f"--{name}={_text(value)}")
     return words
 
@@ -321,11 +335,13 @@ class StoredAttractor:
     basin_se: float         # its binomial standard error
     dlc: float
     impact: int
-    kv: float | None = None     # the dynamic factor K_v of a --gear census store, when it has one
+    kv: float | None = None     # the dynamic factor K_v of a --gear census store (``att_kv``)
+    force_kn: float | None = None   # its peak mesh force in kN (a --gear store)
 
     def words(self) -> str:
         load = f"K_v {self.kv:.3f}" if self.kv is not None else f"DLC {self.dlc:.3f}"
-        return f"{self.label}: basin {100 * self.basin:.0f} ± {100 * self.basin_se:.0f} %, {load}"
+        force = f" ({self.force_kn:.3g} kN)" if self.force_kn is not None else ""
+        return f"{self.label}: basin {100 * self.basin:.0f} ± {100 * self.basin_se:.0f} %, {load}{force}"
 
 
 def stored_attractors(px: Pixel) -> list[StoredAttractor]:
@@ -342,9 +358,10 @@ def stored_attractors(px: Pixel) -> list[StoredAttractor]:
         impact = int(st["att_impact"][k])
         label = f"{impact}/{period if period else ('?' if motion == 'unresolved' else motion)}"
         kv = st.get("att_kv")
-        out.append(StoredAttractor(label, float(st["att_basin"][k]), float(st["att_basin_se"][k]),
-                                   float(st["att_dlc"][k]), impact,
-                                   float(kv[k]) if kv is not None and np.isfinite(kv[k]) else None))
+        dlc = float(st["att_dlc"][k])
+        force = dlc * px.params.fm * px.units.kn if px.units is not None and np.isfinite(dlc) else None
+        out.append(StoredAttractor(label, float(st["att_basin"][k]), float(st["att_basin_se"][k]), dlc, impact,
+                                   float(kv[k]) if kv is not None and np.isfinite(kv[k]) else None, force))
     return out
 
 
