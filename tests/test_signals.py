@@ -7,6 +7,7 @@ import sys
 
 import pytest
 
+from geardyn.parallel import lines
 from geardyn.parallel.lines import SignalGuard, _Stop
 
 
@@ -22,6 +23,24 @@ def test_a_stop_whose_exception_was_dropped_is_raised_again():
         with pytest.raises(_Stop) as stop:
             guard.check()
     assert stop.value.signum == signal.SIGINT
+
+
+def test_a_ctrl_c_lost_before_the_guard_stops_the_run_when_it_begins(monkeypatch):
+    """The command line notes every SIGINT (geardyn.cli.main); one whose KeyboardInterrupt an
+    import's callback dropped must not let a map run to its end."""
+    monkeypatch.setattr(lines, "NOTED", [signal.SIGINT])
+    with pytest.raises(_Stop):
+        with SignalGuard():
+            pass
+    monkeypatch.setattr(lines, "NOTED", [])
+    with SignalGuard():
+        pass
+
+
+def test_the_pool_hands_out_every_result_as_it_finishes():
+    with lines.started(2, None, "fork", 5) as runner:
+        got = dict(runner.as_finished(range(5), pow, lambda k: (k, 2)))
+    assert got == {k: k * k for k in range(5)}
 
 
 def test_a_signal_inside_deferred_waits_for_its_end():

@@ -19,7 +19,7 @@ import threading
 
 from geardyn import __version__
 from geardyn.errors import ConvergenceError, GeardynError
-from geardyn.parallel.lines import Interrupted
+from geardyn.parallel.lines import NOTED, Interrupted
 
 #: Every subcommand in the order ``geardyn --help`` lists them: name -> (the module whose
 #: ``add_parser`` adds it, its one-line help). A command imports only its own module
@@ -88,7 +88,8 @@ def main(argv=None) -> int:
     it) still ends the command as an interrupt, in one line.
     """
     argv = sys.argv[1:] if argv is None else list(argv)
-    interrupts: list = []
+    interrupts = NOTED       # a map's SignalGuard reads it too
+    interrupts.clear()
 
     def note(signum, frame):
         interrupts.append(signum)
@@ -101,6 +102,7 @@ def main(argv=None) -> int:
     try:
         return _run(argv, interrupts)
     finally:
+        interrupts.clear()
         if ours:
             signal.signal(signal.SIGINT, signal.default_int_handler)
 

@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import contextlib
 import os
+import queue
 import signal
 import threading
 import time
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import ProcessPoolExecutor
 
 from geardyn.errors import GeardynError
 from geardyn.parallel.executors import process_pool
@@ -47,6 +48,8 @@ class SignalGuard:
 
     def __enter__(self):
         global _guard
+        if NOTED:      # a Ctrl-C before the guard whose KeyboardInterrupt was lost: stop now
+            raise _Stop(NOTED[-1])
         if threading.current_thread() is threading.main_thread():
             for sig in (signal.SIGINT, signal.SIGTERM):
                 self._previous[sig] = signal.signal(sig, self._handle)
@@ -126,6 +129,10 @@ def connect(scheduler: str):
 
 
 _STOPS = (signal.SIGINT, signal.SIGTERM)
+#: SIGINTs the command line's handler saw before a `SignalGuard` took over (geardyn.cli.main
+#: fills and clears it): its KeyboardInterrupt can be lost in an import's weakref callback,
+#: and a map must not then run to its end.
+NOTED: list = []
 _in_worker = False     # this process is a worker of a local pool (set by worker_init)
 _guard = None          # the SignalGuard active in this process, if any
 
@@ -203,20 +210,33 @@ class Runner:
             return ((futures[f], f.result()) for f in dask_completed(futures))
         if self.pool is None:
             return ((key, fn(*args_of(key))) for key in todo)
-        futures = {self.pool.submit(fn, *args_of(key)): key for key in todo}
-        return _polled(futures)
+        finished = queue.SimpleQueue()
+        futures = {}
+        for key in todo:
+            future = self.pool.submit(fn, *args_of(key))
+            futures[future] = key
+            future.add_done_callback(finished.put)
+        return _polled(futures, finished)
 
 
-def _polled(futures):
-    """(key, result) of each future as it finishes; a signal whose exception was lost
-    (`SignalGuard.check`) stops the wait within a fraction of a second."""
-    waiting = set(futures)
-    while waiting:
-        finished, waiting = wait(waiting, timeout=0.25, return_when=FIRST_COMPLETED)
-        if _guard is not None:
-            _guard.check()
-        for f in finished:
-            yield futures[f], f.result()
+def _polled(futures, finished):
+    """(key, result) of each future as it finishes (``finished`` receives each from its
+    done-callback); a signal whose exception was lost (`SignalGuard.check`) stops the wait
+    within a fraction of a second.
+
+    The wait is a C-level queue's, not `concurrent.futures.wait`: a stop raised inside
+    that one while it takes the futures' locks one by one can leave a lock held, and the
+    pool's manager thread then blocks on it for ever (so does the pool's shutdown).
+    """
+    for _ in range(len(futures)):
+        while True:
+            try:
+                future = finished.get(timeout=0.25)
+                break
+            except queue.Empty:
+                if _guard is not None:
+                    _guard.check()
+        yield futures[future], future.result()
 
 
 @contextlib.contextmanager
