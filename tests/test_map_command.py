@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from numcodecs import Zstd
 import xarray as xr
 
 from geardyn.analyses.mapline import Axis
@@ -48,6 +49,8 @@ def test_the_store_zarr_writes_is_the_one_xarray_writes(tmp_path, params, x, y, 
     ds = mapstore.empty_dataset(x, y, sweeps, attrs)
     encoding = {v: {"chunks": (1, 1, x.count) + ds[v].shape[3:]} for v in ds.data_vars if v != "done"}
     encoding["done"] = {"chunks": (1, 1)}
+    for v in ds.variables:      # the store's compressor (Zstd, see create_store), not the default Blosc
+        encoding.setdefault(v, {})["compressors"] = (Zstd(level=3),)
     ds.to_zarr(tmp_path / "xarray.zarr", mode="w", encoding=encoding, consolidated=True, zarr_format=2)
     mapstore.create_store(tmp_path / "zarr.zarr", x, y, sweeps, attrs)
     by_xarray, by_zarr = _files(tmp_path / "xarray.zarr"), _files(tmp_path / "zarr.zarr")
@@ -188,7 +191,7 @@ def test_ctrl_c_at_any_moment_of_the_start_prints_no_traceback(tmp_path, start_m
     one line of geardyn's, no traceback from this process or a worker, no worker left."""
     code = ("import sys; from geardyn.cli.main import main; "
             f"import geardyn.parallel.executors as e; e.start_method = lambda r=None: {start_method!r}; "
-            "sys.exit(main(sys.argv[1:]))")
+            "sys.exit(main())")    # as the geardyn program runs it
     for i, delay in enumerate((0.5, 1.0, 2.0, 3.5, 5.0)):   # after Python's own start
         store = tmp_path / f"m{i}.zarr"
         with (tmp_path / "err").open("w") as err:

@@ -87,7 +87,6 @@ def main(argv=None) -> int:
     that turns it into another error (NumPy's import makes an ImportError of
     it) still ends the command as an interrupt, in one line.
     """
-    argv = sys.argv[1:] if argv is None else list(argv)
     interrupts = NOTED       # a map's SignalGuard reads it too
     interrupts.clear()
 
@@ -99,12 +98,16 @@ def main(argv=None) -> int:
         signal.getsignal(signal.SIGINT) is signal.default_int_handler
     if ours:
         signal.signal(signal.SIGINT, note)
+    program = argv is None     # the geardyn program itself, not a call from Python
+    argv = sys.argv[1:] if program else list(argv)
     try:
         return _run(argv, interrupts)
     finally:
         interrupts.clear()
         if ours:
-            signal.signal(signal.SIGINT, signal.default_int_handler)
+            # The program has answered: a Ctrl-C while the interpreter exits stops nothing,
+            # and would end it by SIGINT with no word instead of with its exit status.
+            signal.signal(signal.SIGINT, signal.SIG_IGN if program else signal.default_int_handler)
 
 
 def _run(argv: list, interrupts: list) -> int:

@@ -325,6 +325,12 @@ def create_store(store: Path, omega, b, sweeps, attrs) -> None:
     """
     import zarr
 
+    from numcodecs import Zstd
+
+    # Zstd, not zarr's default Blosc: numcodecs' Blosc makes a multiprocessing lock (a named
+    # semaphore) in each process that writes, and a worker stopped by SIGTERM leaves it to
+    # the resource tracker's "leaked semaphore" warning at the end of an interrupted map.
+    compressor = Zstd(level=3)
     coords, data = store_variables(omega, b, sweeps, attrs)
     group = zarr.open_group(store, mode="w", zarr_format=2, attributes={   # one write
         k: _plain(v) for k, v in {**attrs, "geardyn_version": __version__}.items()})
@@ -337,7 +343,7 @@ def create_store(store: Path, omega, b, sweeps, attrs) -> None:
             chunks = (1, 1, omega.count) + values.shape[3:]
         floating = values.dtype.kind == "f"
         array = group.create_array(
-            name, shape=values.shape, chunks=chunks,
+            name, shape=values.shape, chunks=chunks, compressors=compressor,
             dtype=str if values.dtype == object else values.dtype,
             fill_value=np.nan if floating else None,   # xarray's fill values: NaN for floats
             attributes={**{k: _plain(v) for k, v in var_attrs.items()}, "_ARRAY_DIMENSIONS": list(dims)})
