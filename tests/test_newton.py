@@ -61,3 +61,70 @@ def test_contraction_gives_up_early():
     assert out.status is Status.FAILED and "not converging" in out.message and out.steps == 2
     assert newton(_circle_and_line, [2.0, 0.5], NewtonSettings(tol=1e-12, max_steps=20,
                                                                contraction=0.5)).success
+
+
+# --- shooting: the kernel's Newton against this solver -------------------------------------
+
+def _shoot_by_the_solver(params, guess, n, options):
+    """`shoot` as it was before the kernel ran the iteration: `newton` over flows from Python."""
+    from geardyn.numerics.floquet import floquet
+    from geardyn.numerics.integrate import flow
+    from geardyn.numerics.shooting import _settings
+
+    def evaluate(x):
+        fl = flow(params, x, n, monodromy=True)
+        return Linearization(fl.end - x, fl.monodromy - np.eye(x.size), fl) if fl.success else None
+
+    out = newton(evaluate, guess, _settings(options))
+    if out.last is None:
+        return out.status, out.x, np.inf, 0, None, None, None
+    fl = out.last.data
+    return (out.status, out.x, out.residual, out.steps, fl.monodromy, floquet(fl.monodromy).multipliers,
+            fl.strobe if out.status is Status.OK else None)
+
+
+def _cases():
+    from geardyn import models
+    from geardyn.numerics.shooting import ShootingOptions
+
+    full, probe = ShootingOptions(max_iter=10), ShootingOptions(max_iter=8, max_backtracks=0)
+    for name in models.NAMES:
+        model = models.get(name)
+        base = model.params_class()
+        for omega, b, n, opts in ((1.2, 0.1, 1, full), (1.5, 0.1, 2, full), (1.4, 0.2, 3, probe),
+                                  (1.4, 0.2, 5, ShootingOptions(max_iter=2)), (1.9, 0.05, 1, probe)):
+            p = base.replace(omega=omega, b=b)
+            yield name, p, np.asarray(model.static_equilibrium(p), dtype=float), n, opts
+
+
+def test_the_kernels_newton_is_the_solvers_bit_for_bit_in_every_model():
+    """Every outcome (converged, not converged, line search failed) in every model of the
+    registry: the state, residual, steps, monodromy, multipliers and section points are
+    the same numbers as `newton` driving `flow` from Python."""
+    from geardyn.numerics.shooting import shoot
+
+    seen = set()
+    for name, p, x0, n, opts in _cases():
+        shot = shoot(p, x0, n, options=opts)
+        status, x, res, steps, M, mu, strobe = _shoot_by_the_solver(p, x0, n, opts)
+        status = Status.NOT_CONVERGED if status is Status.FAILED else status   # as shoot reports it
+        assert shot.status is status, (name, p, n)
+        assert np.array_equal(shot.state, x) and shot.residual == res and shot.iterations == steps
+        assert np.array_equal(shot.monodromy, M) and np.array_equal(shot.floquet.multipliers, mu)
+        assert (shot.strobe is None) == (strobe is None)
+        assert strobe is None or np.array_equal(shot.strobe, strobe)
+        seen.add((name, shot.status))
+    for name in {c[0] for c in seen}:
+        assert (name, Status.OK) in seen
+    assert {s for _, s in seen} >= {Status.OK, Status.NOT_CONVERGED, Status.LINE_SEARCH_FAILED}, seen
+
+
+def test_a_guess_where_the_flow_fails_is_the_flows_status():
+    from geardyn import GearParams
+    from geardyn.numerics.integrate import Tolerances
+    from geardyn.numerics.shooting import shoot
+
+    shot = shoot(GearParams(), [-0.073, -0.070, 0.073, 0.070, 0.493, -0.268], 1,
+                 tol=Tolerances(max_steps=3))
+    assert shot.status is Status.MAX_STEPS and shot.monodromy is None and shot.iterations == 0
+    assert shot.message.startswith("integration failed: ")

@@ -48,3 +48,10 @@ NOT_FINITE = 3
 Settings = namedtuple("Settings", "rtol atol h_max max_steps err_all want_stats dpar")
 #: The arrays the kernel writes (see `geardyn.numerics.integrate` for their shapes).
 Outputs = namedtuple("Outputs", "strobe V_end growth stats y_out ev_t ev_info ev_x")
+
+# Shooting outcomes (`geardyn.kernel.template.shoot`; their Status: geardyn.numerics.shooting).
+SH_OK = 0                # converged
+SH_NOT_CONVERGED = 1     # no convergence in max_iter steps
+SH_LINE_SEARCH = 2       # no halving of the step lowered the residual
+SH_FAILED = 3            # a step that is not a number (a singular Jacobian)
+SH_START = 4             # P^n cannot be evaluated at the guess (the flow's status says why)

@@ -50,7 +50,8 @@ from geardyn.kernel.dop853 import (
     error_norm, extreme, first_crossing, illinois_rate_zero, phase, region_of, shifted_phase,
 )
 from geardyn.kernel.layout import (
-    MAX_STEPS, NOT_FINITE, OK, STEP_TOO_SMALL, ST_APART, ST_BACK, ST_DRIVE, ST_EXTREMA,
+    MAX_STEPS, NOT_FINITE, OK, SH_FAILED, SH_LINE_SEARCH, SH_NOT_CONVERGED, SH_OK, SH_START,
+    STEP_TOO_SMALL, ST_APART, ST_BACK, ST_DRIVE, ST_EXTREMA,
     ST_FORCE_MAX, ST_FORCE_MIN, ST_INT, ST_INT_SQ, ST_TIME, Outputs, Settings,
 )
 
@@ -519,3 +520,106 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
         for i in range(N):
             out.V_end[o + i] -= K[NS + 1, i] * nper * T / p[OMEGA]
     return OK, steps, nev
+
+
+@jit
+def residual(x, V0, p, nper, settings, strobe, V_end, F):
+    """F = P^n(x) - x, the monodromy's columns in V_end; (flow status, max |F|).
+
+    max |F| is inf when the flow failed or F is not finite (no step can be
+    taken from there).
+    """
+    empty = np.empty(0)
+    status, _, _ = integrate(x, V0, p, nper, settings, empty, strobe, V_end, empty, empty,
+                             np.empty((0, N)), empty, np.empty((0, 3), dtype=np.int64),
+                             np.empty((0, N)))
+    if status != OK:
+        return status, math.inf
+    size = 0.0
+    for i in range(N):
+        F[i] = strobe[nper, i] - x[i]
+        if not math.isfinite(F[i]):
+            return status, math.inf
+        size = max(size, abs(F[i]))
+    return status, size
+
+
+@jit
+def shoot(x0, p, nper, settings, tol, max_iter, backtracks, x_out, M_out, strobe_out):
+    """Newton's method for P^n(x) = x from x0, in one call: `geardyn.numerics.shooting.shoot`.
+
+    The iteration of `geardyn.numerics.newton` with shooting's settings,
+    step for step: G(x) = P^n(x) - x with DG = M - I (M the exact
+    monodromy), least-squares steps (LAPACK's gelsd with NumPy's default
+    rcond, as ``np.linalg.lstsq(J, -G, rcond=None)``), and a line search
+    that halves a step up to ``backtracks`` times until max |G| falls below
+    max(max |G|, 10 tol). Converged when max |G| <= tol.
+
+    Writes the last accepted point into x_out, its monodromy (row-major)
+    into M_out and its nper + 1 section points into strobe_out; returns
+    (outcome SH_*, the flow's status at the guess, Newton steps, max |G|).
+    """
+    V0 = np.zeros(N * N)
+    for j in range(N):
+        V0[N * j + j] = 1.0
+    x = x0.copy()
+    xt = np.empty(N)
+    strobe = np.empty((nper + 1, N))
+    st = np.empty((nper + 1, N))
+    V = np.empty(N * N)
+    Vt = np.empty(N * N)
+    F = np.empty(N)
+    Ft = np.empty(N)
+    J = np.empty((N, N))
+    rhs = np.empty(N)
+    rcond = np.finfo(np.float64).eps * N
+    status, size = residual(x, V0, p, nper, settings, strobe, V, F)
+    if not size < math.inf:
+        copy(x_out, x)
+        return SH_START, status, 0, size
+    outcome = SH_NOT_CONVERGED
+    steps = 0
+    for k in range(max_iter + 1):
+        steps = k
+        if size <= tol:
+            outcome = SH_OK
+            break
+        if k == max_iter:
+            break
+        for i in range(N):
+            rhs[i] = -F[i]
+            for j in range(N):
+                J[i, j] = V[N * j + i] - (1.0 if i == j else 0.0)
+        dx = np.linalg.lstsq(J, rhs, rcond=rcond)[0]
+        finite = True
+        for i in range(N):
+            finite = finite and not math.isnan(dx[i])
+        if not finite:
+            outcome = SH_FAILED
+            break
+        bound = max(size, 10.0 * tol)
+        lam = 1.0
+        accepted = False
+        for _ in range(backtracks + 1):
+            for i in range(N):
+                xt[i] = x[i] + lam * dx[i]
+            _, size_t = residual(xt, V0, p, nper, settings, st, Vt, Ft)
+            if size_t < bound:
+                accepted = True
+                break
+            lam *= 0.5
+        if not accepted:
+            outcome = SH_LINE_SEARCH
+            break
+        x, xt = xt, x
+        strobe, st = st, strobe
+        V, Vt = Vt, V
+        F, Ft = Ft, F
+        size = size_t
+    copy(x_out, x)
+    for i in range(N):
+        for j in range(N):
+            M_out[i, j] = V[N * j + i]
+    for k in range(nper + 1):
+        copy(strobe_out[k], strobe[k])
+    return outcome, OK, steps, size

@@ -308,13 +308,16 @@ def linear_field(params: GearParams, t: float, region: tuple[int, ...]):
 def warm_up(model, integrator_only: bool = False) -> None:
     """Compile (or load from the cache) every kernel of ``model`` (a `geardyn.models.Model`) now.
 
-    ``integrator_only``: only the integrator, all that a map's lines call
+    ``integrator_only``: only the integrator and the shooting, all that a map's lines call
     (each entry point costs about a second to compile on a cold cache).
     """
     kernel = model.kernel()
     p = model.params_class()
     x = np.asarray(model.static_equilibrium(p), dtype=np.float64)
+    n = model.dimension
     flow(p, x, 0)
+    kernel.shoot(x, p.to_array(), 1, _settings(DEFAULT_TOL, False, -1), 1e-10, 1, 0,   # one step
+                 np.empty(n), np.empty((n, n)), np.empty((2, n)))
     if not integrator_only:
         reg, _ = kernel.regions(x, p.to_array())
         kernel.linear_field(0.0, p.to_array(), reg)

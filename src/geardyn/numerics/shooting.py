@@ -2,10 +2,14 @@
 
 Solves G(x) = P^n(x) - x = 0, where P is the map over one forcing period,
 with Newton's method on the exact monodromy M = dP^n/dx (so DG = M - I), by
-the one solver of `geardyn.numerics.newton`: least-squares steps and a backtracking
-line search on max |G|, which keeps Newton from running away from a poor
-guess. Batch callers get a `Shot` with a status; `shoot_or_raise` is the
-interactive form.
+the iteration of `geardyn.numerics.newton` with the settings `_settings`:
+least-squares steps and a backtracking line search on max |G|, which keeps
+Newton from running away from a poor guess. The iteration runs whole in the
+compiled kernel (`geardyn.kernel.template.shoot`: one call per solve, the
+flows, the least-squares steps and the line search in numba), step for step
+the one of `geardyn.numerics.newton` (tests/test_newton.py checks them bit for
+bit); the multipliers are NumPy's (`geardyn.numerics.floquet`). Batch callers
+get a `Shot` with a status; `shoot_or_raise` is the interactive form.
 """
 
 from __future__ import annotations
@@ -16,10 +20,13 @@ import numpy as np
 
 from geardyn.errors import ConvergenceError, GeardynError
 from geardyn.numerics.floquet import Floquet, floquet
-from geardyn.numerics.integrate import DEFAULT_TOL, Tolerances, flow
-from geardyn.numerics.newton import Linearization, NewtonSettings, newton
+from geardyn import models
+from geardyn.kernel import layout as KL
+from geardyn.numerics.integrate import DEFAULT_TOL, Tolerances, _as_state
+from geardyn.numerics.integrate import _settings as _flow_settings
+from geardyn.numerics.newton import NewtonSettings
 from geardyn.models.params import GearParams
-from geardyn.status import Status
+from geardyn.status import MESSAGES, Status, from_kernel
 
 
 @dataclass(frozen=True, slots=True)
@@ -91,6 +98,7 @@ class Shot:
 
 
 def _settings(options: ShootingOptions) -> NewtonSettings:
+    """The settings of `geardyn.numerics.newton` that the kernel's iteration follows."""
     # least squares: at a fold M - I is singular and a step along its range still helps
     return NewtonSettings(tol=options.residual, max_steps=options.max_iter,
                           backtracks=options.max_backtracks, least_squares=True)
@@ -137,26 +145,23 @@ def shoot(params: GearParams, guess, period: int = 1, *,
     if int(period) != period or period < 1:
         raise GeardynError(f"period must be a whole number >= 1, got {period!r}")
     n = int(period)
-    failed = []    # the flows that failed, for the status of a failure at the guess
-
-    def evaluate(x):
-        fl = flow(params, x, n, monodromy=True, tol=tol)
-        if not fl.success:
-            failed.append(fl)
-            return None
-        return Linearization(fl.end - x, fl.monodromy - np.eye(x.size), fl)
-
-    out = newton(evaluate, guess, _settings(options))
-    x = out.x
-    if out.last is None:
-        status, why = ((failed[-1].status, f"integration failed: {failed[-1].message}") if failed
-                       else (Status.NOT_FINITE, "P^n(x) is not finite at the guess"))
-        return Shot(status, why, x, n, np.inf, 0, None, None)
-    fl = out.last.data
-    M, res, it = fl.monodromy, out.residual, out.steps
-    if out.status is Status.OK:
-        return Shot(Status.OK, out.message, x, n, res, it, M, floquet(M), fl.strobe)
-    if out.status is Status.LINE_SEARCH_FAILED:
+    model = models.of(params)
+    dim = model.dimension
+    x0 = _as_state(guess, dim)
+    x, M, strobe = np.empty(dim), np.empty((dim, dim)), np.empty((n + 1, dim))
+    # Newton whole in the compiled kernel: one call per solve, not one flow per iteration
+    outcome, flow_status, it, res = model.kernel().shoot(
+        x0, params.to_array(), n, _flow_settings(tol, False, -1), float(options.residual),
+        int(options.max_iter), int(options.max_backtracks), x, M, strobe)
+    if outcome == KL.SH_START:
+        status = from_kernel(flow_status)
+        if status.success:
+            return Shot(Status.NOT_FINITE, "P^n(x) is not finite at the guess", x, n, np.inf, 0, None, None)
+        return Shot(status, f"integration failed: {MESSAGES[status]}", x, n, np.inf, 0, None, None)
+    if outcome == KL.SH_OK:
+        return Shot(Status.OK, f"residual {res:.1e} after {it} Newton steps", x, n, res, it, M,
+                    floquet(M), strobe)
+    if outcome == KL.SH_LINE_SEARCH:
         return Shot(Status.LINE_SEARCH_FAILED, f"line search failed at residual {res:.1e}; "
                     "try a better guess or another period", x, n, res, it, M, floquet(M))
     return Shot(Status.NOT_CONVERGED, f"no convergence in {options.max_iter} Newton steps "
