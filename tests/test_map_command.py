@@ -239,3 +239,11 @@ def test_the_list_of_commands_is_the_commands_own():
     assert build_parser("").format_help() == build_parser().format_help()
     for name in ("map", "point"):
         assert build_parser(name).format_help() == build_parser().format_help()
+
+
+def test_lines_are_handed_out_from_the_last_y_value_every_line_once():
+    from geardyn.batch.maps import line_order
+
+    todo = [(k, j) for k in range(2) for j in range(5) if (k, j) != (1, 3)]
+    order = line_order(todo)
+    assert sorted(order) == sorted(todo) and order[:3] == [(0, 4), (1, 4), (0, 3)] and order[-1] == (1, 0)

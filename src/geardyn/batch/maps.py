@@ -139,7 +139,8 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
                 opened = store
             else:
                 done = np.zeros((len(sweeps), b.count), dtype=bool)
-            todo = [(k, j) for k in range(len(sweeps)) for j in range(b.count) if not done[k, j]]
+            todo = line_order([(k, j) for k in range(len(sweeps)) for j in range(b.count)
+                               if not done[k, j]])
             pdict = {**params.as_dict(), "model": models.of(params).name}
             odict, om = dataclasses.asdict(options), omega.values
             where = None if store is None else str(store.absolute())   # the workers write it
@@ -163,6 +164,22 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
             ds[f].values[k, j] = v
         ds["done"].values[k, j] = True
     return ds
+
+
+def line_order(todo: list[tuple[int, int]]) -> list[tuple[int, int]]:
+    """The lines (sweep k, y index j) in the order they are handed out: the last y value first.
+
+    Lines are independent, so the order changes no result, only how long the
+    last worker runs alone: the pool hands out lines as workers free up, and
+    the lines expected to take longest should go first. In the maps of this
+    project cost grows with the y axis (backlash): in the default plane the b
+    = 0 line took 0.65 s, the lines of b = 0.1 to 0.14 (periodic, one impact
+    state) 1.5 to 2 s, those beyond b = 0.2 (chaotic tongues, 7 to 11
+    non-periodic points each) 2.2 to 4.5 s (one process, 2026-12-17, load
+    about 5); in the order of increasing b the chaotic lines came last and
+    left one core idle.
+    """
+    return sorted(todo, key=lambda kj: (-kj[1], kj[0]))
 
 
 def line_task(store, k, j, dims, *args):
