@@ -230,8 +230,22 @@ def test_a_command_imports_what_it_uses(tmp_path):
     assert _imported(["point"], tmp_path) & {"zarr", "xarray", "matplotlib", "panel", "dask", "pint"} == set()
     plain = _imported(["map", "--omega", "1.4:1.5:2", "--b", "0.1:0.2:2", "--workers", "1", "--no-plot",
                        "--out", "m.zarr"], tmp_path)
-    # pint and Dask come with xarray itself (its duck-array checks import them when installed)
-    assert plain & {"matplotlib", "panel", "holoviews", "bokeh", "h5netcdf", "distributed"} == set()
+    # a map only stored builds no Dataset: no xarray, and so none of what xarray imports (pandas,
+    # and pint and Dask, which its duck-array checks import when installed)
+    assert plain & {"xarray", "pandas", "pint", "dask", "matplotlib", "panel", "holoviews", "bokeh",
+                    "h5netcdf", "distributed"} == set()
+    assert "zarr" in plain
+
+
+def test_the_summary_read_by_zarr_is_the_datasets(tmp_path):
+    from geardyn.batch.maps import compute_map
+    from geardyn.cli.map import map_summary, stored_summary
+
+    ds = compute_map(omega=(1.3, 1.6, 4), b=(0.1, 0.3, 2), workers=1, progress=False, store=tmp_path / "m.zarr")
+    assert compute_map(omega=(1.3, 1.6, 4), b=(0.1, 0.3, 2), workers=1, progress=False,
+                       store=tmp_path / "m.zarr", overwrite=True, load=False) is None
+    text = stored_summary(tmp_path / "m.zarr")
+    assert text == map_summary(ds, tmp_path / "m.zarr") and "4 x 2 points" in text and "I/P" in text
 
 
 def test_the_list_of_commands_is_the_commands_own():

@@ -30,7 +30,6 @@ from dataclasses import dataclass
 from itertools import pairwise
 
 import numpy as np
-from scipy.optimize import brentq
 
 from geardyn import models
 from geardyn.numerics.continuation import ContinuationOptions, Evaluation, OrbitProblem, correct
@@ -234,6 +233,8 @@ def locate(problem: OrbitProblem, fn, a: BranchPoint, ta: np.ndarray, b: BranchP
 
 def _brent(f, lo, hi, xtol):
     """brentq's root, the point that stopped it early, or None when it failed."""
+    from scipy.optimize import brentq   # here: a map line imports this module, and brentq costs it ~1 s
+
     try:
         return brentq(f, lo, hi, xtol=xtol, maxiter=100)
     except _Close as stop:

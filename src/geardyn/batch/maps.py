@@ -34,7 +34,7 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
                 options: MapOptions = MapOptions(), store: str | Path | None = None,
                 resume: bool = False, overwrite: bool = False, workers: int | None = None,
                 scheduler: str | None = None, progress: bool | None = None,
-                start_method: str | None = None, figures: dict | None = None):
+                start_method: str | None = None, figures: dict | None = None, load: bool = True):
     """The (Omega, b) map as an xarray Dataset, written line by line to ``store`` when given.
 
     Each line (the x axis swept at one y value) starts from the static equilibrium
@@ -74,9 +74,14 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
         needs the ``if __name__ == "__main__":`` guard (without it the spawned
         workers fail, BrokenProcessPool; seen 2026-12-17).
 
+    load : bool
+        Return the map as a Dataset (the default). False, with a ``store``: return
+        None, the store holds the map, and xarray is never imported (what ``geardyn
+        map`` does when it draws no figure).
+
     Returns
     -------
-    xarray.Dataset
+    xarray.Dataset or None
         Dimensions (sweep, y name, x name); ``label``, ``period``, ``motion``,
         ``impact``, ``dc1``, ``dc2``, ``dlc``, ``rms``, ``status``, ``message``, ...
         with CF attributes.
@@ -151,14 +156,15 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
                         (b.name, omega.name))
 
             lines = runner.as_finished(todo, line_task, task)   # the workers start on them now
-            # xarray (and what it imports) while the workers compute, not after them
-            ds = empty_dataset(omega, b, sweeps, attrs)
+            # xarray (and what it imports: pandas, pint, Dask) while the workers compute,
+            # not after them; not at all when the store is all that is wanted
+            ds = empty_dataset(omega, b, sweeps, attrs) if load or store is None else None
             results = _collect(lines, len(todo), f"map {method}", progress)
     except KeyboardInterrupt as exc:
         # here, after the block: the workers are stopped, no line is being written any more
         raise _interrupted(exc, opened) from None
     if store is not None:
-        return typed_flags(open_zarr(store).load())
+        return typed_flags(open_zarr(store).load()) if load else None
     for (k, j), line in results.items():
         for f, v in line.items():
             ds[f].values[k, j] = v

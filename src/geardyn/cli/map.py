@@ -78,10 +78,15 @@ def _cmd_map(args) -> int:
         figure_dir("--figures", args.figures, map_figure_names(settings["sweep"], args.format,
                                                                 settings["options"].census > 0,
                                                                 getattr(args, "gear", None) is not None))
+    # a map that is only stored needs no Dataset: no xarray (nor pandas, pint, Dask) is imported
+    dataset = bool(args.figures) or getattr(args, "gear_pair", None) is not None or args.out is None
     ds = compute_map(**settings, store=args.out, resume=args.resume, overwrite=args.overwrite,
-                     workers=args.workers, scheduler=args.scheduler)
-    ds = mapaxes.annotate_map(ds, args, args.out)
-    print(map_summary(ds, args.out))
+                     workers=args.workers, scheduler=args.scheduler, load=dataset)
+    if ds is None:
+        print(stored_summary(args.out))
+    else:
+        ds = mapaxes.annotate_map(ds, args, args.out)
+        print(map_summary(ds, args.out))
     if args.figures:
         map_figures(ds, args, curves)
     elif not args.no_plot:
@@ -150,13 +155,27 @@ def share(count: int, total: int) -> str:
 
 
 def map_summary(ds, store) -> str:
-    labels, counts = np.unique(ds["label"].values, return_counts=True)
-    total = int(ds["label"].size)
+    """The summary lines of a map Dataset."""
+    return _summary(ds["label"].values, ds["motion"].values, ds.attrs, store)
+
+
+def stored_summary(store) -> str:
+    """The same lines read from the store by Zarr alone (no xarray)."""
+    from geardyn.store.mapstore import open_group
+
+    group = open_group(Path(store))
+    return _summary(np.asarray(group["label"][...]).astype(str), np.asarray(group["motion"][...]).astype(str),
+                    dict(group.attrs), store)
+
+
+def _summary(labels, motion, attrs, store) -> str:
+    ny, nx = labels.shape[-2:]        # (sweep, y, x)
+    labels, counts = np.unique(labels, return_counts=True)
+    total = int(motion.size)
     parts = ", ".join(f"{lab} {c} ({share(c, total)})" for lab, c in
                       sorted(zip(labels, counts), key=lambda t: (-t[1], t[0])))
-    unresolved = int((ds["motion"].values == "unresolved").sum())
-    y, x = ds["label"].dims[-2:]       # (sweep, y, x)
-    return (f"geardyn map   {ds.sizes[x]} x {ds.sizes[y]} points, method {ds.attrs['method']}, "
-            f"sweep {ds.attrs['sweep']}, stored in {store}\n  I/P (points, share): {parts}\n"
+    unresolved = int((motion == "unresolved").sum())
+    return (f"geardyn map   {nx} x {ny} points, method {attrs['method']}, "
+            f"sweep {attrs['sweep']}, stored in {store}\n  I/P (points, share): {parts}\n"
             f"  unresolved points: {unresolved} ({share(unresolved, total)})")
 
