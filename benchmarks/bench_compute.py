@@ -2,6 +2,7 @@
 
     .venv/bin/python benchmarks/bench_compute.py                      # default 201 x 101 map
     .venv/bin/python benchmarks/bench_compute.py --grid 41x21 --repeat 3
+    .venv/bin/python benchmarks/bench_compute.py --grid 41x21,41x21c16   # census map / plain map
     .venv/bin/python benchmarks/bench_compute.py --base /tmp/base     # the tree to compare with
 
 Alternately, ``--repeat`` times, ``compute_map(workers=2)`` in memory for this
@@ -10,7 +11,10 @@ if missing), each in a fresh process (imports and the kernel's cache load not
 counted; each tree with its own numba cache). Prints the times, this tree over
 the baseline (median; target <= 0.5 for the default map), and compares every
 field of the two maps: the labels point by point (every label that changed is
-listed with its point), the other fields bit for bit.
+listed with its point), the other fields bit for bit. Several grids
+(comma-separated) run alternately in the same loop; a census grid ``NxMcK``
+next to its plain ``NxM`` also prints census map / plain map for each tree
+(target <= 4).
 """
 
 import argparse
@@ -76,31 +80,42 @@ def compare(this: dict, base: dict, omega: np.ndarray, b: np.ndarray) -> None:
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--grid", default="201x101", help="Omega x b counts (NxMcK: a census map of K states)")
+    ap.add_argument("--grid", default="201x101", help="Omega x b counts, comma-separated (NxMcK: a census map of K states)")
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--base", default="/tmp/base", help=f"a worktree of {BASE_COMMIT} (made if missing)")
     args = ap.parse_args()
-    grid, _, census = args.grid.partition("c")
-    n, m = (int(v) for v in grid.split("x"))
+    grids = args.grid.split(",")
     trees = {"this tree": ROOT, f"baseline {BASE_COMMIT}": baseline(Path(args.base))}
-    times = {name: [] for name in trees}
+    times = {(g, name): [] for g in grids for name in trees}
     with tempfile.TemporaryDirectory() as tmp:
         for _ in range(args.repeat):
-            for name, tree in trees.items():
-                out = f"{tmp}/{name.split()[0]}.npz"
-                res = subprocess.run([sys.executable, "-c", IN_MEMORY, str(n), str(m), census or "0", out],
-                                     env=env_for(tree), check=True, capture_output=True, text=True)
-                times[name].append(float(res.stdout.split()[-1]))
-        what = f"{n} x {m} map" + (f" with --census {census}" if census else "")
-        print(f"{what}, compute_map(workers=2) in memory ({args.repeat} runs each, alternating; "
-              f"load average {os.getloadavg()[0]:.1f}):")
-        for name, t in times.items():
-            print(f"  {name:18s} {' '.join(f'{x:6.1f}' for x in t)} s (median {statistics.median(t):.1f} s)")
-        q = statistics.median(times["this tree"]) / statistics.median(times[f"baseline {BASE_COMMIT}"])
-        print(f"  this tree / baseline: {q:.2f}" + ("  [target <= 0.5: " + ("met]" if q <= 0.5 else "MISSED]")
-                                                   if (n, m) == (201, 101) and not census else ""))
-        this, base = (dict(np.load(f"{tmp}/{w}.npz", allow_pickle=False)) for w in ("this", "baseline"))
-        compare(this, base, np.linspace(1.0, 2.0, n), np.linspace(0.0, 0.5, m))
+            for g in grids:
+                grid, _, census = g.partition("c")
+                n, m = (int(v) for v in grid.split("x"))
+                for name, tree in trees.items():
+                    out = f"{tmp}/{g}-{name.split()[0]}.npz"
+                    res = subprocess.run([sys.executable, "-c", IN_MEMORY, str(n), str(m), census or "0", out],
+                                         env=env_for(tree), check=True, capture_output=True, text=True)
+                    times[g, name].append(float(res.stdout.split()[-1]))
+        for g in grids:
+            grid, _, census = g.partition("c")
+            n, m = (int(v) for v in grid.split("x"))
+            what = f"{n} x {m} map" + (f" with --census {census}" if census else "")
+            print(f"{what}, compute_map(workers=2) in memory ({args.repeat} runs each, alternating; "
+                  f"load average {os.getloadavg()[0]:.1f}):")
+            for name in trees:
+                t = times[g, name]
+                print(f"  {name:18s} {' '.join(f'{x:6.1f}' for x in t)} s (median {statistics.median(t):.1f} s)")
+            q = statistics.median(times[g, "this tree"]) / statistics.median(times[g, f"baseline {BASE_COMMIT}"])
+            print(f"  this tree / baseline: {q:.2f}" + ("  [target <= 0.5: " + ("met]" if q <= 0.5 else "MISSED]")
+                                                       if (n, m) == (201, 101) and not census else ""))
+            if census and grid in grids:
+                for name in trees:
+                    r = statistics.median(times[g, name]) / statistics.median(times[grid, name])
+                    print(f"  census map / plain map, {name}: {r:.2f}"
+                          + (f"  [target <= 4: {'met' if r <= 4 else 'MISSED'}]" if name == "this tree" else ""))
+            this, base = (dict(np.load(f"{tmp}/{g}-{w}.npz", allow_pickle=False)) for w in ("this", "baseline"))
+            compare(this, base, np.linspace(1.0, 2.0, n), np.linspace(0.0, 0.5, m))
 
 
 if __name__ == "__main__":
