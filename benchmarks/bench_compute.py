@@ -80,7 +80,8 @@ def compare(this: dict, base: dict, omega: np.ndarray, b: np.ndarray) -> None:
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--grid", default="201x101", help="Omega x b counts, comma-separated (NxMcK: a census map of K states)")
+    ap.add_argument("--grid", default="201x101",
+                    help="Omega x b counts, comma-separated (NxMcK: a census map of K states)")
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--base", default="/tmp/base", help=f"a worktree of {BASE_COMMIT} (made if missing)")
     args = ap.parse_args()

@@ -127,3 +127,39 @@ def test_bad_census_options_are_refused(kw):
     from geardyn.errors import GeardynError
     with pytest.raises(GeardynError):
         CensusOptions(**kw)
+
+
+def _settle_by_flows(params, x0, known, options, tol):
+    """The proximity loop as written before the kernel ran it: `flow` chunks and `Known.match`."""
+    y, done = np.asarray(x0, dtype=float), 0
+    while done < options.settle and len(known):
+        step = min(options.probe, options.settle - done)
+        fl = flow(params, y, step, tol=tol).raise_on_failure()
+        y, done = fl.end, done + step
+        hit = known.match(fl.strobe[-options.confirm:])
+        if hit != FAILED:
+            return hit, y
+    return FAILED, y
+
+
+@pytest.mark.parametrize("probe,confirm", [(5, 3), (2, 3)])
+def test_the_kernels_proximity_loop_is_the_flows_bit_for_bit(coexisting, probe, confirm):
+    """Every Sobol start of a point with two attractors (and one with a single attractor
+    known, so some starts are never captured): the same attractor and state, bit for bit."""
+    from geardyn.analyses.census import Known, sobol_states
+    from geardyn.analyses.census_line import LINE_SETTLE_TOL
+
+    p, c = coexisting
+    atts = c.attractors
+    options = CensusOptions(samples=16, probe=probe, confirm=confirm, settle=41)   # a last chunk of 1
+    outcomes = set()
+    for known_atts in (atts, atts[:1]):
+        known = Known(2e-2)
+        for att in known_atts:
+            known.add(att)
+        for x0 in sobol_states(p, 16, 3):
+            hit, y = census_mod.settle(p, x0, known, options, LINE_SETTLE_TOL)
+            ref_hit, ref_y = _settle_by_flows(p, x0, known, options, LINE_SETTLE_TOL)
+            assert hit == ref_hit and np.array_equal(y, ref_y)
+            outcomes.add(hit)
+    assert outcomes >= {0, 1, FAILED}, outcomes

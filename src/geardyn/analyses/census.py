@@ -42,10 +42,12 @@ from geardyn.analyses.attractor import (
     static_equilibrium,
 )
 from geardyn import models
-from geardyn.errors import GeardynError
-from geardyn.numerics.integrate import DEFAULT_TOL, Tolerances, flow
+from geardyn.errors import ConvergenceError, GeardynError
+from geardyn.numerics.integrate import DEFAULT_TOL, Tolerances, _as_state, flow
+from geardyn.numerics.integrate import _settings as _flow_settings
 from geardyn.models.params import GearParams
 from geardyn.numerics.shooting import ShootingOptions
+from geardyn.status import MESSAGES, from_kernel
 
 #: The attractor search of a census: a first look after 100 periods (the map's is 20, but
 #: a census starts far from its attractors), then every 10, at most 600 periods to find a
@@ -185,6 +187,7 @@ class Known:
         self.attractors: list[Attractor] = []
         self._points: list[np.ndarray] = []
         self._radius: list[float] = []
+        self._packed = None
 
     def __len__(self):
         return len(self.attractors)
@@ -211,7 +214,16 @@ class Known:
         self.attractors.append(att)
         self._points.append(np.asarray(att.strobe))
         self._radius.append(self.radius_of(att))
+        self._packed = None
         return len(self.attractors) - 1
+
+    def packed(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(every attractor's section points stacked, where each one's start, the radii) for the kernel."""
+        if self._packed is None or len(self._packed[2]) != len(self._points):
+            starts = np.cumsum([0] + [len(p) for p in self._points]).astype(np.int64)
+            self._packed = (np.ascontiguousarray(np.vstack(self._points), dtype=np.float64), starts,
+                            np.array(self._radius, dtype=np.float64))
+        return self._packed
 
     def match(self, points: np.ndarray) -> int:
         """Index of the known attractor within whose radius all ``points`` lie, else FAILED."""
@@ -307,19 +319,26 @@ def settle(params: GearParams, x0, known: Known, options: CensusOptions,
            tol: Tolerances = DEFAULT_TOL) -> tuple[int, np.ndarray]:
     """Integrate from ``x0`` until it is captured by a known attractor or ``settle`` periods pass.
 
-    Returns (index of the attractor or FAILED, the state reached). Raises
-    ConvergenceError when the integration fails.
+    Every ``probe`` periods the last ``confirm`` section points are compared with
+    each known attractor's (`Known.match`). The loop runs whole in the compiled
+    kernel (`geardyn.kernel.template.settle`; tests/test_census.py checks it
+    against this loop written with `flow` and `Known.match`). Returns (index of
+    the attractor or FAILED, the state reached). Raises ConvergenceError when the
+    integration fails.
     """
-    y = np.asarray(x0, dtype=float)
-    done = 0
-    while done < options.settle and len(known):
-        step = min(options.probe, options.settle - done)
-        fl = flow(params, y, step, tol=tol).raise_on_failure()
-        y, done = fl.end, done + step
-        hit = known.match(fl.strobe[-options.confirm:])
-        if hit != FAILED:
-            return hit, y
-    return FAILED, y
+    if not len(known):
+        return FAILED, np.asarray(x0, dtype=float)
+    model = models.of(params)
+    y = _as_state(x0, model.dimension)
+    points, starts, radius = known.packed()
+    out = np.empty(model.dimension)
+    hit, status = model.kernel().settle(y, params.to_array(), _flow_settings(tol, False, -1),
+                                        int(options.probe), int(options.settle), int(options.confirm),
+                                        points, starts, radius, out)
+    status = from_kernel(status)
+    if not status.success:
+        raise ConvergenceError(f"integration failed: {MESSAGES[status]}")
+    return (FAILED if hit < 0 else int(hit)), out
 
 
 def classify(params: GearParams, x0, known: Known, options: CensusOptions,

@@ -133,7 +133,7 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
             # the cache instead of compiling it each). A signal waits for the end of it:
             # numba loads its cache through callbacks from C, where an exception is lost.
             with guard.deferred():
-                warm_up(models.of(params), integrator_only=True)
+                warm_up(models.of(params), integrator_only=True, census=options.census > 0)
                 if store is not None:
                     import zarr  # noqa: F401 - imported before the workers fork
             runner = stack.enter_context(started(workers, client, start_method, len(sweeps) * b.count))

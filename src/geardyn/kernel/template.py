@@ -623,3 +623,48 @@ def shoot(x0, p, nper, settings, tol, max_iter, backtracks, x_out, M_out, strobe
     for k in range(nper + 1):
         copy(strobe_out[k], strobe[k])
     return outcome, OK, steps, size
+
+
+@jit
+def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, y_out):
+    """Integrate from y0 in chunks of ``probe`` periods until captured, up to ``periods`` in all.
+
+    The proximity phase of a census (`geardyn.analyses.census.settle`), in one
+    call: after each chunk (integrated from the chunk's start, as a flow of
+    that many periods is), the last ``confirm`` section points are captured
+    by known attractor i when every one of them lies within radius[i] (max
+    norm) of a section point of attractor i, points[starts[i]:starts[i + 1]].
+    Returns (attractor index or -1, flow status); the state reached is
+    written into y_out.
+    """
+    empty = np.empty(0)
+    y = y0.copy()
+    done = 0
+    nknown = radius.size
+    while done < periods and nknown > 0:
+        step = min(probe, periods - done)
+        strobe = np.empty((step + 1, N))
+        status, _, _ = integrate(y, empty, p, step, settings, empty, strobe, empty, empty, empty,
+                                 np.empty((0, N)), empty, np.empty((0, 3), dtype=np.int64),
+                                 np.empty((0, N)))
+        if status != OK:
+            copy(y_out, y)
+            return -1, status
+        copy(y, strobe[step])
+        done += step
+        first = max(step + 1 - confirm, 0)
+        for i in range(nknown):
+            worst = 0.0          # max over the trajectory's points of the distance to the cloud
+            for k in range(first, step + 1):
+                near = math.inf
+                for m in range(starts[i], starts[i + 1]):
+                    d = 0.0
+                    for c in range(N):
+                        d = max(d, abs(strobe[k, c] - points[m, c]))
+                    near = min(near, d)
+                worst = max(worst, near)
+            if worst <= radius[i]:
+                copy(y_out, y)
+                return i, OK
+    copy(y_out, y)
+    return -1, OK

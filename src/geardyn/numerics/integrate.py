@@ -305,11 +305,12 @@ def linear_field(params: GearParams, t: float, region: tuple[int, ...]):
                                                    np.asarray(region, dtype=np.int64))
 
 
-def warm_up(model, integrator_only: bool = False) -> None:
+def warm_up(model, integrator_only: bool = False, census: bool = True) -> None:
     """Compile (or load from the cache) every kernel of ``model`` (a `geardyn.models.Model`) now.
 
     ``integrator_only``: only the integrator and the shooting, all that a map's lines call
-    (each entry point costs about a second to compile on a cold cache).
+    (each entry point costs about a second to compile on a cold cache), and with ``census``
+    the census's proximity loop.
     """
     kernel = model.kernel()
     p = model.params_class()
@@ -318,6 +319,9 @@ def warm_up(model, integrator_only: bool = False) -> None:
     flow(p, x, 0)
     kernel.shoot(x, p.to_array(), 1, _settings(DEFAULT_TOL, False, -1), 1e-10, 1, 0,   # one step
                  np.empty(n), np.empty((n, n)), np.empty((2, n)))
+    if census or not integrator_only:
+        kernel.settle(x, p.to_array(), _settings(DEFAULT_TOL, False, -1), 1, 1, 1, x[None, :].copy(),
+                      np.array([0, 1], dtype=np.int64), np.array([1.0]), np.empty(n))
     if not integrator_only:
         reg, _ = kernel.regions(x, p.to_array())
         kernel.linear_field(0.0, p.to_array(), reg)
