@@ -231,10 +231,16 @@ def locate(problem: OrbitProblem, fn, a: BranchPoint, ta: np.ndarray, b: BranchP
     return pt, ev, (distance(pt) <= promise if distance is not None else converged)
 
 
+def brentq(f, lo, hi, **kw):
+    """scipy.optimize.brentq, imported on first use: a map line imports this module, and
+    scipy.optimize would cost every map command about a second of imports."""
+    from scipy.optimize import brentq as scipy_brentq
+
+    return scipy_brentq(f, lo, hi, **kw)
+
+
 def _brent(f, lo, hi, xtol):
     """brentq's root, the point that stopped it early, or None when it failed."""
-    from scipy.optimize import brentq   # here: a map line imports this module, and brentq costs it ~1 s
-
     try:
         return brentq(f, lo, hi, xtol=xtol, maxiter=100)
     except _Close as stop:
