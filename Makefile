@@ -54,6 +54,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_rk4.py --lines 3
 	$(BIN)/python benchmarks/bench_start.py
 	$(BIN)/python benchmarks/bench_command.py
+	$(BIN)/python benchmarks/bench_compute.py --grid 201x101,41x21,41x21c16
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info
