@@ -30,7 +30,6 @@ from dataclasses import dataclass
 from itertools import pairwise
 
 import numpy as np
-from scipy.optimize import brentq
 
 from geardyn import models
 from geardyn.numerics.continuation import ContinuationOptions, Evaluation, OrbitProblem, correct
@@ -230,6 +229,14 @@ def locate(problem: OrbitProblem, fn, a: BranchPoint, ta: np.ndarray, b: BranchP
         s = min(corrected, key=lambda k: abs(corrected[k][0]))
     pt, ev = corrected[s][1:]
     return pt, ev, (distance(pt) <= promise if distance is not None else converged)
+
+
+def brentq(f, lo, hi, **kw):
+    """scipy.optimize.brentq, imported on first use: a map line imports this module, and
+    scipy.optimize would cost every map command about a second of imports."""
+    from scipy.optimize import brentq as scipy_brentq
+
+    return scipy_brentq(f, lo, hi, **kw)
 
 
 def _brent(f, lo, hi, xtol):

@@ -34,7 +34,7 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
                 options: MapOptions = MapOptions(), store: str | Path | None = None,
                 resume: bool = False, overwrite: bool = False, workers: int | None = None,
                 scheduler: str | None = None, progress: bool | None = None,
-                start_method: str | None = None, figures: dict | None = None):
+                start_method: str | None = None, figures: dict | None = None, load: bool = True):
     """The (Omega, b) map as an xarray Dataset, written line by line to ``store`` when given.
 
     Each line (the x axis swept at one y value) starts from the static equilibrium
@@ -77,9 +77,14 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
         (`GeardynError`, before any worker or store exists) rather than failing
         in the workers (docs/reference/api.md, "Scripts and worker processes").
 
+    load : bool
+        Return the map as a Dataset (the default). False, with a ``store``: return
+        None, the store holds the map, and xarray is never imported (what ``geardyn
+        map`` does when it draws no figure).
+
     Returns
     -------
-    xarray.Dataset
+    xarray.Dataset or None
         Dimensions (sweep, y name, x name); ``label``, ``period``, ``motion``,
         ``impact``, ``dc1``, ``dc2``, ``dlc``, ``rms``, ``status``, ``message``, ...
         with CF attributes.
@@ -131,7 +136,7 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
             # the cache instead of compiling it each). A signal waits for the end of it:
             # numba loads its cache through callbacks from C, where an exception is lost.
             with guard.deferred():
-                warm_up(models.of(params), integrator_only=True)
+                warm_up(models.of(params), integrator_only=True, census=options.census > 0)
                 if store is not None:
                     import zarr  # noqa: F401 - imported before the workers fork
             runner = stack.enter_context(started(workers, client, start_method, len(sweeps) * b.count))
@@ -142,7 +147,8 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
                 opened = store
             else:
                 done = np.zeros((len(sweeps), b.count), dtype=bool)
-            todo = [(k, j) for k in range(len(sweeps)) for j in range(b.count) if not done[k, j]]
+            todo = line_order([(k, j) for k in range(len(sweeps)) for j in range(b.count)
+                               if not done[k, j]])
             model = models.of(params)
             pdict = {**params.as_dict(), "model": model.name}
             if getattr(model, "built_from", None):    # a train: a Dask worker builds it again
@@ -156,19 +162,36 @@ def compute_map(params: GearParams = GearParams(), omega: Axis | tuple = (1.0, 2
                         (b.name, omega.name))
 
             lines = runner.as_finished(todo, line_task, task)   # the workers start on them now
-            # xarray (and what it imports) while the workers compute, not after them
-            ds = empty_dataset(omega, b, sweeps, attrs)
+            # xarray (and what it imports: pandas, pint, Dask) while the workers compute,
+            # not after them; not at all when the store is all that is wanted
+            ds = empty_dataset(omega, b, sweeps, attrs) if load or store is None else None
             results = _collect(lines, len(todo), f"map {method}", progress)
     except KeyboardInterrupt as exc:
         # here, after the block: the workers are stopped, no line is being written any more
         raise _interrupted(exc, opened) from None
     if store is not None:
-        return typed_flags(open_zarr(store).load())
+        return typed_flags(open_zarr(store).load()) if load else None
     for (k, j), line in results.items():
         for f, v in line.items():
             ds[f].values[k, j] = v
         ds["done"].values[k, j] = True
     return ds
+
+
+def line_order(todo: list[tuple[int, int]]) -> list[tuple[int, int]]:
+    """The lines (sweep k, y index j) in the order they are handed out: the last y value first.
+
+    Lines are independent, so the order changes no result, only how long the
+    last worker runs alone: the pool hands out lines as workers free up, and
+    the lines expected to take longest should go first. In the maps of this
+    project cost grows with the y axis (backlash): in the default plane the b
+    = 0 line took 0.65 s, the lines of b = 0.1 to 0.14 (periodic, one impact
+    state) 1.5 to 2 s, those beyond b = 0.2 (chaotic tongues, 7 to 11
+    non-periodic points each) 2.2 to 4.5 s (one process, 2026-12-17, load
+    about 5); in the order of increasing b the chaotic lines came last and
+    left one core idle.
+    """
+    return sorted(todo, key=lambda kj: (-kj[1], kj[0]))
 
 
 def line_task(store, k, j, dims, *args):
