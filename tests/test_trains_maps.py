@@ -163,3 +163,32 @@ def test_a_diagram_records_every_mesh_at_every_branch_point(two_stage, reducer_m
     np.testing.assert_array_equal(ds["mesh_dc2"].values, d.meshes["mesh_dc2"])
     header = (tmp_path / "d.csv").read_text().splitlines()[0].split(",")
     assert "mesh_dlc_stage1" in header and "mesh_dlc_stage2" in header
+
+
+def test_an_interrupted_train_map_resumes_to_the_uninterrupted_one(tmp_path):
+    """SIGINT after the first line (the test hook of parallel/lines.py), then the same command with
+    --resume: every variable, every mesh's included, equals the map computed in one go; a changed
+    axis is refused rather than mixed in."""
+    import os
+    import subprocess
+    import sys
+
+    from geardyn.store.mapstore import open_zarr
+
+    pair = str(EXAMPLES / "pair_as_train.toml")
+    argv = ["map", "--train", pair, "--omega", "1.3:1.6:4", "--y", "b_mesh=0.05:0.15:3", "--workers", "1",
+            "--no-plot"]
+    whole = tmp_path / "whole.zarr"
+    assert main([*argv, "--out", str(whole)]) == 0
+    cut = tmp_path / "cut.zarr"
+    env = {**os.environ, "GEARDYN_TEST_SIGNAL_AFTER": "1:SIGINT"}
+    r = subprocess.run([sys.executable, "-m", "geardyn.cli", *argv, "--out", str(cut)], env=env,
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 130, r.stderr
+    assert "1 of 3 lines are saved" in r.stderr and "geardyn map --train command with --resume" in r.stderr
+    assert main([*argv[:4], "1.3:1.7:4", *argv[5:], "--out", str(cut), "--resume"]) == 2   # another grid
+    assert main([*argv, "--out", str(cut), "--resume"]) == 0
+    a, b = open_zarr(whole).load(), open_zarr(cut).load()
+    assert set(a.data_vars) == set(b.data_vars) and "mesh_dlc" in a
+    for name in a.data_vars:
+        assert a[name].equals(b[name]), name

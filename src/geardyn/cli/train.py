@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -321,13 +322,21 @@ def _map(args) -> int:
     from geardyn.batch.maps import compute_map
     from geardyn.cli.common import given as _given
     from geardyn.cli.map import map_figure_names, map_summary
+    from geardyn.parallel.lines import Interrupted
     from geardyn.store.outputs import figure_dir
 
     _refuse_pair_options(args, allowed=("omega",))
-    for opt in ("backlash", "resume", "curves"):
+    for opt in ("backlash", "curves"):
         if getattr(args, opt, None):
-            raise GeardynError(f"map --train takes no --{opt} (a train's clearances are --y b_NAME=...; a "
-                               "train's store is not resumed: its model is rebuilt from the file)")
+            raise GeardynError(f"map --train takes no --{opt} (a train's clearances are --y b_NAME=...)")
+    modes = [o for o, on in (("--resume", args.resume), ("--resume-or-start", args.resume_or_start),
+                             ("--overwrite", args.overwrite)) if on]
+    if len(modes) > 1:
+        raise GeardynError(f"{' and '.join(modes)} exclude each other")
+    if args.resume_or_start:
+        args.resume = Path(args.out).exists()
+    elif args.resume and not Path(args.out).exists():
+        raise GeardynError(f"no map store at {args.out!r}; leave out --resume to start one")
     model = _train_model(args)
     base = model.params_class()
     a = base.assembly
@@ -359,8 +368,17 @@ def _map(args) -> int:
     compile_train(model)
     # forked workers inherit the train's model (models.register); spawned and Dask workers build it
     # again from its description (TrainModel.built_from), the same model to the bit
-    ds = compute_map(base, x, y, method=args.method or "cpnf", sweep=args.sweep or "up", options=options,
-                     store=args.out, overwrite=args.overwrite, workers=args.workers, scheduler=args.scheduler)
+    # A train's store is resumed by the command that began it, with --resume: the model is built
+    # from the train file again, and the store refuses any setting that differs (its parameters,
+    # grid, method and options are compared), so a changed file or axis cannot mix into it.
+    try:
+        ds = compute_map(base, x, y, method=args.method or "cpnf", sweep=args.sweep or "up", options=options,
+                         store=args.out, resume=bool(args.resume), overwrite=args.overwrite,
+                         workers=args.workers, scheduler=args.scheduler)
+    except Interrupted as exc:
+        pair_hint = f"geardyn map --resume --out {args.out}"
+        raise Interrupted(str(exc).replace(pair_hint, "the same geardyn map --train command with --resume"),
+                          exc.exit_status - 128) from None
     print(map_summary(ds, args.out))
     if not args.no_plot:
         from geardyn.plots.maps import map_figures
