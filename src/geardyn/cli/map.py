@@ -63,14 +63,7 @@ def _cmd_map(args) -> int:
     from geardyn.batch.maps import compute_map
 
     mapaxes.prepare_map(args)      # --x/--y (physical ones too) into the options of the two axes
-    given_modes = [o for o, on in (("--resume", args.resume), ("--resume-or-start", args.resume_or_start),
-                                   ("--overwrite", args.overwrite)) if on]
-    if len(given_modes) > 1:
-        raise GeardynError(f"{' and '.join(given_modes)} exclude each other")
-    if args.resume_or_start:
-        args.resume = Path(args.out).exists()
-    elif args.resume and not Path(args.out).exists():
-        raise GeardynError(f"no map store at {args.out!r}; leave out --resume to start one")
+    store_mode(args)
     settings = map_settings(args)
     settings["figures"] = figure_settings(args, settings.get("figures"))
     curves = load_curves_file(args.curves)   # a bad file is refused before the map is computed
@@ -92,6 +85,19 @@ def _cmd_map(args) -> int:
     elif not args.no_plot:
         print(f"no figures: {args.out} was started with --no-plot (give --figures DIR to draw them)")
     return 0
+
+
+def store_mode(args) -> None:
+    """--resume, --resume-or-start and --overwrite exclude each other; --resume-or-start becomes
+    --resume when the store exists; --resume on a missing store is refused (no map starts on a typo)."""
+    modes = [o for o, on in (("--resume", args.resume), ("--resume-or-start", args.resume_or_start),
+                             ("--overwrite", args.overwrite)) if on]
+    if len(modes) > 1:
+        raise GeardynError(f"{' and '.join(modes)} exclude each other")
+    if args.resume_or_start:
+        args.resume = Path(args.out).exists()
+    elif args.resume and not Path(args.out).exists():
+        raise GeardynError(f"no map store at {args.out!r}; leave out --resume to start one")
 
 
 def figure_settings(args, stored: dict | None) -> dict:

@@ -13,7 +13,6 @@ from __future__ import annotations
 import json
 import math
 import sys
-from pathlib import Path
 
 import numpy as np
 
@@ -321,7 +320,7 @@ def _map(args) -> int:
     from geardyn.analyses.sweep import MapOptions
     from geardyn.batch.maps import compute_map
     from geardyn.cli.common import given as _given
-    from geardyn.cli.map import map_figure_names, map_summary
+    from geardyn.cli.map import map_figure_names, map_summary, store_mode
     from geardyn.parallel.lines import Interrupted
     from geardyn.store.outputs import figure_dir
 
@@ -329,14 +328,7 @@ def _map(args) -> int:
     for opt in ("backlash", "curves"):
         if getattr(args, opt, None):
             raise GeardynError(f"map --train takes no --{opt} (a train's clearances are --y b_NAME=...)")
-    modes = [o for o, on in (("--resume", args.resume), ("--resume-or-start", args.resume_or_start),
-                             ("--overwrite", args.overwrite)) if on]
-    if len(modes) > 1:
-        raise GeardynError(f"{' and '.join(modes)} exclude each other")
-    if args.resume_or_start:
-        args.resume = Path(args.out).exists()
-    elif args.resume and not Path(args.out).exists():
-        raise GeardynError(f"no map store at {args.out!r}; leave out --resume to start one")
+    store_mode(args)
     model = _train_model(args)
     base = model.params_class()
     a = base.assembly
