@@ -18,7 +18,11 @@ wall time over the computation's (the targets: <= 1.15 for the default map,
 <= 1.5 for 41 x 21), each against the baseline's, and the medians. Then the
 time to create the default store (target <= 0.3 s) and ``geardyn --help``
 against ``python -c "import numpy, scipy.linalg"`` (target <= 2x). A grid
-``NxMcK`` is a census map (``--census K``) of that grid.
+``NxMcK`` is a census map (``--census K``) of that grid; the grid ``curves`` is
+``geardyn curves --workers 2 --out FILE``, the bifurcation curves of the default
+plane (Omega 1..2, b 0..0.5, max period 8), timed the same way and compared with
+the same command of the baseline (its number of curves printed beside: the
+same curves must be found).
 """
 
 import argparse
@@ -91,11 +95,33 @@ def baseline(path: Path) -> Path:
     return path
 
 
+def curves_job(trees: dict, py: str, tmp: str, repeat: int) -> None:
+    """``geardyn curves`` of the default plane, each tree ``repeat`` times, alternating."""
+    walls = {name: [] for name in trees}
+    counts = {}
+    for r in range(repeat):
+        for name, tree in trees.items():
+            out = Path(tmp) / f"curves{r}.nc"
+            wall, _ = run([py, "-m", "geardyn.cli", "curves", "--workers=2", "--out", str(out),
+                           *(["--overwrite"] if out.exists() else [])], env_for(tree))
+            walls[name].append(wall)
+            _, text = run([py, "-c", "import sys, xarray; ds = xarray.open_dataset(sys.argv[1]); "
+                           "print(ds.sizes['curve'], int(ds['npoints'].sum()))", str(out)], env_for(tree))
+            counts[name] = text.split()
+    print(f"geardyn curves of the default plane, 2 workers ({repeat} runs each, alternating):")
+    for name, w in walls.items():
+        print(f"  {name:18s} {' '.join(f'{t:6.1f}' for t in w)} s; {counts[name][0]} curves, "
+              f"{counts[name][1]} points")
+    this, base = (statistics.median(w) for w in walls.values())
+    print(f"  this tree / baseline, same run: {this / base:.2f}  [target <= 0.5: "
+          f"{'met' if this / base <= 0.5 else 'MISSED'}]")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grids", default="41x21,201x101",
                     help="Omega x b counts, comma-separated; NxMcK: a census map of K states per point; "
-                         "none: only the store and --help")
+                         "curves: geardyn curves of the default plane; none: only the store and --help")
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--base", default="/tmp/base", help=f"a worktree of {BASE_COMMIT} (made if missing)")
     args = ap.parse_args()
@@ -106,6 +132,9 @@ def main():
             run([py, "-m", "geardyn.cli", "map", "--omega=1.3:1.5:4", "--b=0.1:0.3:2", "--workers=2",
                  "--no-plot", "--out", f"{tmp}/warm.zarr", "--overwrite"], env_for(tree))
         for grid in [g for g in args.grids.split(",") if g and g != "none"]:
+            if grid == "curves":
+                curves_job(trees, py, tmp, args.repeat)
+                continue
             grid, _, census = grid.partition("c")
             n, m = (int(v) for v in grid.split("x"))
             extra = ["--census", census] if census else []
