@@ -462,8 +462,21 @@ def test_the_basins_title_names_the_point_and_the_legend_sits_under_it():
         r = fig.canvas.get_renderer()
         box, axbox = fig.legends[0].get_window_extent(r), ax.get_window_extent(r)
         assert box.y1 < axbox.y0 and box.x0 >= axbox.x0 - 80     # below the slice, not beside it
+        # each basin in its attractor's colour of the I/P maps (0/1 light blue, 2/2 orange)
+        from geardyn.plots.palette import SHADES
+        mesh = next(c for c in ax.get_children() if isinstance(c, QuadMesh))
+        assert [same_color(mesh.cmap(i), SHADES[imp][per]) for i, (imp, per) in
+                enumerate([("0", "1"), ("2", "2")])] == [True, True]
     finally:
         plt.close(fig)
+
+
+def test_attractors_sharing_a_label_get_shades_of_its_impact_hue():
+    """Basin colours: the label's map colour, then unused shades of the same impact state's hue."""
+    from geardyn.plots.palette import SHADES, attractor_faces, label_colour
+    faces = attractor_faces(["1/2", "2/2", "1/2", "1/2"])
+    assert faces[:2] == [label_colour("1/2"), label_colour("2/2")]
+    assert len(set(faces)) == 4 and all(f in SHADES["1"].values() for f in (faces[0], *faces[2:]))
 
 
 def test_the_palette_reads_without_matplotlib():

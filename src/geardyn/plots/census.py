@@ -9,11 +9,8 @@ import numpy as np
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.lines import Line2D
 
-from geardyn.plots.palette import ATTRACTOR_COLOURS, IMPACT_COLOURS, IMPACT_NAMES, IMPACTS, count_colour
+from geardyn.plots.palette import IMPACT_COLOURS, IMPACT_NAMES, IMPACTS, attractor_faces, count_colour
 from geardyn.plots.style import OMEGA, fit_to_grid, map_axes, math_name, save, styled, sweep_words
-
-_BASIN_COLOURS = ATTRACTOR_COLOURS
-
 
 #: Markers of the attractors' section points, one per attractor.
 _SECTION_MARKERS = "osD^vP*X"
@@ -24,7 +21,7 @@ def draw_basins(ds):
     """The slice coloured by the attractor reached, the attractors' section points on top."""
     cv, cu = ds["basin"].dims
     n = ds.sizes["attractor"]
-    colours = [_BASIN_COLOURS[i % len(_BASIN_COLOURS)] for i in range(n)]
+    colours = attractor_faces(str(v) for v in ds["att_label"].values)   # the maps' colours
     codes = ds["basin"].values.astype(float)
     codes[codes < 0] = np.nan                      # not identified: left white
     iu, iv = (list(ds["component"].values).index(c) for c in (cu, cv))

@@ -102,6 +102,23 @@ def count_colour(n: int) -> str:
     return COUNT_COLOURS[min(n, len(COUNT_COLOURS)) - 1]
 
 
-#: One colour per coexisting attractor (basin portraits, the page's overlaid attractors), in order.
+def attractor_faces(labels) -> list[str]:
+    """A face colour per coexisting attractor of a basin portrait: its I/P label's colour in the maps.
+
+    Two attractors with one label (a symmetric pair, say) cannot both have it: the
+    second gets the next shade of its impact state's hue not used yet, so a basin's
+    hue still says its impact state; failing that (or a label without a hue),
+    the first of `ATTRACTOR_COLOURS` not used.
+    """
+    faces: list[str] = []
+    for label in labels:
+        imp, _ = ip_class(label)
+        face = label_colour(label)
+        spare = [c for c in (*SHADES.get(imp, {}).values(), *ATTRACTOR_COLOURS) if c not in faces]
+        faces.append(face if face not in faces else spare[0] if spare else face)
+    return faces
+
+
+#: One colour per coexisting attractor (the page's overlaid attractors), in order.
 ATTRACTOR_COLOURS = ("#4c72b0", "#dd8452", "#55a868", "#c44e52", "#8172b3", "#937860", "#da8bc3",
                      "#8c8c8c", "#ccb974", "#64b5cd")
