@@ -31,8 +31,10 @@ demo-physical: $(STAMP)
 		--resume-or-start --out results/pair.zarr --figures figures/pair
 	$(BIN)/geardyn summary results/pair.zarr | tee results/pair_summary.txt
 
+# The tests on every core (pytest-xdist): most tests use one, and on the 2-core CI machine
+# the suite took 11-13 minutes one test at a time, at its 15-minute limit.
 test: lint
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto
 
 # The manual into build/docs/html (open build/docs/html/index.html): every tutorial is
 # executed, and a warning is an error. Offline: nothing is fetched.
