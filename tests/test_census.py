@@ -122,7 +122,7 @@ def test_census_repeats_and_the_box_is_as_large_as_the_issue_asks():
 
 
 @pytest.mark.parametrize("kw", [dict(samples=0), dict(seed=-1), dict(capture_tol=0.0),
-                                dict(confirm=9, probe=5), dict(max_attractors=0)])
+                                dict(reach=0.5), dict(max_attractors=0)])
 def test_bad_census_options_are_refused(kw):
     from geardyn.errors import GeardynError
     with pytest.raises(GeardynError):
@@ -130,20 +130,24 @@ def test_bad_census_options_are_refused(kw):
 
 
 def _settle_by_flows(params, x0, known, options, tol):
-    """The proximity loop as written before the kernel ran it: `flow` chunks and `Known.match`."""
-    y, done = np.asarray(x0, dtype=float), 0
+    """The proximity loop written with `flow` chunks and `Known.match`: after each chunk, its
+    section points in turn, each with the ``confirm`` - 1 before it (of this chunk or earlier)."""
+    y, done, seen = np.asarray(x0, dtype=float), 0, [np.asarray(x0, dtype=float)]
     while done < options.settle and len(known):
         step = min(options.probe, options.settle - done)
         fl = flow(params, y, step, tol=tol).raise_on_failure()
         y, done = fl.end, done + step
-        hit = known.match(fl.strobe[-options.confirm:])
-        if hit != FAILED:
-            return hit, y
+        for point in fl.strobe[1:]:
+            seen.append(point)
+            if len(seen) > options.confirm:      # the start itself is no section point reached
+                hit = known.match(np.array(seen[-options.confirm:]), options.reach)
+                if hit != FAILED:
+                    return hit, y
     return FAILED, y
 
 
-@pytest.mark.parametrize("probe,confirm", [(5, 3), (2, 3)])
-def test_the_kernels_proximity_loop_is_the_flows_bit_for_bit(coexisting, probe, confirm):
+@pytest.mark.parametrize("probe,confirm,reach", [(5, 3, 1.0), (2, 3, 1.0), (5, 4, 2.0), (1, 4, 2.0)])
+def test_the_kernels_proximity_loop_is_the_flows_bit_for_bit(coexisting, probe, confirm, reach):
     """Every Sobol start of a point with two attractors (and one with a single attractor
     known, so some starts are never captured): the same attractor and state, bit for bit."""
     from geardyn.analyses.census import Known, sobol_states
@@ -151,7 +155,8 @@ def test_the_kernels_proximity_loop_is_the_flows_bit_for_bit(coexisting, probe, 
 
     p, c = coexisting
     atts = c.attractors
-    options = CensusOptions(samples=16, probe=probe, confirm=confirm, settle=41)   # a last chunk of 1
+    options = CensusOptions(samples=16, probe=probe, confirm=confirm, reach=reach,
+                            settle=41)                                       # a last chunk of 1
     outcomes = set()
     for known_atts in (atts, atts[:1]):
         known = Known(2e-2)

@@ -12,9 +12,11 @@ double-sided one of large amplitude). `census` starts trajectories from
   amplitude are missed by a box sized by a small orbit.
 
 Each trajectory is identified as early as possible. It is integrated a few
-periods at a time; once ``confirm`` consecutive section points lie within
-the capture radius of an attractor already found (proximity mapping) it is
-counted for that attractor and stopped. Otherwise, after ``settle``
+periods at a time and every section point is tested as it comes; once
+``confirm`` consecutive section points lie within ``reach`` times the
+capture radius of an attractor already found (proximity mapping) it is
+counted for that attractor and stopped. The starts that are captured run
+one after the other in one call of the compiled kernel. Otherwise, after ``settle``
 periods, it is identified from where it is by `find_attractor` (period
 detection, Newton and Floquet; QP / CH by the Lyapunov exponent). A new
 attractor is compared with those found (`same_attractor`): a periodic orbit
@@ -75,11 +77,15 @@ class CensusOptions:
         Radius (max-norm, relative to 1 + ``abs(x)``) within which a section point
         counts as on a known periodic orbit.
     probe : int
-        Periods integrated between proximity checks.
+        Periods integrated per call of the integrator in the proximity phase (each
+        section point is tested as it comes).
     settle : int
         Periods of proximity mapping before a full identification.
     confirm : int
         Consecutive section points that must be captured.
+    reach : float
+        The proximity phase captures within ``reach`` times an attractor's capture
+        radius (the radius by which two attractors are the same stays as it is).
     max_attractors : int
         Attractors kept.
     proximity : bool
@@ -94,6 +100,7 @@ class CensusOptions:
     probe: int = 5
     settle: int = 200
     confirm: int = 3
+    reach: float = 1.0
     max_attractors: int = 8
     proximity: bool = True
     search: AttractorOptions = CENSUS_SEARCH
@@ -106,9 +113,9 @@ class CensusOptions:
             raise GeardynError(f"seed must be a whole number >= 0, got {self.seed!r}")
         if not 0 < self.capture_tol < 1:
             raise GeardynError(f"capture_tol must be in (0, 1), got {self.capture_tol!r}")
-        if self.confirm > self.probe + 1:
-            raise GeardynError(f"confirm must be <= probe + 1, got confirm={self.confirm}, "
-                               f"probe={self.probe}")
+        if not (math.isfinite(self.reach) and self.reach >= 1):
+            raise GeardynError(f"reach must be >= 1 (a multiple of the capture radius), "
+                               f"got {self.reach!r}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -217,18 +224,21 @@ class Known:
         self._packed = None
         return len(self.attractors) - 1
 
-    def packed(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(every attractor's section points stacked, where each one's start, the radii) for the kernel."""
+    def packed(self, reach: float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(every attractor's section points stacked, where each one's start, the radii times
+        ``reach``) for the kernel."""
         if self._packed is None or len(self._packed[2]) != len(self._points):
             starts = np.cumsum([0] + [len(p) for p in self._points]).astype(np.int64)
             self._packed = (np.ascontiguousarray(np.vstack(self._points), dtype=np.float64), starts,
                             np.array(self._radius, dtype=np.float64))
-        return self._packed
+        points, starts, radius = self._packed
+        return points, starts, (radius if reach == 1.0 else radius * reach)
 
-    def match(self, points: np.ndarray) -> int:
-        """Index of the known attractor within whose radius all ``points`` lie, else FAILED."""
+    def match(self, points: np.ndarray, reach: float = 1.0) -> int:
+        """Index of the known attractor within whose radius (times ``reach``) all ``points`` lie,
+        else FAILED."""
         for i, (pts, r) in enumerate(zip(self._points, self._radius)):
-            if _distances(points, pts).min(axis=1).max() <= r:
+            if _distances(points, pts).min(axis=1).max() <= r * reach:
                 return i
         return FAILED
 
@@ -319,8 +329,10 @@ def settle(params: GearParams, x0, known: Known, options: CensusOptions,
            tol: Tolerances = DEFAULT_TOL) -> tuple[int, np.ndarray]:
     """Integrate from ``x0`` until it is captured by a known attractor or ``settle`` periods pass.
 
-    Every ``probe`` periods the last ``confirm`` section points are compared with
-    each known attractor's (`Known.match`). The loop runs whole in the compiled
+    The trajectory is integrated ``probe`` periods per call of the integrator, and
+    it is captured by known attractor i at the first section point that makes
+    ``confirm`` consecutive ones within ``reach`` times attractor i's radius of
+    its section points (`Known.match`). The loop runs whole in the compiled
     kernel (`geardyn.kernel.template.settle`; tests/test_census.py checks it
     against this loop written with `flow` and `Known.match`). Returns (index of
     the attractor or FAILED, the state reached). Raises ConvergenceError when the
@@ -330,7 +342,7 @@ def settle(params: GearParams, x0, known: Known, options: CensusOptions,
         return FAILED, np.asarray(x0, dtype=float)
     model = models.of(params)
     y = _as_state(x0, model.dimension)
-    points, starts, radius = known.packed()
+    points, starts, radius = known.packed(options.reach)
     out = np.empty(model.dimension)
     hit, status = model.kernel().settle(y, params.to_array(), _flow_settings(tol, False, -1),
                                         int(options.probe), int(options.settle), int(options.confirm),
@@ -339,6 +351,25 @@ def settle(params: GearParams, x0, known: Known, options: CensusOptions,
     if not status.success:
         raise ConvergenceError(f"integration failed: {MESSAGES[status]}")
     return (FAILED if hit < 0 else int(hit)), out
+
+
+def settle_run(params, starts: np.ndarray, first: int, known: Known, options: CensusOptions,
+               tol: Tolerances, hits: np.ndarray) -> tuple[int, str, np.ndarray]:
+    """`settle` for starts[first], starts[first + 1], ... in one kernel call, until one is not
+    captured.
+
+    hits[s] receives the attractor each captured start reached. Returns (the index
+    of the first start not captured, or len(starts); "" or why its integration
+    failed; the state it reached).
+    """
+    model = models.of(params)
+    points, where, radius = known.packed(options.reach)
+    out = np.empty(model.dimension)
+    stop, status = model.kernel().settle_starts(
+        starts, int(first), params.to_array(), _flow_settings(tol, False, -1), int(options.probe),
+        int(options.settle), int(options.confirm), points, where, radius, hits, out)
+    status = from_kernel(status)
+    return int(stop), ("" if status.success else f"integration failed: {MESSAGES[status]}"), out
 
 
 def classify(params: GearParams, x0, known: Known, options: CensusOptions,
@@ -354,8 +385,18 @@ def classify(params: GearParams, x0, known: Known, options: CensusOptions,
     """
     try:
         hit, y = settle(params, x0, known, options, settle_tol or tol) if options.proximity else (FAILED, x0)
-        if hit != FAILED:
-            return hit, None, ""
+    except GeardynError as exc:
+        return FAILED, None, str(exc)
+    if hit != FAILED:
+        return hit, None, ""
+    return identify(params, y, known, options, shooting, tol)
+
+
+def identify(params: GearParams, y, known: Known, options: CensusOptions,
+             shooting: ShootingOptions = ShootingOptions(),
+             tol: Tolerances = DEFAULT_TOL) -> tuple[int, Attractor | None, str]:
+    """The attractor reached from ``y`` by `find_attractor`, as `classify` returns it."""
+    try:
         att = find_attractor(params, y, options=options.search, shooting=shooting, tol=tol)
     except GeardynError as exc:
         return FAILED, None, str(exc)
@@ -416,14 +457,23 @@ def census(params: GearParams, seeds=(), options: CensusOptions = CensusOptions(
             known.add(att)
     reached = np.full(len(starts), FAILED, dtype=np.int64)
     messages = [""] * len(starts)
-    for s, x0 in enumerate(starts):
-        hit, new, msg = classify(params, x0, known, options, shooting, tol, settle_tol)
+    s = 0
+    while s < len(starts):
+        if options.proximity and len(known):     # the captured starts in one kernel call
+            s, msg, y = settle_run(params, starts, s, known, options, settle_tol or tol, reached)
+            if s == len(starts):
+                break
+            hit, new, msg = (FAILED, None, msg) if msg else identify(params, y, known, options,
+                                                                     shooting, tol)
+        else:
+            hit, new, msg = classify(params, starts[s], known, options, shooting, tol, settle_tol)
         if new is not None:
             if len(known) < options.max_attractors:
                 hit = known.add(new)
             else:
                 msg = f"more than max_attractors = {options.max_attractors} attractors"
         reached[s], messages[s] = hit, msg
+        s += 1
     return tally(params, known.attractors, starts, reached, len(seeds), tuple(messages))
 
 

@@ -23,17 +23,26 @@ from __future__ import annotations
 
 import numpy as np
 
-from geardyn.analyses.attractor import PERIODIC, UNRESOLVED, find_attractor
+from geardyn.analyses.attractor import (PERIODIC, TRANSIENT_TOL, UNRESOLVED, Attractor,
+                                        find_attractor)
 from geardyn.analyses.census import CensusOptions, census
 from geardyn import models
 from geardyn.errors import GeardynError
-from geardyn.numerics.integrate import Tolerances
+from geardyn.numerics.integrate import DEFAULT_TOL, Tolerances, flow
+from geardyn.numerics.metrics import OrbitMetrics, metrics_from_stats
 from geardyn.analyses.sweep import MapOptions, _continue_periodic
+from geardyn.status import Status
 
 #: Capture radius of the census at each point (relative): twice the basin portraits' 1e-2, for
 #: the same reason as the coarser tolerances below (the same attractor counts on the b = 0.2,
 #: 0.3 and 0.5 lines of the 41 x 21 map, in 15-20 % less time).
 CAPTURE_TOL = 2e-2
+#: A start of a census line is captured by an attractor when 4 consecutive section points lie
+#: within twice its capture radius. Of the 7648 starts of 11 lines of the 41 x 21 map, followed
+#: 200 periods each, this rule gives as many starts another attractor than their 200-period fate
+#: (13) as the census's rule before it (3 points within one radius at the end of a 5-period
+#: chunk: 12), and captures them after 25.4 periods on average instead of 34.5.
+CONFIRM, REACH = 4, 2.0
 #: Tolerances of the Sobol starts until they are captured. Their fate only counts in a sample
 #: (the starts are random), so a start's trajectory may be followed more coarsely than a basin
 #: portrait's pixel (rtol 1e-8, `geardyn.analyses.census.SETTLE_TOL`); the attractors are identified
@@ -70,25 +79,72 @@ def carry(p, att, options: MapOptions):
         return None
 
 
+def sweep_attractor(p, sweep: dict, i: int, options: MapOptions):
+    """The attractor the line's own sweep found at point i, rebuilt from its fields (None: none).
+
+    A periodic orbit from its section point and period: its n section points and
+    metrics by one flow of n periods, the flow `geardyn.analyses.attractor.periodic_attractor`
+    takes (so the metrics are the sweep's bit for bit). A non-periodic motion keeps the
+    sweep's metrics and exponent; its section points, which the census captures
+    trajectories by, are ``window`` periods on from the sweep's last one (a sample of
+    the same motion). A point the sweep could not identify gives None.
+    """
+    if Status.from_code(int(sweep["status"][i])) != Status.OK:
+        return None
+    state = np.array(sweep["state"][i], dtype=float)
+    n = int(sweep["period"][i])
+    if n > 0:
+        fl = flow(p, state, n, stats=True, tol=DEFAULT_TOL)
+        if not fl.success:
+            return None
+        return Attractor(PERIODIC, n, state, metrics_from_stats(p, fl.stats), fl.strobe[:-1])
+    kind = str(sweep["motion"][i])
+    fl = flow(p, state, options.window, tol=TRANSIENT_TOL)
+    if kind == UNRESOLVED or not fl.success:
+        return None
+    metrics = OrbitMetrics(impact=int(sweep["impact"][i]), dc1=float(sweep["dc1"][i]),
+                           dc2=float(sweep["dc2"][i]), dlc=float(sweep["dlc"][i]),
+                           rms=float(sweep["rms"][i]), mean=float(sweep["contact_mean"][i]),
+                           contact_min=float(sweep["contact_min"][i]),
+                           contact_max=float(sweep["contact_max"][i]),
+                           duration=options.window * p.period)
+    return Attractor(kind, kind, state, metrics, fl.strobe[1:], lyapunov=float(sweep["lyapunov"][i]))
+
+
 def census_line(line_params: list, options: MapOptions, samples: int,
-                max_attractors: int = 8, seed: int = 0) -> dict:
-    """The census fields of the line over ``line_params`` (in order)."""
+                max_attractors: int = 8, seed: int = 0, sweep: dict | None = None) -> dict:
+    """The census fields of the line over ``line_params`` (in order).
+
+    ``sweep``: the line's own sweep (`geardyn.analyses.sweep.cpnf_line`'s fields, same
+    order). Its attractor at each point is known to the census before any start runs
+    (`sweep_attractor`), in place of carrying the neighbour's copy of it again: the
+    sweep has just done that continuation.
+    """
     out = empty_fields(len(line_params), max_attractors)
-    followed = []
+    followed, mine = [], None       # the previous point's attractors; which one is the sweep's
     for i, p in enumerate(line_params):
-        carried = [a for a in (carry(p, att, options) for att in followed) if a is not None]
+        own = sweep_attractor(p, sweep, i, options) if sweep is not None else None
+        carried = []
+        for j, att in enumerate(followed):
+            new = own if (j == mine and own is not None) else carry(p, att, options)
+            if new is not None:
+                carried.append(new)
+        if own is not None and not any(a is own for a in carried):
+            carried.append(own)
         clearance = getattr(p, models.of(p).contact_clearance)       # b
         copts = point_options(options, samples, max_attractors, point_seed(seed, clearance, p.omega))
         c = census(p, options=copts, attractors=carried, settle_tol=LINE_SETTLE_TOL)
         followed = [a for a in c.attractors if a.kind != UNRESOLVED]
+        mine = next((j for j, a in enumerate(followed) if a is own), None) if own is not None else None
         _put(out, i, c)
     return out
 
 
 def point_options(options: MapOptions, samples: int, max_attractors: int, seed: int) -> CensusOptions:
     """The census options of one point of a census line."""
-    return CensusOptions(samples=samples, seed=seed, capture_tol=CAPTURE_TOL,
-                         max_attractors=max_attractors, search=options.attractor_options())
+    return CensusOptions(samples=samples, seed=seed, capture_tol=CAPTURE_TOL, confirm=CONFIRM,
+                         reach=REACH, max_attractors=max_attractors,
+                         search=options.attractor_options())
 
 
 def check_census(grid_params, options: MapOptions) -> None:

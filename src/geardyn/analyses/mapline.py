@@ -95,7 +95,7 @@ def map_line(params: dict, b: float, omegas: np.ndarray, direction: str, method:
     out = METHODS[method](line, opts)
     if opts.census:
         from geardyn.analyses.census_line import census_line
-        out.update(census_line(line, opts, opts.census, opts.max_attractors))
+        out.update(census_line(line, opts, opts.census, opts.max_attractors, sweep=out))
     if model.meshes:      # a train: every mesh's metrics too (a mesh dimension in the store)
         from geardyn.analyses.train import mesh_line
         out.update(mesh_line(line, out, opts))

@@ -630,20 +630,23 @@ def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, y_o
     """Integrate from y0 in chunks of ``probe`` periods until captured, up to ``periods`` in all.
 
     The proximity phase of a census (`geardyn.analyses.census.settle`), in one
-    call: after each chunk (integrated from the chunk's start, as a flow of
-    that many periods is), the last ``confirm`` section points are captured
-    by known attractor i when every one of them lies within radius[i] (max
-    norm) of a section point of attractor i, points[starts[i]:starts[i + 1]].
-    Returns (attractor index or -1, flow status); the state reached is
-    written into y_out.
+    call. The trajectory is integrated a chunk at a time (each chunk from its
+    start, as a flow of that many periods is), and every section point is
+    tested as it comes: the trajectory is captured by known attractor i at
+    the first section point that makes ``confirm`` consecutive ones (over
+    chunk ends too) each within radius[i] (max norm) of a section point of
+    attractor i, points[starts[i]:starts[i + 1]]; the rest of its chunk is not
+    looked at. Returns (attractor index or -1, flow status); the state
+    reached (the chunk's end) is written into y_out.
     """
     empty = np.empty(0)
     y = y0.copy()
     done = 0
     nknown = radius.size
+    run = np.zeros(nknown, dtype=np.int64)     # consecutive captured section points so far
+    strobe = np.empty((probe + 1, N))
     while done < periods and nknown > 0:
         step = min(probe, periods - done)
-        strobe = np.empty((step + 1, N))
         status, _, _ = integrate(y, empty, p, step, settings, empty, strobe, empty, empty, empty,
                                  np.empty((0, N)), empty, np.empty((0, 3), dtype=np.int64),
                                  np.empty((0, N)))
@@ -652,19 +655,38 @@ def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, y_o
             return -1, status
         copy(y, strobe[step])
         done += step
-        first = max(step + 1 - confirm, 0)
-        for i in range(nknown):
-            worst = 0.0          # max over the trajectory's points of the distance to the cloud
-            for k in range(first, step + 1):
-                near = math.inf
+        for k in range(1, step + 1):
+            for i in range(nknown):
+                near = math.inf       # distance of section point k to the cloud of attractor i
                 for m in range(starts[i], starts[i + 1]):
                     d = 0.0
                     for c in range(N):
                         d = max(d, abs(strobe[k, c] - points[m, c]))
                     near = min(near, d)
-                worst = max(worst, near)
-            if worst <= radius[i]:
-                copy(y_out, y)
-                return i, OK
+                    if near <= radius[i]:
+                        break
+                run[i] = run[i] + 1 if near <= radius[i] else 0
+                if run[i] >= confirm:
+                    copy(y_out, y)
+                    return i, OK
     copy(y_out, y)
     return -1, OK
+
+
+@jit
+def settle_starts(Y0, first, p, settings, probe, periods, confirm, points, starts, radius, hits,
+                  y_out):
+    """`settle` for the starts Y0[first], Y0[first + 1], ... in turn, until one is not captured.
+
+    hits[s] receives the attractor of each start settled. Returns (the index
+    of the start that was not captured or whose flow failed, its flow status),
+    or (len(Y0), OK) when every start was captured; y_out is that start's
+    state reached.
+    """
+    for s in range(first, Y0.shape[0]):
+        hit, status = settle(Y0[s], p, settings, probe, periods, confirm, points, starts, radius,
+                             y_out)
+        hits[s] = hit
+        if hit < 0 or status != OK:
+            return s, status
+    return Y0.shape[0], OK
