@@ -122,7 +122,7 @@ def test_census_repeats_and_the_box_is_as_large_as_the_issue_asks():
 
 
 @pytest.mark.parametrize("kw", [dict(samples=0), dict(seed=-1), dict(capture_tol=0.0),
-                                dict(reach=0.5), dict(max_attractors=0)])
+                                dict(confirm=0), dict(max_attractors=0)])
 def test_bad_census_options_are_refused(kw):
     from geardyn.errors import GeardynError
     with pytest.raises(GeardynError):
@@ -130,24 +130,43 @@ def test_bad_census_options_are_refused(kw):
 
 
 def _settle_by_flows(params, x0, known, options, tol):
-    """The proximity loop written with `flow` chunks and `Known.match`: after each chunk, its
-    section points in turn, each with the ``confirm`` - 1 before it (of this chunk or earlier)."""
-    y, done, seen = np.asarray(x0, dtype=float), 0, [np.asarray(x0, dtype=float)]
-    while done < options.settle and len(known):
+    """The proximity loop written in Python with `flow` chunks and NumPy distances: each section
+    point in turn, a run per attractor (for an orbit: along its points, contracting over its
+    last n periods)."""
+    pts, starts, radius, ordered = known.packed()
+    k = len(radius)
+    run, at, last, shrink = [0] * k, [0] * k, {}, [0] * k
+    y, done = np.asarray(x0, dtype=float), 0
+    while done < options.settle and k:
         step = min(options.probe, options.settle - done)
         fl = flow(params, y, step, tol=tol).raise_on_failure()
         y, done = fl.end, done + step
         for point in fl.strobe[1:]:
-            seen.append(point)
-            if len(seen) > options.confirm:      # the start itself is no section point reached
-                hit = known.match(np.array(seen[-options.confirm:]), options.reach)
-                if hit != FAILED:
-                    return hit, y
+            for i in range(k):
+                lo, hi = starts[i], starts[i + 1]
+                d = np.abs(pts[lo:hi] - point).max(axis=1)
+                if ordered[i] and run[i] > 0:
+                    nxt = lo + (at[i] + 1 - lo) % (hi - lo)
+                    if d[nxt - lo] <= radius[i]:
+                        run[i], at[i] = run[i] + 1, nxt
+                        shrink[i] = shrink[i] + 1 if d[nxt - lo] <= last.get(nxt, np.inf) else 0
+                        last[nxt] = d[nxt - lo]
+                        if run[i] >= options.confirm and shrink[i] >= 2 * (hi - lo):
+                            return i, y
+                        continue
+                if d.min() <= radius[i]:
+                    run[i] = 1 if ordered[i] else run[i] + 1
+                    at[i] = lo + int(np.argmin(d))
+                    last[at[i]], shrink[i] = d.min(), 0
+                else:
+                    run[i] = 0
+                if run[i] >= options.confirm and not ordered[i]:
+                    return i, y
     return FAILED, y
 
 
-@pytest.mark.parametrize("probe,confirm,reach", [(5, 3, 1.0), (2, 3, 1.0), (5, 4, 2.0), (1, 4, 2.0)])
-def test_the_kernels_proximity_loop_is_the_flows_bit_for_bit(coexisting, probe, confirm, reach):
+@pytest.mark.parametrize("probe,confirm", [(5, 3), (2, 3), (1, 4)])
+def test_the_kernels_proximity_loop_is_the_flows_bit_for_bit(coexisting, probe, confirm):
     """Every Sobol start of a point with two attractors (and one with a single attractor
     known, so some starts are never captured): the same attractor and state, bit for bit."""
     from geardyn.analyses.census import Known, sobol_states
@@ -155,8 +174,7 @@ def test_the_kernels_proximity_loop_is_the_flows_bit_for_bit(coexisting, probe, 
 
     p, c = coexisting
     atts = c.attractors
-    options = CensusOptions(samples=16, probe=probe, confirm=confirm, reach=reach,
-                            settle=41)                                       # a last chunk of 1
+    options = CensusOptions(samples=16, probe=probe, confirm=confirm, settle=41)  # a last chunk of 1
     outcomes = set()
     for known_atts in (atts, atts[:1]):
         known = Known(2e-2)
@@ -167,4 +185,55 @@ def test_the_kernels_proximity_loop_is_the_flows_bit_for_bit(coexisting, probe, 
             ref_hit, ref_y = _settle_by_flows(p, x0, known, options, LINE_SETTLE_TOL)
             assert hit == ref_hit and np.array_equal(y, ref_y)
             outcomes.add(hit)
+        starts = sobol_states(p, 16, 3)                 # one kernel call for a run of starts
+        hits, first = np.full(16, -9, dtype=np.int64), 0
+        while first < 16:
+            stop, msg, y = census_mod.settle_run(p, starts, first, known, options, LINE_SETTLE_TOL,
+                                                 hits)
+            for s in range(first, min(stop + 1, 16)):
+                assert hits[s] == census_mod.settle(p, starts[s], known, options, LINE_SETTLE_TOL)[0]
+            assert msg == "" and (stop == 16 or hits[stop] == FAILED)
+            first = stop + 1
     assert outcomes >= {0, 1, FAILED}, outcomes
+
+
+def test_nearest_distances_by_the_tree_are_the_matrixs_bit_for_bit():
+    """The k-d tree's max-norm nearest distances (capture, radius, sameness) are those of the
+    full distance matrix, a repeated point included."""
+    from geardyn.analyses.census import _distances, _nearest, _spacing
+
+    rng = np.random.default_rng(1)
+    for n, m in [(1, 5), (300, 300), (40, 600)]:
+        a, b = rng.normal(size=(n, 6)), rng.normal(size=(m, 6))
+        assert np.array_equal(_nearest(a, b), _distances(a, b).min(axis=1))
+    a = np.vstack([a, a[:1]])
+    d = _distances(a, a)
+    np.fill_diagonal(d, np.inf)
+    assert np.array_equal(_spacing(a), d.min(axis=1)) and _spacing(a)[0] == 0.0
+
+
+#: The P12 that the default map's up-sweep reaches at b = 0.3 (the grid's 0.30000000000000004),
+#: Omega = 1.45: it shadows a coexisting P4 within 0.4 to 1.6 capture radii, out of step.
+P12_STATE = [0.00865255563885147, -0.1298284987765578, -0.00865255563885147, 0.1298284987765578,
+             0.06502821438807677, -0.12033112550815914]
+
+
+def test_a_start_on_an_orbit_next_to_a_known_one_is_not_taken_for_it():
+    """At b = 0.3, Omega = 1.45 three consecutive section points of the stable P4 lie within the
+    capture radius of the P12's points: with only the P12 known, a start on its way to the P4
+    was counted for the P12 and the P4 never found. Near an orbit means near its next point:
+    a census told the P12 still finds the P4, and long plain runs (benchmarks/census_check.py,
+    2000 periods) take 15 of these 16 starts to the P4, 1 to the P12."""
+    from geardyn.analyses.census_line import CAPTURE_TOL, LINE_SETTLE_TOL
+
+    p = GearParams(b=0.30000000000000004, omega=1.45)
+    p12 = find_attractor(p, P12_STATE, options=MapOptions().attractor_options())
+    assert p12.label == "1/12"
+    c = census(p, options=CensusOptions(samples=16, seed=1, capture_tol=CAPTURE_TOL),
+               attractors=[p12], settle_tol=LINE_SETTLE_TOL)
+    labels = [a.label for a in c.attractors]
+    assert labels[0] == "1/12" and "1/4" in labels, labels
+    p4 = c.members[labels.index("1/4")]
+    assert p4.hits >= 14, [(m.attractor.label, m.hits) for m in c.members]
+    for x0 in c.starts[c.reached == labels.index("1/4")][:2]:      # where they really go
+        assert _on_orbit(p, p4.attractor, x0, 2000) < 1e-6

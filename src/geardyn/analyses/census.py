@@ -13,10 +13,11 @@ double-sided one of large amplitude). `census` starts trajectories from
 
 Each trajectory is identified as early as possible. It is integrated a few
 periods at a time and every section point is tested as it comes; once
-``confirm`` consecutive section points lie within ``reach`` times the
-capture radius of an attractor already found (proximity mapping) it is
-counted for that attractor and stopped. The starts that are captured run
-one after the other in one call of the compiled kernel. Otherwise, after ``settle``
+``confirm`` consecutive section points lie within the capture radius of an
+attractor already found, for an orbit each near the orbit's point after the
+one before (proximity mapping), it is counted for that attractor and
+stopped. The starts that are captured run one after the other in one call
+of the compiled kernel. Otherwise, after ``settle``
 periods, it is identified from where it is by `find_attractor` (period
 detection, Newton and Floquet; QP / CH by the Lyapunov exponent). A new
 attractor is compared with those found (`same_attractor`): a periodic orbit
@@ -83,9 +84,6 @@ class CensusOptions:
         Periods of proximity mapping before a full identification.
     confirm : int
         Consecutive section points that must be captured.
-    reach : float
-        The proximity phase captures within ``reach`` times an attractor's capture
-        radius (the radius by which two attractors are the same stays as it is).
     max_attractors : int
         Attractors kept.
     proximity : bool
@@ -100,7 +98,6 @@ class CensusOptions:
     probe: int = 5
     settle: int = 200
     confirm: int = 3
-    reach: float = 1.0
     max_attractors: int = 8
     proximity: bool = True
     search: AttractorOptions = CENSUS_SEARCH
@@ -113,9 +110,6 @@ class CensusOptions:
             raise GeardynError(f"seed must be a whole number >= 0, got {self.seed!r}")
         if not 0 < self.capture_tol < 1:
             raise GeardynError(f"capture_tol must be in (0, 1), got {self.capture_tol!r}")
-        if not (math.isfinite(self.reach) and self.reach >= 1):
-            raise GeardynError(f"reach must be >= 1 (a multiple of the capture radius), "
-                               f"got {self.reach!r}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -211,9 +205,7 @@ class Known:
         """The capture radius: capture_tol (relative) for an orbit, the cloud's spacing otherwise."""
         r = self.capture_tol * (1.0 + float(np.max(np.abs(att.strobe))))
         if att.kind != PERIODIC and len(att.strobe) > 1:
-            d = _distances(att.strobe, att.strobe)
-            np.fill_diagonal(d, np.inf)
-            r = max(r, 2.0 * float(np.median(d.min(axis=1))))
+            r = max(r, 2.0 * float(np.median(_spacing(att.strobe))))
         return r
 
     def add(self, att: Attractor) -> int:
@@ -224,23 +216,15 @@ class Known:
         self._packed = None
         return len(self.attractors) - 1
 
-    def packed(self, reach: float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(every attractor's section points stacked, where each one's start, the radii times
-        ``reach``) for the kernel."""
+    def packed(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(every attractor's section points stacked, where each one's start, the radii, 1 for an
+        orbit (its points in time order) and 0 for a cloud) for the kernel."""
         if self._packed is None or len(self._packed[2]) != len(self._points):
             starts = np.cumsum([0] + [len(p) for p in self._points]).astype(np.int64)
             self._packed = (np.ascontiguousarray(np.vstack(self._points), dtype=np.float64), starts,
-                            np.array(self._radius, dtype=np.float64))
-        points, starts, radius = self._packed
-        return points, starts, (radius if reach == 1.0 else radius * reach)
-
-    def match(self, points: np.ndarray, reach: float = 1.0) -> int:
-        """Index of the known attractor within whose radius (times ``reach``) all ``points`` lie,
-        else FAILED."""
-        for i, (pts, r) in enumerate(zip(self._points, self._radius)):
-            if _distances(points, pts).min(axis=1).max() <= r * reach:
-                return i
-        return FAILED
+                            np.array(self._radius, dtype=np.float64),
+                            np.array([a.kind == PERIODIC for a in self.attractors], dtype=np.int64))
+        return self._packed
 
     def same(self, att: Attractor, params=None, tol: Tolerances = DEFAULT_TOL) -> int:
         """Index of the known attractor that ``att`` is, else FAILED.
@@ -260,7 +244,7 @@ class Known:
                 run = _long_run(params, att, tol)
                 if run is None:
                     return FAILED
-            if _distances(old.strobe, run).min(axis=1).max() <= self._radius[i]:
+            if _nearest(old.strobe, run).max() <= self._radius[i]:
                 return i
         return FAILED
 
@@ -268,6 +252,23 @@ class Known:
 def _distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Max-norm distances between the rows of a and of b."""
     return np.abs(a[:, None, :] - b[None, :, :]).max(axis=2)
+
+
+def _nearest(a, b) -> np.ndarray:
+    """For each row of a, its max-norm distance to the nearest row of b (`_distances(a, b)
+    .min(axis=1)`, the same numbers, by a k-d tree: no len(a) x len(b) matrix)."""
+    from scipy.spatial import cKDTree
+
+    a, b = np.atleast_2d(np.asarray(a, dtype=float)), np.atleast_2d(np.asarray(b, dtype=float))
+    return cKDTree(b).query(a, k=1, p=np.inf)[0]
+
+
+def _spacing(a) -> np.ndarray:
+    """For each row of a, its max-norm distance to the nearest other row (a repeated point: 0)."""
+    from scipy.spatial import cKDTree
+
+    a = np.asarray(a, dtype=float)
+    return cKDTree(a).query(a, k=2, p=np.inf)[0][:, 1]
 
 
 def same_attractor(old: Attractor, new: Attractor, radius: float, params=None,
@@ -281,8 +282,8 @@ def same_attractor(old: Attractor, new: Attractor, radius: float, params=None,
     if (old.kind == PERIODIC) != (new.kind == PERIODIC):
         return False
     if old.kind == PERIODIC:
-        return old.period == new.period and _distances(new.state[None], old.strobe).min() <= radius
-    near = _distances(new.strobe, old.strobe).min(axis=1) <= radius
+        return old.period == new.period and _nearest(new.state[None], old.strobe).min() <= radius
+    near = _nearest(new.strobe, old.strobe) <= radius
     if near.mean() >= 0.5:
         return True
     return params is not None and covers(params, new, old, radius, tol)
@@ -308,7 +309,7 @@ def covers(params, new: Attractor, old: Attractor, radius: float, tol: Tolerance
     if not _boxes_overlap(new.strobe, old.strobe, radius):
         return False
     run = _long_run(params, new, tol)
-    return run is not None and bool(_distances(old.strobe, run).min(axis=1).max() <= radius)
+    return run is not None and bool(_nearest(old.strobe, run).max() <= radius)
 
 
 def _boxes_overlap(a, b, pad: float) -> bool:
@@ -331,8 +332,8 @@ def settle(params: GearParams, x0, known: Known, options: CensusOptions,
 
     The trajectory is integrated ``probe`` periods per call of the integrator, and
     it is captured by known attractor i at the first section point that makes
-    ``confirm`` consecutive ones within ``reach`` times attractor i's radius of
-    its section points (`Known.match`). The loop runs whole in the compiled
+    ``confirm`` consecutive ones within attractor i's radius of its section points,
+    for an orbit each of the orbit's point after the one before (`Known.match`). The loop runs whole in the compiled
     kernel (`geardyn.kernel.template.settle`; tests/test_census.py checks it
     against this loop written with `flow` and `Known.match`). Returns (index of
     the attractor or FAILED, the state reached). Raises ConvergenceError when the
@@ -342,11 +343,10 @@ def settle(params: GearParams, x0, known: Known, options: CensusOptions,
         return FAILED, np.asarray(x0, dtype=float)
     model = models.of(params)
     y = _as_state(x0, model.dimension)
-    points, starts, radius = known.packed(options.reach)
     out = np.empty(model.dimension)
     hit, status = model.kernel().settle(y, params.to_array(), _flow_settings(tol, False, -1),
                                         int(options.probe), int(options.settle), int(options.confirm),
-                                        points, starts, radius, out)
+                                        *known.packed(), out)
     status = from_kernel(status)
     if not status.success:
         raise ConvergenceError(f"integration failed: {MESSAGES[status]}")
@@ -363,11 +363,10 @@ def settle_run(params, starts: np.ndarray, first: int, known: Known, options: Ce
     failed; the state it reached).
     """
     model = models.of(params)
-    points, where, radius = known.packed(options.reach)
     out = np.empty(model.dimension)
     stop, status = model.kernel().settle_starts(
         starts, int(first), params.to_array(), _flow_settings(tol, False, -1), int(options.probe),
-        int(options.settle), int(options.confirm), points, where, radius, hits, out)
+        int(options.settle), int(options.confirm), *known.packed(), hits, out)
     status = from_kernel(status)
     return int(stop), ("" if status.success else f"integration failed: {MESSAGES[status]}"), out
 

@@ -23,13 +23,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from geardyn.analyses.attractor import (PERIODIC, TRANSIENT_TOL, UNRESOLVED, Attractor,
-                                        find_attractor)
+from geardyn.analyses.attractor import PERIODIC, UNRESOLVED, Attractor, find_attractor
 from geardyn.analyses.census import CensusOptions, census
 from geardyn import models
 from geardyn.errors import GeardynError
 from geardyn.numerics.integrate import DEFAULT_TOL, Tolerances, flow
-from geardyn.numerics.metrics import OrbitMetrics, metrics_from_stats
+from geardyn.numerics.metrics import metrics_from_stats
 from geardyn.analyses.sweep import MapOptions, _continue_periodic
 from geardyn.status import Status
 
@@ -37,12 +36,6 @@ from geardyn.status import Status
 #: the same reason as the coarser tolerances below (the same attractor counts on the b = 0.2,
 #: 0.3 and 0.5 lines of the 41 x 21 map, in 15-20 % less time).
 CAPTURE_TOL = 2e-2
-#: A start of a census line is captured by an attractor when 4 consecutive section points lie
-#: within twice its capture radius. Of the 7648 starts of 11 lines of the 41 x 21 map, followed
-#: 200 periods each, this rule gives as many starts another attractor than their 200-period fate
-#: (13) as the census's rule before it (3 points within one radius at the end of a 5-period
-#: chunk: 12), and captures them after 25.4 periods on average instead of 34.5.
-CONFIRM, REACH = 4, 2.0
 #: Tolerances of the Sobol starts until they are captured. Their fate only counts in a sample
 #: (the starts are random), so a start's trajectory may be followed more coarsely than a basin
 #: portrait's pixel (rtol 1e-8, `geardyn.analyses.census.SETTLE_TOL`); the attractors are identified
@@ -99,16 +92,13 @@ def sweep_attractor(p, sweep: dict, i: int, options: MapOptions):
             return None
         return Attractor(PERIODIC, n, state, metrics_from_stats(p, fl.stats), fl.strobe[:-1])
     kind = str(sweep["motion"][i])
-    fl = flow(p, state, options.window, tol=TRANSIENT_TOL)
-    if kind == UNRESOLVED or not fl.success:
+    if kind == UNRESOLVED:
         return None
-    metrics = OrbitMetrics(impact=int(sweep["impact"][i]), dc1=float(sweep["dc1"][i]),
-                           dc2=float(sweep["dc2"][i]), dlc=float(sweep["dlc"][i]),
-                           rms=float(sweep["rms"][i]), mean=float(sweep["contact_mean"][i]),
-                           contact_min=float(sweep["contact_min"][i]),
-                           contact_max=float(sweep["contact_max"][i]),
-                           duration=options.window * p.period)
-    return Attractor(kind, kind, state, metrics, fl.strobe[1:], lyapunov=float(sweep["lyapunov"][i]))
+    fl = flow(p, state, options.window, stats=True, tol=DEFAULT_TOL)
+    if not fl.success:
+        return None
+    return Attractor(kind, kind, fl.end, metrics_from_stats(p, fl.stats), fl.strobe[1:],
+                     lyapunov=float(sweep["lyapunov"][i]))
 
 
 def census_line(line_params: list, options: MapOptions, samples: int,
@@ -142,9 +132,8 @@ def census_line(line_params: list, options: MapOptions, samples: int,
 
 def point_options(options: MapOptions, samples: int, max_attractors: int, seed: int) -> CensusOptions:
     """The census options of one point of a census line."""
-    return CensusOptions(samples=samples, seed=seed, capture_tol=CAPTURE_TOL, confirm=CONFIRM,
-                         reach=REACH, max_attractors=max_attractors,
-                         search=options.attractor_options())
+    return CensusOptions(samples=samples, seed=seed, capture_tol=CAPTURE_TOL,
+                         max_attractors=max_attractors, search=options.attractor_options())
 
 
 def check_census(grid_params, options: MapOptions) -> None:

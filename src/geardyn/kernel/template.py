@@ -626,24 +626,34 @@ def shoot(x0, p, nper, settings, tol, max_iter, backtracks, x_out, M_out, strobe
 
 
 @jit
-def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, y_out):
+def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, ordered, y_out):
     """Integrate from y0 in chunks of ``probe`` periods until captured, up to ``periods`` in all.
 
     The proximity phase of a census (`geardyn.analyses.census.settle`), in one
     call. The trajectory is integrated a chunk at a time (each chunk from its
     start, as a flow of that many periods is), and every section point is
-    tested as it comes: the trajectory is captured by known attractor i at
-    the first section point that makes ``confirm`` consecutive ones (over
-    chunk ends too) each within radius[i] (max norm) of a section point of
-    attractor i, points[starts[i]:starts[i + 1]]; the rest of its chunk is not
-    looked at. Returns (attractor index or -1, flow status); the state
-    reached (the chunk's end) is written into y_out.
+    tested as it comes: it is near known attractor i when it lies within
+    radius[i] (max norm) of a section point of attractor i,
+    points[starts[i]:starts[i + 1]]. The trajectory is captured by attractor i
+    at the first point that makes ``confirm`` consecutive near ones; the rest
+    of its chunk is not looked at. For an orbit of n points (ordered[i] != 0:
+    its points in time order) a point after a near one must be near the
+    orbit's next point, and the last n points of the run must each be no
+    farther from their orbit point than the trajectory was n periods before
+    (contraction over a whole period of the orbit; so the run is 2n points
+    at least): a trajectory that passes close to a stable orbit and leaves
+    it (at b = 0.3, Omega = 1.45 one on its way to a P4 follows a coexisting
+    P12 within half the radius for 12 periods and more) is not taken for it. Returns (attractor index or -1, flow
+    status); the state reached (the chunk's end) is written into y_out.
     """
     empty = np.empty(0)
     y = y0.copy()
     done = 0
     nknown = radius.size
-    run = np.zeros(nknown, dtype=np.int64)     # consecutive captured section points so far
+    run = np.zeros(nknown, dtype=np.int64)     # consecutive near section points so far
+    at = np.zeros(nknown, dtype=np.int64)      # of an orbit: the point the last near one was near
+    last = np.full(points.shape[0], math.inf)  # of an orbit: the distance to each of its points
+    shrink = np.zeros(nknown, dtype=np.int64)  # of an orbit: consecutive points closer than n before
     strobe = np.empty((probe + 1, N))
     while done < periods and nknown > 0:
         step = min(probe, periods - done)
@@ -657,16 +667,40 @@ def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, y_o
         done += step
         for k in range(1, step + 1):
             for i in range(nknown):
-                near = math.inf       # distance of section point k to the cloud of attractor i
-                for m in range(starts[i], starts[i + 1]):
+                lo, hi = starts[i], starts[i + 1]
+                if ordered[i] != 0 and run[i] > 0:
+                    nxt = at[i] + 1 if at[i] + 1 < hi else lo
+                    d = 0.0
+                    for c in range(N):
+                        d = max(d, abs(strobe[k, c] - points[nxt, c]))
+                    if d <= radius[i]:
+                        run[i] += 1
+                        at[i] = nxt
+                        shrink[i] = shrink[i] + 1 if d <= last[nxt] else 0
+                        last[nxt] = d
+                        if run[i] >= confirm and shrink[i] >= 2 * (hi - lo):
+                            copy(y_out, y)
+                            return i, OK
+                        continue
+                near = math.inf       # distance of section point k to attractor i's points
+                best = lo
+                for m in range(lo, hi):
                     d = 0.0
                     for c in range(N):
                         d = max(d, abs(strobe[k, c] - points[m, c]))
-                    near = min(near, d)
-                    if near <= radius[i]:
+                    if d < near:
+                        near = d
+                        best = m
+                    if near <= radius[i] and ordered[i] == 0:
                         break
-                run[i] = run[i] + 1 if near <= radius[i] else 0
-                if run[i] >= confirm:
+                if near <= radius[i]:
+                    run[i] = 1 if ordered[i] != 0 else run[i] + 1
+                    at[i] = best
+                    last[best] = near
+                    shrink[i] = 0
+                else:
+                    run[i] = 0
+                if run[i] >= confirm and ordered[i] == 0:
                     copy(y_out, y)
                     return i, OK
     copy(y_out, y)
@@ -674,8 +708,8 @@ def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, y_o
 
 
 @jit
-def settle_starts(Y0, first, p, settings, probe, periods, confirm, points, starts, radius, hits,
-                  y_out):
+def settle_starts(Y0, first, p, settings, probe, periods, confirm, points, starts, radius, ordered,
+                  hits, y_out):
     """`settle` for the starts Y0[first], Y0[first + 1], ... in turn, until one is not captured.
 
     hits[s] receives the attractor of each start settled. Returns (the index
@@ -685,7 +719,7 @@ def settle_starts(Y0, first, p, settings, probe, periods, confirm, points, start
     """
     for s in range(first, Y0.shape[0]):
         hit, status = settle(Y0[s], p, settings, probe, periods, confirm, points, starts, radius,
-                             y_out)
+                             ordered, y_out)
         hits[s] = hit
         if hit < 0 or status != OK:
             return s, status
