@@ -132,7 +132,7 @@ def test_bad_census_options_are_refused(kw):
 def _settle_by_flows(params, x0, known, options, tol):
     """The proximity loop written in Python with `flow` chunks and NumPy distances: each section
     point in turn, a run per attractor (for an orbit: along its points, contracting over its
-    last n periods)."""
+    last n periods; a cloud is tested at the chunk's end)."""
     pts, starts, radius, ordered = known.packed()
     k = len(radius)
     run, at, last, shrink = [0] * k, [0] * k, {}, [0] * k
@@ -141,7 +141,7 @@ def _settle_by_flows(params, x0, known, options, tol):
         step = min(options.probe, options.settle - done)
         fl = flow(params, y, step, tol=tol).raise_on_failure()
         y, done = fl.end, done + step
-        for point in fl.strobe[1:]:
+        for j, point in enumerate(fl.strobe[1:], 1):
             for i in range(k):
                 lo, hi = starts[i], starts[i + 1]
                 d = np.abs(pts[lo:hi] - point).max(axis=1)
@@ -160,7 +160,7 @@ def _settle_by_flows(params, x0, known, options, tol):
                     last[at[i]], shrink[i] = d.min(), 0
                 else:
                     run[i] = 0
-                if run[i] >= options.confirm and not ordered[i]:
+                if run[i] >= options.confirm and not ordered[i] and j == step:
                     return i, y
     return FAILED, y
 

@@ -634,16 +634,21 @@ def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, ord
     start, as a flow of that many periods is), and every section point is
     tested as it comes: it is near known attractor i when it lies within
     radius[i] (max norm) of a section point of attractor i,
-    points[starts[i]:starts[i + 1]]. The trajectory is captured by attractor i
-    at the first point that makes ``confirm`` consecutive near ones; the rest
-    of its chunk is not looked at. For an orbit of n points (ordered[i] != 0:
+    points[starts[i]:starts[i + 1]]. The trajectory is captured by a cloud
+    (ordered[i] == 0: a non-periodic motion) when the last ``confirm`` points
+    of a chunk are near it: a start on its way to an orbit may pass through
+    a chaotic cloud for a while (at b = 0.3, Omega = 1.375 one that long
+    runs take to a P6), and testing every point gives it five times the
+    chances to be taken for the cloud. For an orbit of n points (ordered[i] != 0:
     its points in time order) a point after a near one must be near the
     orbit's next point, and the last n points of the run must each be no
     farther from their orbit point than the trajectory was n periods before
     (contraction over a whole period of the orbit; so the run is 2n points
     at least): a trajectory that passes close to a stable orbit and leaves
     it (at b = 0.3, Omega = 1.45 one on its way to a P4 follows a coexisting
-    P12 within half the radius for 12 periods and more) is not taken for it. Returns (attractor index or -1, flow
+    P12 within half the radius for 12 periods and more) is not taken for it;
+    an orbit captures at the first point that completes such a run, and the
+    rest of the chunk is not looked at. Returns (attractor index or -1, flow
     status); the state reached (the chunk's end) is written into y_out.
     """
     empty = np.empty(0)
@@ -700,7 +705,7 @@ def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, ord
                     shrink[i] = 0
                 else:
                     run[i] = 0
-                if run[i] >= confirm and ordered[i] == 0:
+                if run[i] >= confirm and ordered[i] == 0 and k == step:
                     copy(y_out, y)
                     return i, OK
     copy(y_out, y)
