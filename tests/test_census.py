@@ -237,3 +237,28 @@ def test_a_start_on_an_orbit_next_to_a_known_one_is_not_taken_for_it():
     assert p4.hits >= 14, [(m.attractor.label, m.hits) for m in c.members]
     for x0 in c.starts[c.reached == labels.index("1/4")][:2]:      # where they really go
         assert _on_orbit(p, p4.attractor, x0, 2000) < 1e-6
+
+
+def test_the_kernels_capture_by_a_chaotic_cloud_is_the_flows_bit_for_bit():
+    """A non-periodic attractor (b = 0.2, Omega = 1.4, chaotic: `find_attractor`'s docstring)
+    captures at a chunk's end: the kernel and the loop written with flows agree on every
+    start, and some are captured."""
+    from geardyn.analyses.attractor import CHAOTIC, Attractor
+    from geardyn.analyses.census import Known, sobol_states
+    from geardyn.analyses.census_line import LINE_SETTLE_TOL
+    from geardyn.numerics.metrics import metrics_from_stats
+
+    p = GearParams(b=0.2, omega=1.4)
+    on = flow(p, static_equilibrium(p), 100).raise_on_failure().end
+    cloud = flow(p, on, 300, stats=True).raise_on_failure()
+    att = Attractor(CHAOTIC, CHAOTIC, cloud.end, metrics_from_stats(p, cloud.stats), cloud.strobe[1:])
+    known = Known(2e-2)
+    known.add(att)
+    options = CensusOptions(samples=8, settle=41)
+    hits = set()
+    for x0 in sobol_states(p, 8, 5):
+        hit, y = census_mod.settle(p, x0, known, options, LINE_SETTLE_TOL)
+        assert (hit, y.tolist()) == tuple(map(lambda v: v.tolist() if hasattr(v, "tolist") else v,
+                                              _settle_by_flows(p, x0, known, options, LINE_SETTLE_TOL)))
+        hits.add(hit)
+    assert 0 in hits, hits
