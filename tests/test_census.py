@@ -149,7 +149,8 @@ def _settle_by_flows(params, x0, known, options, tol):
                     nxt = lo + (at[i] + 1 - lo) % (hi - lo)
                     if d[nxt - lo] <= radius[i]:
                         run[i], at[i] = run[i] + 1, nxt
-                        shrink[i] = shrink[i] + 1 if d[nxt - lo] <= last.get(nxt, np.inf) else 0
+                        closer = d[nxt - lo] <= last.get(nxt, np.inf) or d[nxt - lo] <= 1e-2 * radius[i]
+                        shrink[i] = shrink[i] + 1 if closer else 0
                         last[nxt] = d[nxt - lo]
                         if run[i] >= options.confirm and shrink[i] >= 2 * (hi - lo):
                             return i, y

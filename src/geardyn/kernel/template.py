@@ -625,6 +625,11 @@ def shoot(x0, p, nper, settings, tol, max_iter, backtracks, x_out, M_out, strobe
     return outcome, OK, steps, size
 
 
+#: Distance to an orbit's point, over its capture radius, below which a section point counts as
+#: contracted (`settle`): well inside where a start was seen to leave a shadowed orbit (0.1).
+FLOOR = 1e-2
+
+
 @jit
 def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, ordered, y_out):
     """Integrate from y0 in chunks of ``probe`` periods until captured, up to ``periods`` in all.
@@ -644,7 +649,9 @@ def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, ord
     orbit's next point, and the last n points of the run must each be no
     farther from their orbit point than the trajectory was n periods before
     (contraction over a whole period of the orbit; so the run is 2n points
-    at least): a trajectory that passes close to a stable orbit and leaves
+    at least), or within FLOOR times the radius of it (a trajectory that has
+    converged onto the orbit to the integration's accuracy no longer
+    contracts from one period to the next): a trajectory that passes close to a stable orbit and leaves
     it (at b = 0.3, Omega = 1.45 one on its way to a P4 follows a coexisting
     P12 within half the radius for 12 periods and more) is not taken for it;
     an orbit captures at the first point that completes such a run, and the
@@ -681,7 +688,8 @@ def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, ord
                     if d <= radius[i]:
                         run[i] += 1
                         at[i] = nxt
-                        shrink[i] = shrink[i] + 1 if d <= last[nxt] else 0
+                        closer = d <= last[nxt] or d <= FLOOR * radius[i]
+                        shrink[i] = shrink[i] + 1 if closer else 0
                         last[nxt] = d
                         if run[i] >= confirm and shrink[i] >= 2 * (hi - lo):
                             copy(y_out, y)
