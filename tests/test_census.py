@@ -133,7 +133,7 @@ def _settle_by_flows(params, x0, known, options, tol):
     """The proximity loop written in Python with `flow` chunks and NumPy distances: each section
     point in turn, a run per attractor (for an orbit: along its points, contracting over its
     last n periods; a cloud is tested at the chunk's end)."""
-    pts, starts, radius, ordered = known.packed()
+    pts, starts, radius, ordered = known.packed(options.follow)
     k = len(radius)
     run, at, last, shrink = [0] * k, [0] * k, {}, [0] * k
     y, done = np.asarray(x0, dtype=float), 0
@@ -166,8 +166,9 @@ def _settle_by_flows(params, x0, known, options, tol):
     return FAILED, y
 
 
-@pytest.mark.parametrize("probe,confirm", [(5, 3), (2, 3), (1, 4)])
-def test_the_kernels_proximity_loop_is_the_flows_bit_for_bit(coexisting, probe, confirm):
+@pytest.mark.parametrize("probe,confirm,follow", [(5, 3, True), (2, 3, True), (1, 4, True),
+                                                  (5, 3, False)])
+def test_the_kernels_proximity_loop_is_the_flows_bit_for_bit(coexisting, probe, confirm, follow):
     """Every Sobol start of a point with two attractors (and one with a single attractor
     known, so some starts are never captured): the same attractor and state, bit for bit."""
     from geardyn.analyses.census import Known, sobol_states
@@ -175,7 +176,8 @@ def test_the_kernels_proximity_loop_is_the_flows_bit_for_bit(coexisting, probe, 
 
     p, c = coexisting
     atts = c.attractors
-    options = CensusOptions(samples=16, probe=probe, confirm=confirm, settle=41)  # a last chunk of 1
+    options = CensusOptions(samples=16, probe=probe, confirm=confirm, follow=follow,
+                            settle=41)                                       # a last chunk of 1
     outcomes = set()
     for known_atts in (atts, atts[:1]):
         known = Known(2e-2)

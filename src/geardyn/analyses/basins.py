@@ -38,8 +38,11 @@ from geardyn.errors import GeardynError
 from geardyn.numerics.integrate import Tolerances
 from geardyn import models
 
-#: Census options of a portrait: the wider capture radius of the module docstring.
-BASIN_OPTIONS = CensusOptions(capture_tol=1e-2)
+#: Census options of a portrait: the wider capture radius of the module docstring, and an orbit
+#: captures a pixel as a cloud does (the last 3 points of a 5-period chunk within the radius:
+#: the rule the portraits were checked with; a census's orbits also ask a start to follow
+#: and contract onto them, which took 1.6x the CPU time here).
+BASIN_OPTIONS = CensusOptions(capture_tol=1e-2, follow=False)
 
 
 @dataclass(frozen=True, slots=True)

@@ -84,6 +84,10 @@ class CensusOptions:
         Periods of proximity mapping before a full identification.
     confirm : int
         Consecutive section points that must be captured.
+    follow : bool
+        An orbit captures a trajectory that follows its points and contracts onto it
+        (`geardyn.kernel.template.settle`); False: as a cloud does (the last ``confirm``
+        points of a chunk near its points), the rule of the basin portraits.
     max_attractors : int
         Attractors kept.
     proximity : bool
@@ -98,6 +102,7 @@ class CensusOptions:
     probe: int = 5
     settle: int = 200
     confirm: int = 3
+    follow: bool = True
     max_attractors: int = 8
     proximity: bool = True
     search: AttractorOptions = CENSUS_SEARCH
@@ -216,15 +221,17 @@ class Known:
         self._packed = None
         return len(self.attractors) - 1
 
-    def packed(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def packed(self, follow: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(every attractor's section points stacked, where each one's start, the radii, 1 for an
-        orbit (its points in time order) and 0 for a cloud) for the kernel."""
+        orbit (its points in time order) and 0 for a cloud; with ``follow`` False 0 for all)
+        for the kernel."""
         if self._packed is None or len(self._packed[2]) != len(self._points):
             starts = np.cumsum([0] + [len(p) for p in self._points]).astype(np.int64)
             self._packed = (np.ascontiguousarray(np.vstack(self._points), dtype=np.float64), starts,
                             np.array(self._radius, dtype=np.float64),
                             np.array([a.kind == PERIODIC for a in self.attractors], dtype=np.int64))
-        return self._packed
+        points, starts, radius, ordered = self._packed
+        return points, starts, radius, (ordered if follow else np.zeros_like(ordered))
 
     def same(self, att: Attractor, params=None, tol: Tolerances = DEFAULT_TOL) -> int:
         """Index of the known attractor that ``att`` is, else FAILED.
@@ -346,7 +353,7 @@ def settle(params: GearParams, x0, known: Known, options: CensusOptions,
     out = np.empty(model.dimension)
     hit, status = model.kernel().settle(y, params.to_array(), _flow_settings(tol, False, -1),
                                         int(options.probe), int(options.settle), int(options.confirm),
-                                        *known.packed(), out)
+                                        *known.packed(options.follow), out)
     status = from_kernel(status)
     if not status.success:
         raise ConvergenceError(f"integration failed: {MESSAGES[status]}")
@@ -366,7 +373,7 @@ def settle_run(params, starts: np.ndarray, first: int, known: Known, options: Ce
     out = np.empty(model.dimension)
     stop, status = model.kernel().settle_starts(
         starts, int(first), params.to_array(), _flow_settings(tol, False, -1), int(options.probe),
-        int(options.settle), int(options.confirm), *known.packed(), hits, out)
+        int(options.settle), int(options.confirm), *known.packed(options.follow), hits, out)
     status = from_kernel(status)
     return int(stop), ("" if status.success else f"integration failed: {MESSAGES[status]}"), out
 
