@@ -4,6 +4,7 @@ import math
 import numpy as np
 import pytest
 
+from geardyn import models
 from geardyn.errors import ParameterError
 from geardyn.models.params import GearParams
 
@@ -114,3 +115,26 @@ def test_numerics_import_without_presentation_libraries():
             "print(bad); sys.exit(1 if bad else 0)")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
+
+
+@pytest.mark.parametrize("model", [m.name for m in models.registry()])
+def test_with_scalars_is_replace(model):
+    """A map line's fast parameter sets equal `replace`'s, field for field and array bit for bit,
+    and refuse what `replace` refuses, with the same message."""
+    base = models.get(model).params_class()
+    make = getattr(base, "with_scalars", base.replace)
+    for changes in ({"omega": 1.3}, {"omega": 1, "b": 0.25} if hasattr(base, "b") else {"omega": 2}):
+        fast, slow = make(**changes), base.replace(**changes)
+        assert fast == slow and type(fast) is type(slow)
+        assert np.array_equal(fast.to_array(), slow.to_array()) and not fast.to_array().flags.writeable
+        assert all(type(getattr(fast, f.name)) is type(getattr(slow, f.name))
+                   for f in dataclasses.fields(slow))
+    for bad in ({"omega": 0.0}, {"omega": math.nan}, {"omega": "fast"}, {"omega": True}):
+        with pytest.raises(ParameterError) as slow_exc:
+            base.replace(**bad)
+        with pytest.raises(ParameterError) as fast_exc:
+            make(**bad)
+        assert str(fast_exc.value) == str(slow_exc.value)
+    if hasattr(base, "b"):
+        with pytest.raises(ParameterError, match="b must be >= 0, got -0.1"):
+            make(b=-0.1)

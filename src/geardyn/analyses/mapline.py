@@ -90,7 +90,8 @@ def map_line(params: dict, b: float, omegas: np.ndarray, direction: str, method:
     base = model.params_class.from_mapping(
         {k: v for k, v in params.items() if k not in (*names, "model", "built_from")})
     order = omegas if direction == "up" else omegas[::-1]
-    line = [base.replace(**{names[0]: float(b), names[1]: float(w)}) for w in order]
+    make = getattr(base, "with_scalars", base.replace)    # a train's class has only replace
+    line = [make(**{names[0]: float(b), names[1]: float(w)}) for w in order]
     opts = MapOptions(**options)
     out = METHODS[method](line, opts)
     if opts.census:

@@ -86,6 +86,45 @@ class ModelParams:
         """A copy with ``changes`` applied (and checked)."""
         return dataclasses.replace(self, **changes)
 
+    def with_scalars(self, **changes):
+        """`replace` for scalar fields, checking only what changed (a map line's 201 parameter sets).
+
+        The same object `replace` makes, field for field and array bit for bit,
+        in a tenth of the time: the other fields were checked when ``self`` was
+        made, and the array is ``self``'s with the changed slots set. A change
+        that is not a plain scalar, or a class that packs or checks its own
+        way, goes through `replace`.
+        """
+        cls = type(self)
+        if (cls._pack is not ModelParams._pack or cls.__post_init__ is not ModelParams.__post_init__
+                or not all(name in self.SLOTS for name in changes)):
+            return self.replace(**changes)
+        new = object.__new__(cls)
+        for name in self._field_names():
+            object.__setattr__(new, name, getattr(self, name))
+        for name, value in changes.items():
+            value = _as_float(name, value)
+            if name in self.NON_NEGATIVE and value < 0:
+                raise ParameterError(f"{name} must be >= 0, got {value!r}")
+            object.__setattr__(new, name, value)
+        if new.omega <= 0:
+            raise ParameterError(f"omega must be > 0, got {new.omega!r}")
+        new._check()
+        array = self._array.copy()
+        for name in changes:
+            array[self.SLOTS[name]] = getattr(new, name)
+        array.setflags(write=False)
+        object.__setattr__(new, "_array", array)
+        return new
+
+    @classmethod
+    def _field_names(cls) -> tuple[str, ...]:
+        names = cls.__dict__.get("_FIELD_NAMES")
+        if names is None:
+            names = tuple(f.name for f in dataclasses.fields(cls) if f.name != "_array")
+            cls._FIELD_NAMES = names
+        return names
+
     def as_dict(self) -> dict:
         """Every parameter by name; harmonic fields as lists."""
         out = {}
