@@ -4,6 +4,7 @@
     .venv/bin/python benchmarks/bench_compute.py --grid 41x21 --repeat 3
     .venv/bin/python benchmarks/bench_compute.py --grid 41x21,41x21c16   # census map / plain map
     .venv/bin/python benchmarks/bench_compute.py --base /tmp/base     # the tree to compare with
+    .venv/bin/python benchmarks/bench_compute.py --changed /tmp/changed.json   # then check_labels.py
 
 Alternately, ``--repeat`` times, ``compute_map(workers=2)`` in memory for this
 tree and for the baseline tree ``--base`` (a ``git worktree`` of 6425093, made
@@ -18,6 +19,7 @@ next to its plain ``NxM`` also prints census map / plain map for each tree
 """
 
 import argparse
+import json
 import os
 import statistics
 import subprocess
@@ -62,12 +64,18 @@ def baseline(path: Path) -> Path:
     return path
 
 
-def compare(this: dict, base: dict, omega: np.ndarray, b: np.ndarray) -> None:
-    """Every label that differs, with its point; the other fields: bit-identical or how many differ."""
+def compare(this: dict, base: dict, omega: np.ndarray, b: np.ndarray) -> list[dict]:
+    """Every label that differs, with its point; the other fields: bit-identical or how many differ.
+
+    Returns the changed labels (omega, b, base, this) for benchmarks/check_labels.py.
+    """
     changed = np.argwhere(this["label"] != base["label"])
     print(f"  labels: {changed.shape[0]} of {this['label'].size} points differ from the baseline")
+    listed = []
     for k, j, i in changed:
         print(f"    Omega = {omega[i]:.4f}, b = {b[j]:.4f}: {base['label'][k, j, i]} -> {this['label'][k, j, i]}")
+        listed.append({"omega": float(omega[i]), "b": float(b[j]), "base": str(base["label"][k, j, i]),
+                       "this": str(this["label"][k, j, i])})
     same, differ = [], []
     for f in sorted(set(this) & set(base)):
         a, c = this[f], base[f]
@@ -76,6 +84,7 @@ def compare(this: dict, base: dict, omega: np.ndarray, b: np.ndarray) -> None:
     print(f"  bit-identical fields: {', '.join(same)}")
     if differ:
         print(f"  fields that differ (points): {', '.join(differ)}")
+    return listed
 
 
 def main():
@@ -84,6 +93,8 @@ def main():
                     help="Omega x b counts, comma-separated (NxMcK: a census map of K states)")
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--base", default="/tmp/base", help=f"a worktree of {BASE_COMMIT} (made if missing)")
+    ap.add_argument("--changed", metavar="FILE",
+                    help="write the default map's changed labels here (JSON, for check_labels.py)")
     args = ap.parse_args()
     grids = args.grid.split(",")
     trees = {"this tree": ROOT, f"baseline {BASE_COMMIT}": baseline(Path(args.base))}
@@ -116,7 +127,9 @@ def main():
                     print(f"  census map / plain map, {name}: {r:.2f}"
                           + (f"  [target <= 4: {'met' if r <= 4 else 'MISSED'}]" if name == "this tree" else ""))
             this, base = (dict(np.load(f"{tmp}/{g}-{w}.npz", allow_pickle=False)) for w in ("this", "baseline"))
-            compare(this, base, np.linspace(1.0, 2.0, n), np.linspace(0.0, 0.5, m))
+            listed = compare(this, base, np.linspace(1.0, 2.0, n), np.linspace(0.0, 0.5, m))
+            if args.changed and (n, m) == (201, 101) and not census:
+                Path(args.changed).write_text(json.dumps(listed, indent=1))
 
 
 if __name__ == "__main__":

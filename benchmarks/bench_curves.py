@@ -1,43 +1,103 @@
-"""The bifurcation curves of the default plane at max-period 8, and how well they explain a map.
+"""The bifurcation curves of the default plane at max-period 8: time against the code before, and how well
+they explain a map.
 
-    .venv/bin/python benchmarks/bench_curves.py [--map-store results/map101x51.zarr]
+    .venv/bin/python benchmarks/bench_curves.py [--repeat 2] [--base /tmp/base]
+    .venv/bin/python benchmarks/bench_curves.py --explain [--map-store results/map101x51.zarr]
 
-Times `compute_curves` on Omega 1..2, b 0..0.5 (5 seeding diagrams along
-each axis on two processes, max period 8, after a warm-up), writes the curves to
-results/curves.nc, then computes (or reuses) the 101 x 51 CPNF map with two
-workers and prints the fraction of pixel pairs with a different period or
-impact state that have a curve between them (target: at least 95 %).
+Alternately, ``--repeat`` times, `compute_curves` on Omega 1..2, b 0..0.5 (5
+seeding diagrams along each axis on two processes, max period 8, after a
+warm-up) for this tree and for the baseline tree ``--base`` (a ``git worktree``
+of 6425093, made if missing), each in a fresh process with its own numba cache.
+Prints the times, this tree over the baseline (median; issue 18's target <=
+0.5), and compares the curves found: their count, types and periods, the points
+of each curve, and the largest distance between the two trees' points (in the
+two parameters and the section state). With ``--explain`` it also writes this
+tree's curves to results/curves.nc, computes (or reuses) the 101 x 51 CPNF map
+with two workers and prints the fraction of pixel pairs with a different period
+or impact state that have a curve between them (target: at least 95 %).
 """
 
 import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
 import time
 from pathlib import Path
 
-from geardyn.batch.curves import compute_curves
+import numpy as np
 
-from geardyn.store.curves import save_curves
-from geardyn.analyses.curves_check import explained_fraction
-from geardyn.batch.maps import compute_map
-from geardyn.store.mapstore import load_map
-from geardyn.models.params import GearParams
+ROOT = Path(__file__).resolve().parent.parent
+BASE_COMMIT = "6425093"
+
+CURVES = """
+import sys, time
+import numpy as np
+try:
+    from geardyn.batch.curves import compute_curves
+    from geardyn.models.params import GearParams
+except ImportError:   # the layout before the rooms
+    from geardyn.curves import compute_curves
+    from geardyn.params import GearParams
+max_period, out = int(sys.argv[1]), sys.argv[2]
+p = GearParams()
+compute_curves(p, (1.5, 1.55), (0.05, 0.1), seeds=1, max_period=1)    # the kernel loaded
+t0 = time.perf_counter()
+ds = compute_curves(p, (1.0, 2.0), (0.0, 0.5), seeds=5, max_period=max_period, workers=2)
+print(time.perf_counter() - t0)
+np.savez(out, type=ds["type"].values.astype(str), period=ds["period"].values,
+         npoints=ds["npoints"].values, omega=ds["omega"].values, b=ds["b"].values,
+         state=ds["state"].values, codim2=np.array(ds.sizes["codim2"]))
+"""
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--map-store", default="results/map101x51.zarr")
-    ap.add_argument("--max-period", type=int, default=8)
-    args = ap.parse_args()
+def env_for(src: Path) -> dict:
+    return {**os.environ, "PYTHONPATH": str(src / "src"), "NUMBA_CACHE_DIR": str(src / ".numba-cache")}
+
+
+def baseline(path: Path) -> Path:
+    if not (path / "src" / "geardyn").is_dir():
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(path), BASE_COMMIT],
+                       check=True)
+    return path
+
+
+def compare(this: dict, base: dict) -> None:
+    """The curves found by both trees: counts, and the largest distance between matching points."""
+    def summary(d):
+        kinds = {k: int((d["type"] == k).sum()) for k in ("PD", "SN", "NS", "grazing")}
+        return f"{d['type'].size} curves {kinds}, {int(d['npoints'].sum())} points, {int(d['codim2'])} codim-2"
+    print(f"  this tree: {summary(this)}")
+    print(f"  baseline:  {summary(base)}")
+    same = (this["type"].size == base["type"].size and np.array_equal(this["type"], base["type"])
+            and np.array_equal(this["period"], base["period"]) and np.array_equal(this["npoints"], base["npoints"]))
+    if not same:
+        print("  the curves differ in count, type, period or points per curve")
+        return
+    worst = {}
+    for name in ("omega", "b", "state"):
+        a, c = this[name], base[name]
+        both = np.isfinite(a) & np.isfinite(c)
+        worst[name] = float(np.max(np.abs(a[both] - c[both]), initial=0.0))
+        if not np.array_equal(np.isfinite(a), np.isfinite(c)):
+            worst[name] = np.inf
+    print("  same curves, types, periods and points per curve; largest difference of a point: "
+          + ", ".join(f"{k} {v:.1e}" for k, v in worst.items())
+          + ("  (bit-identical)" if max(worst.values()) == 0 else ""))
+
+
+def explain(args) -> None:
+    from geardyn.analyses.curves_check import explained_fraction
+    from geardyn.batch.curves import compute_curves
+    from geardyn.batch.maps import compute_map
+    from geardyn.models.params import GearParams
+    from geardyn.store.curves import save_curves
+    from geardyn.store.mapstore import load_map
+
     p = GearParams()
-    compute_curves(p, (1.5, 1.55), (0.05, 0.1), seeds=1, max_period=1)    # warm the compile cache
-    t0 = time.perf_counter()
     ds = compute_curves(p, (1.0, 2.0), (0.0, 0.5), seeds=5, max_period=args.max_period, workers=2)
-    t_curves = time.perf_counter() - t0
     save_curves(ds, "results/curves.nc")
-    kinds = {k: int((ds["type"].values == k).sum()) for k in ("PD", "SN", "NS", "grazing")}
-    print(f"curves: {t_curves:.1f} s, {ds.sizes['curve']} curves {kinds}, "
-          f"{int(ds['npoints'].sum())} points, {ds.sizes['codim2']} codimension-two points")
-    print(f"target: curves of the default plane at max-period {args.max_period} in < 60 s: "
-          f"{'met' if t_curves < 60 else 'MISSED'}")
     store = Path(args.map_store)
     t0 = time.perf_counter()
     if store.exists():
@@ -53,5 +113,37 @@ def main():
         print(f"  unexplained: ({a[0]:.3f}, {a[1]:.3f}) - ({b[0]:.3f}, {b[1]:.3f})")
 
 
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--base", default="/tmp/base", help=f"a worktree of {BASE_COMMIT} (made if missing)")
+    ap.add_argument("--max-period", type=int, default=8)
+    ap.add_argument("--explain", action="store_true", help="also: how well the curves explain a map")
+    ap.add_argument("--map-store", default="results/map101x51.zarr")
+    args = ap.parse_args()
+    if args.explain:
+        explain(args)
+        return
+    trees = {"this tree": ROOT, f"baseline {BASE_COMMIT}": baseline(Path(args.base))}
+    times = {name: [] for name in trees}
+    with tempfile.TemporaryDirectory() as tmp:
+        for _ in range(args.repeat):
+            for name, tree in trees.items():
+                out = f"{tmp}/{name.split()[0]}.npz"
+                res = subprocess.run([sys.executable, "-c", CURVES, str(args.max_period), out],
+                                     env=env_for(tree), check=True, capture_output=True, text=True)
+                times[name].append(float(res.stdout.split()[-1]))
+        print(f"curves of the default plane, max period {args.max_period}, 5 seeding diagrams a side on "
+              f"2 processes ({args.repeat} runs each, alternating; load average {os.getloadavg()[0]:.1f}):")
+        for name, t in times.items():
+            print(f"  {name:18s} {' '.join(f'{x:6.1f}' for x in t)} s (median {statistics.median(t):.1f} s)")
+        q = statistics.median(times["this tree"]) / statistics.median(times[f"baseline {BASE_COMMIT}"])
+        print(f"  this tree / baseline: {q:.2f}  [target <= 0.5: {'met' if q <= 0.5 else 'MISSED'}]")
+        this, base = (dict(np.load(f"{tmp}/{w}.npz", allow_pickle=False)) for w in ("this", "baseline"))
+        compare(this, base)
+
+
 if __name__ == "__main__":
+    t0 = time.perf_counter()
     main()
+    print(f"({time.perf_counter() - t0:.0f} s in all)")

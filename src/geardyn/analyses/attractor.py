@@ -45,6 +45,15 @@ PERIODIC, QUASI_PERIODIC, CHAOTIC, UNRESOLVED = "periodic", "QP", "CH", "unresol
 #: candidate tolerance (1e-3) of its attractor, where Newton takes over at the
 #: full accuracy. 1e-9 takes 15 steps per period where 1e-11 takes 26.
 TRANSIENT_TOL = Tolerances(rtol=1e-9, atol=1e-10)
+#: Tolerances of a map's window of non-periodic motion (`AttractorOptions.window_tol`).
+#: The window of a chaotic or quasi-periodic motion is a sample of its attractor:
+#: its statistics and Lyapunov exponent are estimates whose sampling error over a
+#: few hundred periods (1e-3 and more) is far above the integration's, and a chaotic
+#: trajectory forgets the rounding of its first periods within a few dozen. 1e-9
+#: takes 15 steps a period where 1e-11 takes 26: the window costs 0.57 of it.
+#: The labels this changed in the default map were checked by long runs
+#: (benchmarks/check_labels.py, docs/speed.md).
+WINDOW_TOL = TRANSIENT_TOL
 #: Newton steps of each probe of `slow_transient_orbit`.
 PROBE_ITERATIONS = 8
 
@@ -123,7 +132,10 @@ class AttractorOptions(SearchOptions):
         `slow_transient_orbit` integrates through.
     transient_tol : Tolerances
         Tolerances of the integration that only takes the trajectory to its
-        attractor (Newton, the orbit metrics and the window use the caller's).
+        attractor (Newton and the orbit metrics use the caller's).
+    window_tol : Tolerances or None
+        Tolerances of the statistics and Lyapunov window of non-periodic
+        motion; None: the caller's. A map takes `WINDOW_TOL` (see there).
 
     Raises
     ------
@@ -138,9 +150,12 @@ class AttractorOptions(SearchOptions):
     lyapunov_blocks: int = 10
     max_escape: int = 5000
     transient_tol: Tolerances = TRANSIENT_TOL
+    window_tol: Tolerances | None = None
 
     def _check(self) -> None:
         self._at_least_one("look", "chunk")
+        if self.window_tol is not None and not isinstance(self.window_tol, Tolerances):
+            raise GeardynError(f"window_tol must be Tolerances or None, got {self.window_tol!r}")
         if self.max_escape < 0:
             raise GeardynError(f"max_escape must be >= 0, got {self.max_escape!r}")
         if self.window < 2 * self.lyapunov_blocks:
@@ -447,6 +462,7 @@ def _reaches(params, x, shot, options, tol) -> bool:
 
 
 def _non_periodic(params, x, options, tol) -> Attractor:
+    tol = options.window_tol or tol
     lam, se, strobe, stats = _lyapunov_window(params, x, options.window, options.lyapunov_blocks, tol,
                                               threshold=options.chaos_threshold)
     metrics = metrics_from_stats(params, stats)

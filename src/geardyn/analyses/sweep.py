@@ -37,6 +37,7 @@ from geardyn import models
 from geardyn.analyses.attractor import (
     PERIODIC,
     UNRESOLVED,
+    WINDOW_TOL,
     AttractorOptions,
     SearchOptions,
     at_minimal_period,
@@ -114,7 +115,8 @@ class MapOptions(SearchOptions):
         """The attractor search of a map point, from these settings."""
         return AttractorOptions(max_period=self.max_period, transient=self.transient,
                                 chunk=_RETRY, max_transient=self.max_transient,
-                                window=self.window, chaos_threshold=self.chaos_threshold)
+                                window=self.window, chaos_threshold=self.chaos_threshold,
+                                window_tol=WINDOW_TOL)
 
     def short_search(self) -> AttractorOptions:
         """The first search after non-periodic motion, where the state is on (or near) an attractor.

@@ -99,7 +99,7 @@ class OrbitProblem:
 
     def at(self, lam: float) -> GearParams:
         """The parameters with the continued one at ``lam``."""
-        return self.params.replace(**{self.name: float(lam)})
+        return getattr(self.params, "with_scalars", self.params.replace)(**{self.name: float(lam)})
 
     def evaluate(self, x, lam: float) -> Evaluation | None:
         """None when the integration fails or lam is outside the parameter's domain."""

@@ -105,7 +105,7 @@ class CurveProblem:
         key = (float(z[-2]), float(z[-1]))
         if key not in self._params:
             try:
-                p = self.params.replace(**dict(zip(self.names, key)))
+                p = getattr(self.params, "with_scalars", self.params.replace)(**dict(zip(self.names, key)))
             except GeardynError:
                 p = None
             if len(self._params) >= 16:
