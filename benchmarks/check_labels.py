@@ -71,13 +71,13 @@ def main():
     ap.add_argument("--periods", type=int, default=2000)
     args = ap.parse_args()
     points = json.load(open(args.changed))
-    omegas = np.linspace(1.0, 2.0, 201)
+    omegas, bs = np.linspace(1.0, 2.0, 201), np.linspace(0.0, 0.5, 101)
     lines = {}
     agree = {"this tree": 0, "baseline": 0, "neither": 0}
     print(f"{len(points)} changed labels; long runs of {args.periods} periods (the first "
           f"{args.periods // 10} dropped) from the state the sweep arrives with")
     for pt in points:
-        b, i = pt["b"], int(np.argmin(np.abs(omegas - pt["omega"])))
+        b, i = float(bs[np.argmin(np.abs(bs - pt["b"]))]), int(np.argmin(np.abs(omegas - pt["omega"])))
         if b not in lines:
             lines[b] = map_line(GearParams().as_dict(), b, omegas, "up", "cpnf", {})
         x0 = lines[b]["state"][i - 1] if i > 0 else models.of(GearParams()).static_equilibrium(GearParams())

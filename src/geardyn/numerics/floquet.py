@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -40,21 +40,18 @@ class Floquet:
     """
 
     multipliers: np.ndarray
+    moduli: np.ndarray = field(init=False, repr=False, compare=False)   # |multipliers|, once
+    max_modulus: float = field(init=False, repr=False, compare=False)   # the largest modulus
 
-    @property
-    def moduli(self) -> np.ndarray:
-        """The moduli of the multipliers."""
-        return np.abs(self.multipliers)
+    def __post_init__(self):
+        moduli = np.abs(self.multipliers)
+        object.__setattr__(self, "moduli", moduli)
+        object.__setattr__(self, "max_modulus", float(moduli[0]))
 
     @property
     def leading(self) -> complex:
         """The multiplier of largest modulus."""
         return complex(self.multipliers[0])
-
-    @property
-    def max_modulus(self) -> float:
-        """The largest modulus."""
-        return float(self.moduli[0])
 
     @property
     def stable(self) -> bool:

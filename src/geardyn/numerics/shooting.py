@@ -14,6 +14,7 @@ get a `Shot` with a status; `shoot_or_raise` is the interactive form.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -97,6 +98,12 @@ class Shot:
         return self.status.success
 
 
+@functools.cache
+def _kernel_shoot(model):
+    """The model's compiled ``shoot`` (looked up once: a map shoots at every point)."""
+    return model.kernel().shoot
+
+
 def _settings(options: ShootingOptions) -> NewtonSettings:
     """The settings of `geardyn.numerics.newton` that the kernel's iteration follows."""
     # least squares: at a fold M - I is singular and a step along its range still helps
@@ -150,7 +157,7 @@ def shoot(params: GearParams, guess, period: int = 1, *,
     x0 = _as_state(guess, dim)
     x, M, strobe = np.empty(dim), np.empty((dim, dim)), np.empty((n + 1, dim))
     # Newton whole in the compiled kernel: one call per solve, not one flow per iteration
-    outcome, flow_status, it, res = model.kernel().shoot(
+    outcome, flow_status, it, res = _kernel_shoot(model)(
         x0, params.to_array(), n, _flow_settings(tol, False, -1), float(options.residual),
         int(options.max_iter), int(options.max_backtracks), x, M, strobe)
     if outcome == KL.SH_START:
