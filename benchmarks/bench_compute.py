@@ -64,6 +64,16 @@ def baseline(path: Path) -> Path:
     return path
 
 
+def run_in_memory(tree: Path, n: int, m: int, census: str = "0", out: str | None = None) -> float:
+    """Seconds of ``compute_map(workers=2)`` on the n x m grid by the code of ``tree``, in a fresh
+    process; the map's fields are saved to ``out`` (.npz; None: not kept)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        res = subprocess.run([sys.executable, "-c", IN_MEMORY, str(n), str(m), census,
+                              out or f"{tmp}/map.npz"],
+                             env=env_for(tree), check=True, capture_output=True, text=True)
+    return float(res.stdout.split()[-1])
+
+
 def compare(this: dict, base: dict, omega: np.ndarray, b: np.ndarray) -> list[dict]:
     """Every label that differs, with its point; the other fields: bit-identical or how many differ.
 
@@ -106,9 +116,7 @@ def main():
                 n, m = (int(v) for v in grid.split("x"))
                 for name, tree in trees.items():
                     out = f"{tmp}/{g}-{name.split()[0]}.npz"
-                    res = subprocess.run([sys.executable, "-c", IN_MEMORY, str(n), str(m), census or "0", out],
-                                         env=env_for(tree), check=True, capture_output=True, text=True)
-                    times[g, name].append(float(res.stdout.split()[-1]))
+                    times[g, name].append(run_in_memory(tree, n, m, census or "0", out))
         for g in grids:
             grid, _, census = g.partition("c")
             n, m = (int(v) for v in grid.split("x"))

@@ -1,7 +1,8 @@
-"""The default (Omega, b) map: CPNF wall time, where it goes, and the ratio to --method brute.
+"""The default (Omega, b) map: CPNF wall time, the ratio to 6425093, where it goes, and the ratio to --method brute.
 
     .venv/bin/python benchmarks/bench_map.py                 # brute force on the full grid (~10 min)
     .venv/bin/python benchmarks/bench_map.py --brute-every 10  # brute force on every 10th b line
+    .venv/bin/python benchmarks/bench_map.py --no-brute --base /tmp/base   # and the ratio to 6425093
 
 Both run on all local cores (process pool) in this run, after a warm-up
 that fills the numba cache. With --brute-every K the brute-force time is that
@@ -16,12 +17,17 @@ import argparse
 import collections
 import functools
 import os
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 from geardyn.analyses import attractor, sweep
 from geardyn.batch.maps import compute_map
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import bench_compute  # noqa: E402  (the baseline worktree and its in-memory run)
 
 #: (module, function name, phase): where each phase of a CPNF line is spent.
 PHASES = ((attractor, "find_attractor", "transient and period search"),
@@ -76,9 +82,17 @@ def main():
     ap.add_argument("--brute-every", type=int, default=1, metavar="K")
     ap.add_argument("--phases-every", type=int, default=10, metavar="K")
     ap.add_argument("--no-brute", action="store_true", help="skip the brute-force comparison")
+    ap.add_argument("--base", default="/tmp/base",
+                    help=f"a worktree of {bench_compute.BASE_COMMIT}, timed right after this tree "
+                         "(made if missing; 'none' to skip)")
     args = ap.parse_args()
     compute_map(omega=(1.3, 1.5, 8), b=(0.1, 0.3, 4), workers=1, progress=False)   # warm-up
     t_cpnf, ds = timed()
+    if args.base != "none":
+        t_base = bench_compute.run_in_memory(bench_compute.baseline(Path(args.base)), 201, 101)
+        print(f"the same map by {bench_compute.BASE_COMMIT} (a fresh process, right after): {t_base:.1f} s; "
+              f"this tree / {bench_compute.BASE_COMMIT}: {t_cpnf / t_base:.2f}  [issue 18 target <= 0.5: "
+              f"{'met' if t_cpnf / t_base <= 0.5 else 'MISSED'}]")
     labels, counts = np.unique(ds["label"].values, return_counts=True)
     print(f"cpus: {os.cpu_count()}")
     print(f"CPNF, default 201 x 101 map: {t_cpnf:.1f} s wall  [target <= 15 s: "
