@@ -19,6 +19,7 @@ next to its plain ``NxM`` also prints census map / plain map for each tree
 """
 
 import argparse
+import resource
 import json
 import os
 import statistics
@@ -32,6 +33,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 BASE_COMMIT = "6425093"
+#: CPU seconds of each run_in_memory process with its workers, by (tree, n, m, census).
+CPU: dict = {}
 
 IN_MEMORY = """
 import sys, time
@@ -53,6 +56,12 @@ np.savez(out, **{v: ds[v].values.astype(str) if ds[v].dtype.kind in "OUT" else d
 """
 
 
+def children_cpu() -> float:
+    """CPU seconds (user + system) of the finished child processes and theirs, so far."""
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
+
+
 def env_for(src: Path) -> dict:
     return {**os.environ, "PYTHONPATH": str(src / "src"), "NUMBA_CACHE_DIR": str(src / ".numba-cache")}
 
@@ -67,10 +76,12 @@ def baseline(path: Path) -> Path:
 def run_in_memory(tree: Path, n: int, m: int, census: str = "0", out: str | None = None) -> float:
     """Seconds of ``compute_map(workers=2)`` on the n x m grid by the code of ``tree``, in a fresh
     process; the map's fields are saved to ``out`` (.npz; None: not kept)."""
+    cpu0 = children_cpu()
     with tempfile.TemporaryDirectory() as tmp:
         res = subprocess.run([sys.executable, "-c", IN_MEMORY, str(n), str(m), census,
                               out or f"{tmp}/map.npz"],
                              env=env_for(tree), check=True, capture_output=True, text=True)
+    CPU.setdefault((tree, n, m, census), []).append(children_cpu() - cpu0)
     return float(res.stdout.split()[-1])
 
 
@@ -126,6 +137,11 @@ def main():
             for name in trees:
                 t = times[g, name]
                 print(f"  {name:18s} {' '.join(f'{x:6.1f}' for x in t)} s (median {statistics.median(t):.1f} s)")
+            cpus = {name: CPU[tree, n, m, census or "0"] for name, tree in trees.items()}
+            for name, t in cpus.items():
+                print(f"  CPU of the process and its workers, {name}: {' '.join(f'{x:.1f}' for x in t)} s")
+            qc = statistics.median(cpus["this tree"]) / statistics.median(cpus[f"baseline {BASE_COMMIT}"])
+            print(f"  CPU, this tree / baseline: {qc:.2f} (imports and warm-up included; steadier under load)")
             q = statistics.median(times[g, "this tree"]) / statistics.median(times[g, f"baseline {BASE_COMMIT}"])
             print(f"  this tree / baseline: {q:.2f}" + ("  [target <= 0.5: " + ("met]" if q <= 0.5 else "MISSED]")
                                                        if (n, m) == (201, 101) and not census else ""))

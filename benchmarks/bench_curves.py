@@ -8,8 +8,9 @@ Alternately, ``--repeat`` times, `compute_curves` on Omega 1..2, b 0..0.5 (5
 seeding diagrams along each axis on two processes, max period 8, after a
 warm-up) for this tree and for the baseline tree ``--base`` (a ``git worktree``
 of 6425093, made if missing), each in a fresh process with its own numba cache.
-Prints the times, this tree over the baseline (median; issue 18's target <=
-0.5), and compares the curves found: their count, types and periods, the points
+Prints the wall times, this tree over the baseline (median; issue 18's target
+<= 0.5), the CPU seconds of each process with its workers (imports and warm-up
+included; on a loaded machine a steadier ratio than wall time), and compares the curves found: their count, types and periods, the points
 of each curve, and the largest distance between the two trees' points (in the
 two parameters and the section state). With ``--explain`` it also writes this
 tree's curves to results/curves.nc, computes (or reuses) the 101 x 51 CPNF map
@@ -18,6 +19,7 @@ or impact state that have a curve between them (target: at least 95 %).
 """
 
 import argparse
+import resource
 import os
 import statistics
 import subprocess
@@ -50,6 +52,12 @@ np.savez(out, type=ds["type"].values.astype(str), period=ds["period"].values,
          npoints=ds["npoints"].values, omega=ds["omega"].values, b=ds["b"].values,
          state=ds["state"].values, codim2=np.array(ds.sizes["codim2"]))
 """
+
+
+def children_cpu() -> float:
+    """CPU seconds (user + system) of the finished child processes and theirs, so far."""
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
 
 
 def env_for(src: Path) -> dict:
@@ -126,19 +134,26 @@ def main():
         return
     trees = {"this tree": ROOT, f"baseline {BASE_COMMIT}": baseline(Path(args.base))}
     times = {name: [] for name in trees}
+    cpu = {name: [] for name in trees}     # the whole process: its imports and warm-up too
     with tempfile.TemporaryDirectory() as tmp:
         for _ in range(args.repeat):
             for name, tree in trees.items():
                 out = f"{tmp}/{name.split()[0]}.npz"
+                cpu0 = children_cpu()
                 res = subprocess.run([sys.executable, "-c", CURVES, str(args.max_period), out],
                                      env=env_for(tree), check=True, capture_output=True, text=True)
                 times[name].append(float(res.stdout.split()[-1]))
+                cpu[name].append(children_cpu() - cpu0)
         print(f"curves of the default plane, max period {args.max_period}, 5 seeding diagrams a side on "
               f"2 processes ({args.repeat} runs each, alternating; load average {os.getloadavg()[0]:.1f}):")
         for name, t in times.items():
             print(f"  {name:18s} {' '.join(f'{x:6.1f}' for x in t)} s (median {statistics.median(t):.1f} s)")
         q = statistics.median(times["this tree"]) / statistics.median(times[f"baseline {BASE_COMMIT}"])
         print(f"  this tree / baseline: {q:.2f}  [target <= 0.5: {'met' if q <= 0.5 else 'MISSED'}]")
+        for name, t in cpu.items():
+            print(f"  CPU of the process and its workers, {name:18s} {' '.join(f'{x:6.1f}' for x in t)} s")
+        qc = statistics.median(cpu["this tree"]) / statistics.median(cpu[f"baseline {BASE_COMMIT}"])
+        print(f"  CPU, this tree / baseline: {qc:.2f} (less sensitive to the load than wall time)")
         this, base = (dict(np.load(f"{tmp}/{w}.npz", allow_pickle=False)) for w in ("this", "baseline"))
         compare(this, base)
 
