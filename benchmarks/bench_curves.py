@@ -10,9 +10,10 @@ warm-up) for this tree and for the baseline tree ``--base`` (a ``git worktree``
 of 6425093, made if missing), each in a fresh process with its own numba cache.
 Prints the wall times, this tree over the baseline (median; issue 18's target
 <= 0.5), the CPU seconds of each process with its workers (imports and warm-up
-included; on a loaded machine a steadier ratio than wall time), and compares the curves found: their count, types and periods, the points
-of each curve, and the largest distance between the two trees' points (in the
-two parameters and the section state). With ``--explain`` it also writes this
+included; on a loaded machine a steadier ratio than wall time), and compares
+the curves found: their count, types and periods, the points of each curve,
+and the largest distance between the two trees' points (in the two parameters
+and the section state). With ``--explain`` it also writes this
 tree's curves to results/curves.nc, computes (or reuses) the 101 x 51 CPNF map
 with two workers and prints the fraction of pixel pairs with a different period
 or impact state that have a curve between them (target: at least 95 %).
