@@ -118,21 +118,6 @@ class CurveProblem:
         p = self.at(z)
         if p is None:
             return None
-        exact = models.of(p).exact_sensitivity
-        if all(name in exact for name in self.names):
-            # The first column alone (a flow of 2 columns, not 2 + n), then the orbit, its
-            # monodromy and the second column in one flow of n + 2: the residual, the monodromy
-            # and the condition are those of the second flow, as when each column had its own
-            # flow with the monodromy; the first column (Newton's matrix only) comes from a
-            # flow of other steps, within the integration's tolerance of the same numbers.
-            x = z[:-2]
-            first = flow(p, x, self.period, sensitivity=self.names[0], tol=self.tol)
-            if not first.success:
-                return None
-            fl = flow(p, x, self.period, monodromy=True, sensitivity=self.names[1], tol=self.tol)
-            if not fl.success:
-                return None
-            return fl.end - x, fl.monodromy, np.column_stack([first.sensitivity, fl.sensitivity])
         cols = []
         for j, name in enumerate(self.names):
             if name in models.of(p).exact_sensitivity:   # the kernel's exact column, at these parameters
