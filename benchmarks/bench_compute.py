@@ -4,6 +4,7 @@
     .venv/bin/python benchmarks/bench_compute.py --grid 41x21 --repeat 3
     .venv/bin/python benchmarks/bench_compute.py --grid 41x21,41x21c16   # census map / plain map
     .venv/bin/python benchmarks/bench_compute.py --base /tmp/base     # the tree to compare with
+    .venv/bin/python benchmarks/bench_compute.py --changed /tmp/changed.json   # then check_labels.py
 
 Alternately, ``--repeat`` times, ``compute_map(workers=2)`` in memory for this
 tree and for the baseline tree ``--base`` (a ``git worktree`` of 6425093, made
@@ -18,6 +19,8 @@ next to its plain ``NxM`` also prints census map / plain map for each tree
 """
 
 import argparse
+import resource
+import json
 import os
 import statistics
 import subprocess
@@ -30,6 +33,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 BASE_COMMIT = "6425093"
+#: CPU seconds of each run_in_memory process with its workers, by (tree, n, m, census).
+CPU: dict = {}
 
 IN_MEMORY = """
 import sys, time
@@ -51,6 +56,12 @@ np.savez(out, **{v: ds[v].values.astype(str) if ds[v].dtype.kind in "OUT" else d
 """
 
 
+def children_cpu() -> float:
+    """CPU seconds (user + system) of the finished child processes and theirs, so far."""
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
+
+
 def env_for(src: Path) -> dict:
     return {**os.environ, "PYTHONPATH": str(src / "src"), "NUMBA_CACHE_DIR": str(src / ".numba-cache")}
 
@@ -62,12 +73,30 @@ def baseline(path: Path) -> Path:
     return path
 
 
-def compare(this: dict, base: dict, omega: np.ndarray, b: np.ndarray) -> None:
-    """Every label that differs, with its point; the other fields: bit-identical or how many differ."""
+def run_in_memory(tree: Path, n: int, m: int, census: str = "0", out: str | None = None) -> float:
+    """Seconds of ``compute_map(workers=2)`` on the n x m grid by the code of ``tree``, in a fresh
+    process; the map's fields are saved to ``out`` (.npz; None: not kept)."""
+    cpu0 = children_cpu()
+    with tempfile.TemporaryDirectory() as tmp:
+        res = subprocess.run([sys.executable, "-c", IN_MEMORY, str(n), str(m), census,
+                              out or f"{tmp}/map.npz"],
+                             env=env_for(tree), check=True, capture_output=True, text=True)
+    CPU.setdefault((tree, n, m, census), []).append(children_cpu() - cpu0)
+    return float(res.stdout.split()[-1])
+
+
+def compare(this: dict, base: dict, omega: np.ndarray, b: np.ndarray) -> list[dict]:
+    """Every label that differs, with its point; the other fields: bit-identical or how many differ.
+
+    Returns the changed labels (omega, b, base, this) for benchmarks/check_labels.py.
+    """
     changed = np.argwhere(this["label"] != base["label"])
     print(f"  labels: {changed.shape[0]} of {this['label'].size} points differ from the baseline")
+    listed = []
     for k, j, i in changed:
         print(f"    Omega = {omega[i]:.4f}, b = {b[j]:.4f}: {base['label'][k, j, i]} -> {this['label'][k, j, i]}")
+        listed.append({"omega": float(omega[i]), "b": float(b[j]), "base": str(base["label"][k, j, i]),
+                       "this": str(this["label"][k, j, i])})
     same, differ = [], []
     for f in sorted(set(this) & set(base)):
         a, c = this[f], base[f]
@@ -76,6 +105,7 @@ def compare(this: dict, base: dict, omega: np.ndarray, b: np.ndarray) -> None:
     print(f"  bit-identical fields: {', '.join(same)}")
     if differ:
         print(f"  fields that differ (points): {', '.join(differ)}")
+    return listed
 
 
 def main():
@@ -84,6 +114,8 @@ def main():
                     help="Omega x b counts, comma-separated (NxMcK: a census map of K states)")
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--base", default="/tmp/base", help=f"a worktree of {BASE_COMMIT} (made if missing)")
+    ap.add_argument("--changed", metavar="FILE",
+                    help="write the default map's changed labels here (JSON, for check_labels.py)")
     args = ap.parse_args()
     grids = args.grid.split(",")
     trees = {"this tree": ROOT, f"baseline {BASE_COMMIT}": baseline(Path(args.base))}
@@ -95,9 +127,7 @@ def main():
                 n, m = (int(v) for v in grid.split("x"))
                 for name, tree in trees.items():
                     out = f"{tmp}/{g}-{name.split()[0]}.npz"
-                    res = subprocess.run([sys.executable, "-c", IN_MEMORY, str(n), str(m), census or "0", out],
-                                         env=env_for(tree), check=True, capture_output=True, text=True)
-                    times[g, name].append(float(res.stdout.split()[-1]))
+                    times[g, name].append(run_in_memory(tree, n, m, census or "0", out))
         for g in grids:
             grid, _, census = g.partition("c")
             n, m = (int(v) for v in grid.split("x"))
@@ -107,6 +137,11 @@ def main():
             for name in trees:
                 t = times[g, name]
                 print(f"  {name:18s} {' '.join(f'{x:6.1f}' for x in t)} s (median {statistics.median(t):.1f} s)")
+            cpus = {name: CPU[tree, n, m, census or "0"] for name, tree in trees.items()}
+            for name, t in cpus.items():
+                print(f"  CPU of the process and its workers, {name}: {' '.join(f'{x:.1f}' for x in t)} s")
+            qc = statistics.median(cpus["this tree"]) / statistics.median(cpus[f"baseline {BASE_COMMIT}"])
+            print(f"  CPU, this tree / baseline: {qc:.2f} (imports and warm-up included; steadier under load)")
             q = statistics.median(times[g, "this tree"]) / statistics.median(times[g, f"baseline {BASE_COMMIT}"])
             print(f"  this tree / baseline: {q:.2f}" + ("  [target <= 0.5: " + ("met]" if q <= 0.5 else "MISSED]")
                                                        if (n, m) == (201, 101) and not census else ""))
@@ -116,7 +151,9 @@ def main():
                     print(f"  census map / plain map, {name}: {r:.2f}"
                           + (f"  [target <= 4: {'met' if r <= 4 else 'MISSED'}]" if name == "this tree" else ""))
             this, base = (dict(np.load(f"{tmp}/{g}-{w}.npz", allow_pickle=False)) for w in ("this", "baseline"))
-            compare(this, base, np.linspace(1.0, 2.0, n), np.linspace(0.0, 0.5, m))
+            listed = compare(this, base, np.linspace(1.0, 2.0, n), np.linspace(0.0, 0.5, m))
+            if args.changed and (n, m) == (201, 101) and not census:
+                Path(args.changed).write_text(json.dumps(listed, indent=1))
 
 
 if __name__ == "__main__":
