@@ -83,7 +83,7 @@ def test_point_all_on_a_train_tables_each_attractor_per_mesh(capsys):
 
 
 def test_diagram_and_map_on_a_train(capsys, tmp_path):
-    assert main(["diagram", "--train", PAIR_TRAIN, "--speed-rpm", "4300:4700", "--brute", "4",
+    assert main(["diagram", "--train", PAIR_TRAIN, "--speed-rpm", "4300:4700", "--brute", "4", "--mesh", "1",
                  "--plot", str(tmp_path / "d.png"), "--json"]) == 0
     rec = json.loads(capsys.readouterr().out)
     assert (tmp_path / "d.png").exists() and rec["meshes"]["names"] == ["mesh"]
@@ -103,6 +103,9 @@ def test_diagram_and_map_on_a_train(capsys, tmp_path):
     (["map", "--train", TWO_STAGE, "--omega", "1:2:3", "--y", "b_stage1=0:1:2", "--scheduler", "x:1"],
      "--scheduler: cannot reach"),
     (["campbell", "--train", TWO_STAGE, "--speed-rpm", "5000"], "--speed-rpm: expected START:STOP"),
+    (["diagram", "--train", TWO_STAGE, "--omega", "1:1.1", "--mesh", "stage3"],
+     "--mesh stage3: expected one of stage1, stage2 or 1..2"),
+    (["diagram", "--omega", "1:1.1", "--mesh", "stage2"], "--mesh stage2: a train's option"),
     (["curves", "--train", TWO_STAGE, "--omega", "1:2", "--set", "b_stage1=0:0.5", "--seeds", "0"],
      "--max-period and --seeds must be >= 1"),      # the one curves runner of cli/curves.py
     (["curves", "--train", TWO_STAGE, "--omega", "1:2"], "curves --train: give the speed range"),

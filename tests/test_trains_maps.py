@@ -9,7 +9,8 @@ dimension.
   train again from its description;
 - ``geardyn plot`` draws each mesh, ``--mesh`` one, and a bad ``--mesh`` is refused;
 - a diagram of a train records every mesh at every branch point: stage 1's columns are the
-  kernel's own metrics of the contact surface (1e-8), the others each orbit's.
+  kernel's own metrics of the contact surface (1e-8), the others each orbit's; its figure draws
+  a block of panels per mesh from that record (rpm, µm and kN with --speed-rpm).
 """
 
 import json
@@ -163,6 +164,41 @@ def test_a_diagram_records_every_mesh_at_every_branch_point(two_stage, reducer_m
     np.testing.assert_array_equal(ds["mesh_dc2"].values, d.meshes["mesh_dc2"])
     header = (tmp_path / "d.csv").read_text().splitlines()[0].split(",")
     assert "mesh_dlc_stage1" in header and "mesh_dlc_stage2" in header
+    _the_figure_draws_every_mesh(d, points)
+
+
+def _the_figure_draws_every_mesh(d, points):
+    """The diagram's figure: a block per mesh titled by its name (section, DC1, DC2, DLC; max |mu|
+    once, after stage 1's section), every value the per-mesh record's, in the command's units;
+    with ``meshes`` only that mesh, laid out as a pair's diagram."""
+    import argparse
+
+    import matplotlib.pyplot as plt
+
+    from geardyn.cli.train import diagram_units
+    from geardyn.plots.diagram import draw_train_diagram
+    a = d.params.assembly
+    fig = draw_train_diagram(d)                                   # --omega: dimensionless
+    assert len(fig.axes) == 9 and "stage1: the mesh of pinion1 and wheel1" in fig.axes[0].get_title()
+    assert fig.axes[5].get_title().startswith("stage2: the mesh of pinion2 and wheel2, b_stage2 = ")
+    assert [ax.get_ylabel() for ax in fig.axes[6:]] == ["DC1\nstage2", "DC2\nstage2", "DLC\nstage2"]
+    drawn = lambda ax: np.concatenate([ln.get_ydata() for ln in ax.get_lines()  # noqa: E731
+                                       if len(ln.get_xdata()) > 1])
+    branch = [pt.x[1] for _, pt in points]                       # stage 2's deflection at the section
+    assert sorted(drawn(fig.axes[5])) == pytest.approx(sorted(branch), rel=1e-15)
+    assert sorted(drawn(fig.axes[8])) == pytest.approx(sorted(d.meshes["mesh_dlc"][:, 1]), rel=1e-15)
+    assert sorted(drawn(fig.axes[2])) == pytest.approx(sorted(d.meshes["mesh_dc1"][:, 0]), abs=1e-15)
+    plt.close(fig)
+    units = diagram_units(argparse.Namespace(omega=None), d)      # --speed-rpm: rpm, µm, kN
+    fig = draw_train_diagram(d, units, meshes=[1])
+    assert [ax.get_ylabel() for ax in fig.axes[1:]] == ["max $|\\mu|$\n(log scale)", "DC1", "DC2",
+                                                         "peak mesh force (kN)"]
+    assert fig.axes[-1].get_xlim() == pytest.approx((a.speed_rpm(d.lo), a.speed_rpm(d.hi)), rel=1e-12)
+    assert fig.axes[-1].get_xlabel() == "motor speed (rpm)"
+    assert sorted(drawn(fig.axes[0])) == pytest.approx(sorted(np.array(branch) * a.length * 1e6), rel=1e-15)
+    assert sorted(drawn(fig.axes[4])) == pytest.approx(sorted(d.meshes["mesh_peak_force"][:, 1] / 1e3),
+                                                       rel=1e-15)
+    plt.close(fig)
 
 
 def test_an_interrupted_train_map_resumes_to_the_uninterrupted_one(tmp_path):

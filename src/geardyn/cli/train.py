@@ -254,17 +254,51 @@ def _point_census(args, params, guess) -> int:
 
 
 # -- diagram ----------------------------------------------------------------------------
+def choose_mesh(model, mesh: str) -> int:
+    """The index of mesh ``mesh`` of a train's model (its name, or its number 1..M in the file)."""
+    names = model.meshes
+    if mesh in names:
+        return names.index(mesh)
+    if mesh.isdigit() and 1 <= int(mesh) <= len(names):
+        return int(mesh) - 1
+    raise GeardynError(f"--mesh {mesh}: expected one of {', '.join(names)} or 1..{len(names)}")
+
+
+def diagram_units(args, d):
+    """The `geardyn.plots.diagram.DiagramUnits` of ``diagram --train``: SI unless the speed was given
+    as --omega. Along Omega the axis is the input body's speed in rpm, along a clearance its value in
+    µm (fm keeps its own values); deflections in µm, forces in kN (the sweeps' DLC times stage 1's
+    static force); ``fixed`` the speed and the bearing clearances held (each mesh's backlash titles its
+    panels). None (the dimensionless figure) with --omega."""
+    if getattr(args, "omega", None) is not None:
+        return None
+    from geardyn.plots.diagram import DiagramUnits
+    p = d.params
+    a = p.assembly
+    um = a.length * 1e6
+    clear = [n for n in p.scalar_names if n.startswith("b_")]
+    words = {n: ("half backlash of " if i < a.nm else "half clearance of ") + n[2:] for i, n in enumerate(clear)}
+    parameter, label = {"omega": (a.speed_rpm(1.0), f"{a.train.input} speed (rpm)"),
+                        **{n: (um, f"{words[n]} (µm)") for n in clear}}.get(d.parameter, (1.0, d.parameter))
+    fixed = [f"{a.train.input} {a.speed_rpm(p.omega):.5g} rpm"] if d.parameter != "omega" else []
+    fixed += [f"{words[n]} {getattr(p, n) * um:.4g} µm" for n in clear[a.nm:] if n != d.parameter]
+    force = p.fm * a.surface_stiffness[0] * a.length / 1e3       # stage 1's static force (kN)
+    return DiagramUnits(parameter=parameter, parameter_label=label, contact=um, force=force,
+                        fixed=", ".join(fixed), sweep_word="speed" if d.parameter == "omega" else d.parameter)
+
+
 def _diagram(args) -> int:
     from geardyn.analyses.diagram import brute_force, continue_orbits
     from geardyn.cli.common import parse_state as _parse_state, written as _written
     from geardyn.cli.diagram import diagram_record, diagram_table
     from geardyn.numerics.continuation import ContinuationOptions
-    from geardyn.plots.diagram import diagram_figure
+    from geardyn.plots.diagram import train_diagram_figure
     from geardyn.store.outputs import figure_file, output_file
     from geardyn.store.results import save_diagram
 
     _refuse_pair_options(args, allowed=("omega",))
     model = _train_model(args)
+    drawn = None if args.mesh is None else [choose_mesh(model, args.mesh)]
     ranges: dict = {}
     params = train_params(args, model, ranges)
     if len(ranges) != 1:
@@ -286,7 +320,7 @@ def _diagram(args) -> int:
         grid = np.linspace(lo, hi, args.brute)
         for direction in (("up", "down") if args.sweep == "both" else (args.sweep,)):
             d.sweeps.append(brute_force(params, name, grid if direction == "up" else grid[::-1]))
-    path = diagram_figure(d, args.plot)
+    path = train_diagram_figure(d, args.plot, diagram_units(args, d), drawn)
     if args.out:
         save_diagram(d, args.out)
     if args.json:       # every mesh at every branch point, the branches one after the other
@@ -524,6 +558,9 @@ def extend(sub, names) -> None:
             group.add_argument("--set", action="append", metavar="NAME=VALUE",
                                help="with --train: fm or a clearance b_MESH / b_BEARING (dimensionless); "
                                     "NAME=START:STOP makes it the diagram's parameter")
+        if name == "diagram":
+            group.add_argument("--mesh", metavar="NAME", help="with --train: draw this mesh only (its name, "
+                               "or 1..M); default: a block of panels per mesh")
         _wrap(parser, runners[name])
 
 

@@ -57,8 +57,9 @@ def _plain_log_axis(ax, lo, hi):
     ax.yaxis.set_minor_formatter(NullFormatter())
 
 
-def diagram_legend_handles(periods, kinds, directions, parameter=OMEGA):
-    """Legend entries of the diagram: periods, unstable, bifurcation kinds, brute-force sweeps."""
+def diagram_legend_handles(periods, kinds, directions, parameter=OMEGA, where=""):
+    """Legend entries of the diagram: periods, unstable, bifurcation kinds, brute-force sweeps
+    (``where``: words after the sweeps' entries, such as "(stage 1's panels)")."""
     handles = [plt.Line2D([], [], color=period_colour(n), lw=1.5, label=f"P{n}") for n in sorted(periods)]
     handles.append(plt.Line2D([], [], color="k", ls="--", lw=0.9, label="unstable"))
     for k, (marker, colour, words) in BIFURCATION_STYLE.items():
@@ -71,7 +72,7 @@ def diagram_legend_handles(periods, kinds, directions, parameter=OMEGA):
     for direction in ("up", "down"):
         if direction in directions:
             handles.append(plt.Line2D([], [], ls="none", **{**_BRUTE[direction], "ms": 4, "alpha": 1},
-                                      label=f"brute-force sweep, {parameter} {direction}"))
+                                      label=f"brute-force sweep, {parameter} {direction}{where}"))
     return handles
 
 
@@ -164,6 +165,127 @@ def _draw(d, units: DiagramUnits, dimensionless: bool = False):
     else:
         axes[4].set(ylabel="peak mesh force (kN)", xlabel=units.parameter_label, xlim=(d.lo, d.hi))
     return fig
+
+
+# --------------------------------------------------------------------------- a train's diagram
+
+@styled
+def draw_train_diagram(d, units: DiagramUnits | None = None, meshes=None):
+    """A train's diagram: one block of panels per mesh, stacked over the shared parameter axis.
+
+    Each block is titled with its mesh's name and holds the mesh's deflection at
+    the section points, its DC1, DC2 and its DLC (K_v; with ``units``, the peak
+    mesh force in kN), from the diagram's per-mesh record (``d.meshes``); the
+    max |mu| panel (the orbit's) follows the first block's section panel, so
+    that a one-mesh train draws the pair's figure. ``meshes``: the indices of
+    the meshes drawn (default every mesh). The brute-force sweeps are the
+    kernel's, of stage 1: they are drawn in stage 1's panels only. With
+    ``units`` the parameter, the deflections (``units.contact``, µm per L) and
+    the forces are in SI (``units.force``: stage 1's static force in kN, for
+    the sweeps' DLC).
+    """
+    model = models.of(d.params)
+    names = model.meshes
+    chosen = list(range(len(names))) if meshes is None else [int(m) for m in meshes]
+    if not chosen or any(not 0 <= m < len(names) for m in chosen):
+        raise ValueError(f"meshes {meshes!r}: expected indices of {', '.join(names)}")
+    npts = sum(len(b.points) for b in d.branches)
+    for key in ("mesh_dc1", "mesh_dc2", "mesh_dlc", "mesh_peak_force"):
+        if np.shape(d.meshes.get(key, ()))[:1] != (npts,):
+            raise ValueError(f"the diagram has no per-mesh {key} for its {npts} branch points "
+                             "(a train's diagram from continue_orbits has)")
+    dimensionless = units is None
+    units = units or DiagramUnits(1.0, "", 1.0, 1.0)
+    px, cy = units.parameter, units.contact
+    name = d.parameter
+    # the panels: per mesh [section, (max |mu| after the first), DC1, DC2, DLC]
+    kinds_of = []
+    for k, m in enumerate(chosen):
+        kinds_of += [(m, "section")] + ([(m, "mu")] if k == 0 else []) + [(m, "dc1"), (m, "dc2"), (m, "force")]
+    heights = [3 if kind == "section" else 1 for _, kind in kinds_of]
+    fig, axes = plt.subplots(len(kinds_of), 1, figsize=(8.5, 0.95 + 1.5 * sum(heights)), sharex=True,
+                             layout="constrained", gridspec_kw={"height_ratios": heights})
+    panel = {key: ax for key, ax in zip(kinds_of, axes)}
+    comp = {m: model.surfaces[m].component for m in chosen}
+    fields = d.meshes
+    periods, mu_all, start = set(), [], 0
+    for br in d.branches:
+        n = len(br.points)
+        lam, stable = br.column("values") * px, br.column("stable")
+        mu = br.column("max_multiplier")
+        rows = slice(start, start + n)
+        start += n
+        for a, b, st in _runs(stable):
+            style = {"color": period_colour(br.period), "lw": 1.3 if st else 0.9, "ls": "-" if st else "--"}
+            panel[(chosen[0], "mu")].plot(lam[a:b], mu[a:b], **style)
+            for m in chosen:
+                sec = np.array([p.section[:, comp[m]] for p in br.points[a:b]]) * cy
+                force = (fields["mesh_dlc"][rows, m] if dimensionless
+                         else fields["mesh_peak_force"][rows, m] / 1e3)
+                panel[(m, "section")].plot(lam[a:b], sec, **style)
+                panel[(m, "dc1")].plot(lam[a:b], fields["mesh_dc1"][rows, m][a:b], **style)
+                panel[(m, "dc2")].plot(lam[a:b], fields["mesh_dc2"][rows, m][a:b], **style)
+                panel[(m, "force")].plot(lam[a:b], force[a:b], **style)
+        mu_all.append(mu)
+        periods.add(br.period)
+    kinds = set()
+    for bif in d.bifurcations:
+        marker, colour, _ = BIFURCATION_STYLE[bif.type]
+        kinds.add(bif.type)
+        for (m, kind), ax in panel.items():
+            if kind == "section":
+                ax.plot(bif.value * px, bif.state[comp[m]] * cy, marker, ms=6, mec=colour, mew=1.3,
+                        mfc="none" if bif.type == "grazing" else colour, zorder=5)
+            else:
+                ax.axvline(bif.value * px, color="0.55", ls=":", lw=0.6, zorder=0)
+    if 0 in chosen:         # the sweeps are stage 1's (the kernel's contact surface)
+        for sw in d.sweeps:
+            style = {**_BRUTE[sw.direction], "ls": "none", "zorder": 4, "rasterized": True, "gid": "brute-force"}
+            v = sw.values * px
+            panel[(0, "section")].plot(np.repeat(v, sw.section_contact.shape[1]),
+                                       sw.section_contact.ravel() * cy, **style)
+            panel[(0, "dc1")].plot(v, sw.dc1, **style)
+            panel[(0, "dc2")].plot(v, sw.dc2, **style)
+            panel[(0, "force")].plot(v, sw.dlc * units.force, **style)
+    words = {"omega": OMEGA}
+    where = " (stage 1's panels)" if len(chosen) > 1 else ""
+    fig.legend(handles=diagram_legend_handles(periods, kinds,
+                                              {sw.direction for sw in d.sweeps} if 0 in chosen else set(),
+                                              units.sweep_word or words.get(name, name), where),
+               loc="outside upper center", ncol=4, frameon=False)
+    section_period = "mesh-cycle section" if model.params_class().assembly.section == 1 else "section"
+    for k, m in enumerate(chosen):
+        mesh = d.params.assembly.train.meshes[m]
+        title = f"{names[m]}: the mesh of {mesh.a} and {mesh.b}"
+        clearance = model.surfaces[m].clearance
+        if clearance != name:
+            b = getattr(d.params, clearance)
+            title += f", {clearance} = {b:g}" if dimensionless else f", half backlash {b * cy:.4g} µm"
+        if k == 0:
+            title = (f"bifurcation diagram along {words.get(name, name)}" if dimensionless else
+                     f"bifurcation diagram along the {units.parameter_label.split(' (')[0]}") + \
+                (f", {units.fixed}" if units.fixed else "") + f"\n{title}"
+        ax = panel[(m, "section")]
+        ax.set_title(title)
+        ax.set(ylabel=("mesh deflection $x$ at $\\tau = 0$ mod $T$" if dimensionless
+                       else f"DTE at the {section_period} (µm)"))
+        for kind, label in (("dc1", "DC1"), ("dc2", "DC2"),
+                            ("force", "DLC" if dimensionless else "peak mesh force (kN)")):
+            panel[(m, kind)].set(ylabel=f"{label}\n{names[m]}" if len(chosen) > 1 else label)
+    mu_ax = panel[(chosen[0], "mu")]
+    mu_ax.axhline(1.0, color="0.4", lw=0.8)
+    mu = np.concatenate([*mu_all, [1.0]])
+    mu = mu[np.isfinite(mu) & (mu > 0)]
+    _plain_log_axis(mu_ax, min(0.9 * mu.min(), 0.9), max(1.15 * mu.max(), 1.2))
+    mu_ax.set(ylabel="max $|\\mu|$\n(log scale)")
+    axes[-1].set(xlabel=AXIS_WORDS.get(name, words.get(name, name)) if dimensionless else units.parameter_label,
+                 xlim=(d.lo * px, d.hi * px))
+    return fig
+
+
+def train_diagram_figure(d, path, units: DiagramUnits | None = None, meshes=None):
+    """Write `draw_train_diagram`'s figure to ``path``; returns the path."""
+    return save(draw_train_diagram(d, units, meshes), path)
 
 
 def _scaled(d, px: float, cy: float, fz: float):
