@@ -79,6 +79,15 @@ def _force(params, m: int, tau: np.ndarray, x: np.ndarray) -> np.ndarray:
     return _stiffness(params, m, tau) * f
 
 
+def mesh_forces(params, tau, x) -> np.ndarray:
+    """Each mesh's elastic force k_m(tau) f(x_m, b_m) in newtons along samples (tau, x) of the
+    train's states: (meshes, samples), negative in back-side contact."""
+    a = params.assembly
+    tau, x = np.asarray(tau, float), np.asarray(x, float)
+    return np.array([_force(params, m, tau, x[:, m]) * a.surface_stiffness[m] * a.length
+                     for m in range(a.nm)])
+
+
 def mesh_metrics(params, x0, periods: int = 1, tol: Tolerances = DEFAULT_TOL) -> tuple[MeshMetrics, ...]:
     """Per-mesh metrics of the trajectory from section point x0 over ``periods`` section periods."""
     a = params.assembly

@@ -3,7 +3,8 @@
 Changing only the data sources, bands and titles on a click sends a small
 patch to the browser instead of a new set of plots, which keeps the answer
 to a click well within a second. A physical (``--gear``) store's orbits are
-drawn in µm, kN and ms (displacement, mesh force, time); several coexisting
+drawn in µm, kN and ms (displacement, mesh force, time), and so is a train's (its
+file is in SI), whose force panel draws every mesh's force, labelled by mesh; several coexisting
 attractors can be drawn at once, each in its own colour.
 """
 
@@ -21,6 +22,8 @@ from geardyn.explore.store import Units
 from geardyn.plots.palette import ATTRACTOR_COLOURS
 
 _APART, _BACK = "#f4d7a1", "#f2a7a7"    # as in the point figure: teeth apart, back-side contact
+#: The meshes' colours in a train's force panel (Category10 without black, which draws the orbit).
+MESH_COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf")
 _SIZE = dict(width=430, height=300, tools="pan,wheel_zoom,box_zoom,reset,save")
 
 
@@ -40,12 +43,15 @@ def _bands(fig, dimension: str) -> tuple[BoxAnnotation, BoxAnnotation]:
 class OrbitFigures:
     """Time history of x5 with the +-b bands, mesh force, phase portrait, section points, multipliers."""
 
-    def __init__(self, units: Units | None = None, name: str = ""):
-        self.units, self.prefix = units, name
+    def __init__(self, units: Units | None = None, name: str = "", meshes: tuple = ()):
+        self.units, self.prefix, self.meshes = units, name, tuple(meshes)
+        # a train's orbits are drawn in µm, mm/s, kN and ms too (its file is in SI): the scales are
+        # its assembly's, set at each update
+        self.physical = units is not None or bool(self.meshes)
         self.length = units.um if units else 1.0        # µm per unit of x5
         self.time = units.ms if units else 1.0          # ms per unit of tau
-        x5 = "x5 [µm]" if units else "x5"
-        x6 = "x5 rate [mm/s]" if units else "x6"
+        x5 = "x5 [µm]" if self.physical else "x5"
+        x6 = "x5 rate [mm/s]" if self.physical else "x6"
         self.names = x5, x6
         self.history = ColumnDataSource({"xs": [], "ys": [], "color": []})
         self.trajectory = ColumnDataSource({"xs": [], "ys": [], "color": []})
@@ -53,20 +59,31 @@ class OrbitFigures:
         self.multipliers = ColumnDataSource({"re": [], "im": [], "color": []})
 
         self.f_history = figure(title=f"{name}x5 (bands: teeth apart, back-side contact)",
-                                x_axis_label="t [ms]" if units else "tau", y_axis_label=x5,
+                                x_axis_label="t [ms]" if self.physical else "tau", y_axis_label=x5,
                                 y_range=Range1d(-1, 1), **_SIZE)
         self.f_history.multi_line("xs", "ys", source=self.history, color="color")
         self.h_bands = _bands(self.f_history, "height")
 
         self.kn = units.kn if units else None          # kN per unit of force (over k_m L)
         self.force = ColumnDataSource({"xs": [], "ys": [], "color": []})
-        self.f_force = figure(title=f"{name}mesh force (dashed: static)", x_axis_label="t [ms]" if units else "tau",
-                              y_axis_label="mesh force [kN]" if units else "mesh force / fm",
+        self.f_force = figure(title=f"{name}mesh force (dashed: static)",
+                              x_axis_label="t [ms]" if self.physical else "tau",
+                              y_axis_label="mesh force [kN]" if self.physical else "mesh force / fm",
                               x_range=self.f_history.x_range, **_SIZE)   # zooms with the time history
         self.f_force.multi_line("xs", "ys", source=self.force, color="color")
         self.static = Span(location=0.0, dimension="width", line_dash="dashed", line_color="grey",
                            visible=False)
         self.f_force.add_layout(self.static)
+        # a train: every mesh's force, labelled by mesh, and its static force dashed in its colour
+        self.mesh_force = ColumnDataSource({"xs": [], "ys": [], "color": [], "label": []})
+        self.mesh_static = ColumnDataSource({"xs": [], "ys": [], "color": []})
+        if self.meshes:
+            self.f_force.multi_line("xs", "ys", source=self.mesh_force, color="color", line_width=1.2,
+                                    legend_field="label")
+            self.f_force.multi_line("xs", "ys", source=self.mesh_static, color="color", line_dash="dashed")
+            self.f_force.legend.location = "top_right"
+            self.f_force.legend.label_text_font_size = "9px"
+            self.f_force.legend.click_policy = "hide"
 
         self.f_phase = figure(title="phase portrait (dots: section tau = 0)", x_axis_label=x5,
                               y_axis_label=x6, x_range=Range1d(-1, 1), **_SIZE)
@@ -92,8 +109,27 @@ class OrbitFigures:
                                toolbar_location="right")
         self.mult_layout = gridplot([[self.f_mult]], toolbar_location="right")
 
+    def _mesh_lines(self, o: PixelOrbit, count: int, k: int, lines: dict, statics: dict) -> None:
+        """A train orbit's mesh forces in kN over ms (its k-th of ``count`` orbits), each in its
+        mesh's colour and labelled by mesh, with its static force (dashed)."""
+        from geardyn.analyses.train import mesh_forces
+
+        forces = mesh_forces(o.pixel.params, o.t, o.x) / 1e3
+        t = o.t * self.time
+        for m, name in enumerate(self.meshes):
+            colour = MESH_COLOURS[(m + k * len(self.meshes)) % len(MESH_COLOURS)]
+            lines["xs"].append(t)
+            lines["ys"].append(forces[m])
+            lines["color"].append(colour)
+            lines["label"].append(name if count == 1 else f"{name} (attractor {k + 1})")
+            if m < len(o.meshes):
+                statics["xs"].append([float(t[0]), float(t[-1])])
+                statics["ys"].append([o.meshes[m].static_force_n / 1e3] * 2)
+                statics["color"].append(colour)
+
     def clear(self, note: str = ""):
-        for src in (self.history, self.force, self.trajectory, self.section, self.multipliers):
+        for src in (self.history, self.force, self.trajectory, self.section, self.multipliers,
+                    self.mesh_force, self.mesh_static):
             src.data = {k: [] for k in src.data}
         for band in (*self.h_bands, *self.p_bands):
             band.visible = False
@@ -121,19 +157,26 @@ class OrbitFigures:
         model = models.of(ok[0].pixel.params)   # the data keys stay x5, x6; the labels are the model's
         c, v, xc = model.contact_component, model.contact_rate, model.contact_name
         bn = model.contact_clearance
-        unit = " [µm]" if self.units else ""
+        if self.meshes:         # a train: µm of its length unit L, ms of its time unit N1 / w_n
+            a = p.assembly
+            L, T = self.length, self.time = a.length * 1e6, a.section / a.omega_n * 1e3
+        unit = " [µm]" if self.physical else ""
         self.f_history.yaxis.axis_label = xc + unit
         for fig in (self.f_phase, self.f_section):
             fig.xaxis.axis_label = xc + unit
-            fig.yaxis.axis_label = self.names[1] if self.units else model.state_names[v]
-        for o, colour in zip(ok, colours):
+            fig.yaxis.axis_label = (f"{xc} rate [mm/s]" if self.meshes else self.names[1]) if self.physical \
+                else model.state_names[v]
+        meshes, statics = {"xs": [], "ys": [], "color": [], "label": []}, {"xs": [], "ys": [], "color": []}
+        for k, (o, colour) in enumerate(zip(ok, colours)):
             att = o.attractor
             x5, x6 = o.x[:, c] * L, o.x[:, v] * L / T
             hist["xs"].append(o.t * T)
             hist["ys"].append(x5)
             hist["color"].append(colour)
             f = mesh_force(o.pixel.params, o.t, o.x)
-            if f is not None:
+            if self.meshes:
+                self._mesh_lines(o, len(ok), k, meshes, statics)
+            elif f is not None:
                 force["xs"].append(o.t * T)
                 force["ys"].append(f * per_force)
                 force["color"].append(colour)
@@ -150,10 +193,12 @@ class OrbitFigures:
                 mult["color"] += [colour if len(ok) > 1 else "#1f77b4"] * len(mu)
         self.history.data, self.trajectory.data, self.section.data = hist, traj, sec
         self.force.data = force
+        self.mesh_force.data, self.mesh_static.data = meshes, statics
         self.static.location = getattr(p, models.of(p).load) * per_force     # fm: the static mesh force
         self.static.visible = bool(force["xs"])
-        self.f_force.title.text = self.prefix + ("mesh force (dashed: static)" if force["xs"] else
-                                                 "mesh force: not drawn for this model")
+        self.f_force.title.text = self.prefix + (
+            "mesh forces, back side < 0 (dashed: static)" if meshes["xs"] else
+            "mesh force (dashed: static)" if force["xs"] else "mesh force: not drawn for this model")
         self.multipliers.data = mult
         b = getattr(ok[0].pixel.params, bn) * L
         every = np.concatenate(traj["xs"])

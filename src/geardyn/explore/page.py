@@ -128,7 +128,9 @@ class StoreView:
                                        visible=self.census, stylesheets=WRAP)
         self.pick = pn.widgets.Select(label="Attractor drawn", options=[], width=300, visible=False)
         self.table = pn.pane.HTML("", css_classes=["orbit-table"], width=330)
-        self.figures = OrbitFigures(self.units)        # the panel is headed by the store when there are several
+        # the panel is headed by the store when there are several; a train's draws every mesh's force
+        self.figures = OrbitFigures(self.units, meshes=tuple(ds["mesh"].values.tolist()) if "mesh" in ds.coords
+                                    else ())
         self.command = pn.widgets.TextAreaInput(label=f"The same orbit from the command line ({name})",
                                                 value="", rows=1, auto_grow=True, max_rows=8,
                                                 width=1100, css_classes=["orbit-command"],
