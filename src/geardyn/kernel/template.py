@@ -8,6 +8,10 @@ in a fresh namespace that already holds the model's compiled description
 - ``SURF_COMP[q]``, ``SURF_RATE[q]``: the state component of surface q and
   the component that is its rate; ``SURF_SLOT[q]``: the slot of its
   clearance in the parameter array (the surfaces are x = +-clearance);
+- or, for a model of every size (a train, `geardyn.models.train_field`),
+  ``GENERIC`` true and, instead of the five above, ``sizes(p)`` = (N, Q) and
+  ``surface(p, q)`` = (component, rate, clearance slot) read from the
+  parameter array: one compiled kernel then serves every size;
 - ``CONTACT``: the surface whose regions and force the statistics follow;
 - ``OMEGA``: the slot of the forcing frequency;
 - ``field(cs, sn, y, ncol, p, reg, out, row)``: out[row] = the field of the
@@ -38,7 +42,7 @@ a literal integer (numba compiles the callee once more for each literal
 value; the module constants ZERO, ONE, NONE are typed int64).
 """
 
-# ruff: noqa: F821  (N, Q, SURF_*, CONTACT, OMEGA and the field functions are the model's)
+# ruff: noqa: F821  (N, Q, SURF_*, GENERIC, CONTACT, OMEGA and the field functions are the model's)
 
 import math
 
@@ -60,6 +64,20 @@ ZERO = np.int64(0)   # row 0 of K, no crossings yet
 ONE = np.int64(1)    # one column: the state alone
 NONE = np.int64(-1)  # no surface crossed
 
+# The sizes and the surfaces: every function that needs them takes them from
+# these two, with p. For a model of one size they are its constants (LLVM
+# inlines and folds them: the code is the constants' own); a generic model
+# reads them from p (GENERIC, see the module docstring).
+CONTACT_Q = np.int64(CONTACT)   # the contact surface as an argument (see the module docstring)
+if not GENERIC:
+    @jit_noalloc
+    def sizes(p):
+        return N, Q
+
+    @jit_noalloc
+    def surface(p, q):
+        return SURF_COMP[q], SURF_RATE[q], SURF_SLOT[q]
+
 
 @jit
 def active_surfaces(p):
@@ -68,25 +86,29 @@ def active_surfaces(p):
     The contact surface is watched even at zero clearance, so that its
     back-side region (x < 0) is still timed.
     """
+    _, Q = sizes(p)
     active = np.empty(Q, dtype=np.bool_)
     for q in range(Q):
-        active[q] = p[SURF_SLOT[q]] > 0.0 or q == CONTACT
+        active[q] = p[surface(p, q)[2]] > 0.0 or q == CONTACT
     return active
 
 
 @jit
 def regions(y, p):
     """Regions of state y; an unwatched surface stays in region +1 (its linear branch)."""
+    _, Q = sizes(p)
     active = active_surfaces(p)
     reg = np.empty(Q, dtype=np.int64)
     for q in range(Q):
-        reg[q] = region_of(y[SURF_COMP[q]], y[SURF_RATE[q]], p[SURF_SLOT[q]]) if active[q] else 1
+        c, rate, slot = surface(p, q)
+        reg[q] = region_of(y[c], y[rate], p[slot]) if active[q] else 1
     return reg, active
 
 
 @jit
 def linear_field(t, p, reg):
     """A(t, r) and c(t, r) of the region in force, with x' = A x + c (for Python callers)."""
+    N, _ = sizes(p)
     y = np.zeros(N * (N + 1))
     for j in range(N):
         y[N + (N + 1) * j] = 1.0        # columns 1..N: the identity
@@ -120,6 +142,7 @@ def step(t, tg0, y, h, ncol, p, reg, dpar, K, ytmp, ynew):
     step's by angle addition (`shifted_phase`), one sine and cosine per step
     instead of one per stage.
     """
+    N, _ = sizes(p)
     n = N * ncol
     c0, s0 = phase(p[OMEGA] * t)
     th = p[OMEGA] * h
@@ -143,6 +166,7 @@ def step(t, tg0, y, h, ncol, p, reg, dpar, K, ytmp, ynew):
 @jit_noalloc
 def dense_coefficients(t, y, ynew, h, p, reg, K, ytmp, F):
     """Interpolant of the state column (first N components) over the last step."""
+    N, _ = sizes(p)
     c0, s0 = phase(p[OMEGA] * t)
     th = p[OMEGA] * h
     for s in range(NS + 1, NS + 4):
@@ -181,11 +205,11 @@ def may_cross(K, y, ynew, h, p, reg, active, rtol, atol):
     error tolerances (the interpolant is searched, not the solution), must
     reach a surface of a region change for the search to run.
     """
+    _, Q = sizes(p)
     for q in range(Q):
         if not active[q]:
             continue
-        c = SURF_COMP[q]
-        rate = SURF_RATE[q]
+        c, rate, slot = surface(p, q)
         vmin = math.inf
         amax = 0.0
         sign = K[0, c] > 0.0
@@ -200,7 +224,7 @@ def may_cross(K, y, ynew, h, p, reg, active, rtol, atol):
         lo = min(y[c], ynew[c])
         hi = max(y[c], ynew[c])
         slack = beyond + 1e3 * (atol + rtol * max(abs(lo), abs(hi)))
-        b = p[SURF_SLOT[q]]
+        b = p[slot]
         r = reg[q]
         if r == 1 and lo - slack <= b:
             return True
@@ -217,11 +241,12 @@ def find_event(F, y, h, p, reg, active):
     best = 2.0
     best_q = -1
     best_to = 0
+    _, Q = sizes(p)
     for q in range(Q):
         if not active[q]:
             continue
-        b = p[SURF_SLOT[q]]
-        c, rate = SURF_COMP[q], SURF_RATE[q]
+        c, rate, slot = surface(p, q)
+        b = p[slot]
         r = reg[q]
         if r == 1:
             x = first_crossing(F, y, c, rate, b, -1.0, h, best)
@@ -244,8 +269,8 @@ def find_event(F, y, h, p, reg, active):
 @jit_noalloc
 def force_at(F, y, x, c0, s0, th, p, r):
     """Contact force and its time rate at fraction x of the step (phase c0, s0 at its start)."""
-    c, rate = SURF_COMP[CONTACT], SURF_RATE[CONTACT]
-    u = dense(F, y, c, x) - r * p[SURF_SLOT[CONTACT]]
+    c, rate, slot = surface(p, CONTACT_Q)
+    u = dense(F, y, c, x) - r * p[slot]
     cs, sn = shifted_phase(c0, s0, x * th)
     return contact_force(cs, sn, u, dense(F, y, rate, x), r, p)
 
@@ -288,7 +313,7 @@ def accumulate(stats, F, y, xe, t0, h, p, reg):
         stats[ST_DRIVE] += dt
     s1 = 0.0
     s2 = 0.0
-    contact = SURF_COMP[CONTACT]
+    contact = surface(p, CONTACT_Q)[0]
     for i in range(GLX.size):
         u = dense(F, y, contact, xe * GLX[i])
         s1 += GLW[i] * u
@@ -299,8 +324,10 @@ def accumulate(stats, F, y, xe, t0, h, p, reg):
     # and of the contact force (where its rate changes sign), located on the
     # interpolant.
     tol = ROOT_TOL / abs(h)
+    _, Q = sizes(p)
     for q in range(Q):
-        c, rate, slot = SURF_COMP[q], SURF_RATE[q], ST_EXTREMA + 2 * q
+        c, rate, _ = surface(p, q)
+        slot = ST_EXTREMA + 2 * q
         x_prev = 0.0
         v_prev = dense(F, y, rate, 0.0)
         extreme(stats, slot, dense(F, y, c, 0.0))
@@ -341,6 +368,7 @@ def advance(t, tg0, T, h_prop, Y, ncol, p, reg, opts, K, ytmp, ynew):
         h = T - t
         clipped = True
     rejected = False
+    N, _ = sizes(p)
     nerr = Y.size if opts.err_all else N
     while True:
         if h < 1e-14 * T:
@@ -391,6 +419,7 @@ def switch(t, tg0, T, hs, q, r_to, nev, Y, ncol, p, reg, dpar, K, ytmp, ynew, ou
 @jit_noalloc
 def close_period(iper, Y, ncol, p, reg, opts, K, out):
     """Record the section point; renormalise a single tangent vector (Lyapunov) and log its growth."""
+    N, _ = sizes(p)
     copy(out.strobe[iper + 1], Y)
     if ncol == 2 and opts.dpar < 0:
         nv = 0.0
@@ -436,6 +465,7 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
     opts = Settings(settings[0], settings[1], settings[2], int(settings[3]), settings[4] != 0.0,
                     settings[5] != 0.0, int(settings[6]))
     out = Outputs(strobe, V_end, growth, stats, y_out, ev_t, ev_info, ev_x)
+    N, _ = sizes(p)
     ncol = 1 + V0.size // N
     n = N * ncol
     T = 2.0 * math.pi / p[OMEGA]
@@ -529,6 +559,7 @@ def residual(x, V0, p, nper, settings, strobe, V_end, F):
     max |F| is inf when the flow failed or F is not finite (no step can be
     taken from there).
     """
+    N, _ = sizes(p)
     empty = np.empty(0)
     status, _, _ = integrate(x, V0, p, nper, settings, empty, strobe, V_end, empty, empty,
                              np.empty((0, N)), empty, np.empty((0, 3), dtype=np.int64),
@@ -559,6 +590,7 @@ def shoot(x0, p, nper, settings, tol, max_iter, backtracks, x_out, M_out, strobe
     into M_out and its nper + 1 section points into strobe_out; returns
     (outcome SH_*, the flow's status at the guess, Newton steps, max |G|).
     """
+    N, _ = sizes(p)
     V0 = np.zeros(N * N)
     for j in range(N):
         V0[N * j + j] = 1.0
@@ -637,6 +669,7 @@ def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, y_o
     Returns (attractor index or -1, flow status); the state reached is
     written into y_out.
     """
+    N, _ = sizes(p)
     empty = np.empty(0)
     y = y0.copy()
     done = 0
