@@ -142,7 +142,7 @@ def test_explore_pixels_of_a_train_store_reproduce_the_map_and_print_a_runnable_
     assert "was made by model" in capsys.readouterr().err
 
 
-def test_the_first_compile_of_a_train_size_says_so_and_later_runs_do_not(tmp_path, monkeypatch):
+def test_one_kernel_serves_every_train_and_its_first_compile_says_so(tmp_path, monkeypatch):
     import io
 
     from geardyn.cli.train import compile_train
@@ -151,12 +151,15 @@ def test_the_first_compile_of_a_train_size_says_so_and_later_runs_do_not(tmp_pat
     from geardyn.numerics.integrate import warm_up
     from geardyn.physical.trainfile import Train
     model = T.load(Train.from_toml(TWO_STAGE))
+    pair = T.load(Train.from_toml(PAIR_TRAIN))
+    assert (model.dimension, pair.dimension) == (26, 6) and model.kernel() is pair.kernel()
+    assert model.kernel().GENERIC and T.warm_up_model().kernel() is model.kernel()
     warm_up(model)                      # this process has the kernel: no compile below
-    monkeypatch.setattr(_cache, "CACHE_DIR", tmp_path)     # a cache that has never seen this size
+    monkeypatch.setattr(_cache, "CACHE_DIR", tmp_path)     # a cache that has never seen it
     first, later = io.StringIO(), io.StringIO()
     assert compile_train(model, first) is not None
     lines = first.getvalue().splitlines()
-    assert lines[0].startswith(f"geardyn: compiling the train model ({model.kernel_name}: 26 states, 3 surfaces; "
-                               "first time for this size, ~30 s") and lines[1].startswith("geardyn: compiled in ")
-    assert [p.name for p in tmp_path.iterdir()] == [f"geardyn-train_13x3-{_cache.source_stamp()[:16]}.compiled"]
-    assert compile_train(model, later) is None and later.getvalue() == ""
+    assert lines[0].startswith("geardyn: compiling the trains' kernel (train: one for every train; first time "
+                               "on this machine, ~60 s") and lines[1].startswith("geardyn: compiled in ")
+    assert [p.name for p in tmp_path.iterdir()] == [f"geardyn-train-{_cache.source_stamp()[:16]}.compiled"]
+    assert compile_train(pair, later) is None and later.getvalue() == ""      # any train, once

@@ -29,35 +29,27 @@ def _train_model(args):
     return T.load(Train.from_toml(args.train), args.train)
 
 
-#: The first compile of a train's kernel, measured (docs/trains.md): 29 s for two_stage.toml (13
-#: coordinates, 3 surfaces) and 48 s for pair_as_train.toml (3, 1) on a shared 2-core machine under a
-#: load of 6-8; loading it from the cache afterwards takes 0.6 s.
-COMPILE_SECONDS = 30
-
-
-def _compile_marker(model):
-    """The file that says this train size's kernel is in the cache for this code (None: no cache)."""
-    from geardyn.kernel import _cache
-    if _cache.CACHE_DIR is None or not _cache.CACHED:
-        return None
-    return _cache.CACHE_DIR / f"geardyn-{model.kernel_name}-{_cache.source_stamp()[:16]}.compiled"
+#: The first compile of the trains' kernel (one for every train), measured (docs/trains.md). The
+#: install step (``python -m geardyn.kernel``) compiles it, so a command compiles it only on a
+#: machine where that step did not run, or after a change of geardyn's kernel or model sources.
+COMPILE_SECONDS = 60
 
 
 def compile_train(model, stream=None) -> float | None:
-    """Compile (or load) the train's kernel now; the first time for its size (nothing in the cache)
-    say so on ``stream`` (stderr) before and how long it took after. Returns the seconds it took when
-    it compiled, else None."""
+    """Compile (or load) the trains' kernel now; the first time on this machine (nothing in the
+    cache) say so on ``stream`` (stderr) before and how long it took after. Returns the seconds it
+    took when it compiled, else None."""
     import time
 
+    from geardyn.models.train import compile_marker
     from geardyn.numerics.integrate import warm_up
     stream = sys.stderr if stream is None else stream
-    marker = _compile_marker(model)
+    marker = compile_marker(model)
     if marker is not None and marker.exists():
         warm_up(model)
         return None
-    print(f"geardyn: compiling the train model ({model.kernel_name}: {model.dimension} states, "
-          f"{len(model.surfaces)} surfaces; first time for this size, ~{COMPILE_SECONDS} s; cached for "
-          "later runs)", file=stream, flush=True)
+    print(f"geardyn: compiling the trains' kernel ({model.kernel_name}: one for every train; first time "
+          f"on this machine, ~{COMPILE_SECONDS} s; cached for later runs)", file=stream, flush=True)
     t0 = time.perf_counter()
     warm_up(model)
     seconds = time.perf_counter() - t0

@@ -18,7 +18,8 @@ M_x = R^T M R, and psi'' = 0 decouples (the torques balance). `train_model`
 gives the `geardyn.models.Model` of an assembly: its parameter class (one
 per train: omega, fm and every clearance by name), whose flat array holds
 the matrices, and the generic matrix field `geardyn.models.train_field`,
-compiled once per topology size (nx coordinates, Q surfaces).
+which reads the sizes too (nx coordinates, Q surfaces) from that array: one
+compiled kernel serves every train (`KERNEL`; compiled at install).
 
 The train's period: mesh m runs at rho_m Omega, rho_m a ratio of tooth
 numbers; the forcing repeats after N1 stage-1 mesh periods, N1 the least
@@ -480,16 +481,43 @@ def _own_frequencies(a: Assembly) -> np.ndarray:
 
 
 _MODELS: dict[int, Model] = {}
+#: The name of the one compiled kernel of every train (`geardyn.kernel.compiled`).
+KERNEL = "train"
+#: A small train whose model compiles that kernel at install (``python -m geardyn.kernel``): any
+#: train does, the kernel is the same for all.
+WARM_UP_TRAIN = {
+    "bodies": {"pinion": {"teeth": 20, "mass": "1 kg", "inertia": "1e-3 kg m^2", "position": ["0 mm", "0 mm"]},
+               "gear": {"teeth": 40, "mass": "2 kg", "inertia": "8e-3 kg m^2", "position": ["60 mm", "0 mm"]}},
+    "meshes": {"mesh": {"gears": ["pinion", "gear"], "module": "2 mm", "face_width": "20 mm",
+                        "backlash": "10 um", "stiffness_variation": 0.2, "damping_ratio": 0.05}},
+    "load": {"input": "pinion", "output": "gear", "torque": "100 N m"},
+    "scale": {"length": "10 um"},
+}
+
+
+def warm_up_model() -> Model:
+    """The model of `WARM_UP_TRAIN` (its kernel is every train's)."""
+    from geardyn.physical.trainfile import train_from_mapping
+    return load(train_from_mapping(WARM_UP_TRAIN), "the warm-up train of geardyn.models.train")
+
+
+def compile_marker(model=None):
+    """The file that says the trains' kernel is in the cache for this code (None: no cache). numba
+    cannot say whether a call will load or compile; the marker lets a command say which it does."""
+    from geardyn.kernel import _cache
+    if _cache.CACHE_DIR is None or not _cache.CACHED:
+        return None
+    return _cache.CACHE_DIR / f"geardyn-{KERNEL}-{_cache.source_stamp()[:16]}.compiled"
 
 
 @dataclass(frozen=True, eq=False)
 class TrainModel(Model):
-    """A train's `Model`: named after its description (``train_NXxQ_DIGEST``), compiled by size.
+    """A train's `Model`: named after its description (``train_NXxQ_DIGEST``).
 
-    Every train with nx coordinates and Q surfaces runs the same compiled
-    kernel (``kernel_name`` = ``train_NXxQ``); the name tells trains apart, so
-    that `geardyn.models.get` (and a map line in a forked worker) never takes
-    one train's model for another's.
+    Every train runs the same compiled kernel, whatever its size (``kernel_name``
+    = `KERNEL`: the generic field reads nx and Q from the parameter array); the
+    name tells trains apart, so that `geardyn.models.get` (and a map line in a
+    forked worker) never takes one train's model for another's.
     """
 
     kernel_name: str = ""
@@ -504,7 +532,7 @@ class TrainModel(Model):
 
 
 def train_model(a: Assembly, source: str = "") -> Model:
-    """The `Model` of an assembly (one per train; the compiled kernel is shared by size)."""
+    """The `Model` of an assembly (one per train; the compiled kernel is every train's)."""
     model = _MODELS.get(id(a))
     if model is not None:
         return model
@@ -519,7 +547,7 @@ def train_model(a: Assembly, source: str = "") -> Model:
     rng = np.random.default_rng(12345)
     digest = hashlib.sha256(cls().to_array().tobytes() + " ".join(a.coords).encode()).hexdigest()[:10]
     model = TrainModel(
-        kernel_name=f"train_{nx}x{nq}", source=str(source),
+        kernel_name=KERNEL, source=str(source),
         built_from=(__name__, (a.train, str(source))),
         name=f"train_{nx}x{nq}_{digest}",
         description=f"gear train: {a.nm} mesh(es), {nq - a.nm} bearing clearance(s), {nx} coordinates",

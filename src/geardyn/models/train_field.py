@@ -10,7 +10,8 @@ coordinate q: meshes 0..M-1 (stiffness k_m(tau) f(x_q, b_q)), then bearings
 
 with w_q = k_q(tau) for a mesh, 1 for a bearing, and the error excitation
 F_e of mesh m in row m. Everything sits in the flat parameter array (layout
-below), so one compiled kernel serves every train with the same nx and Q.
+below), the sizes and the surfaces too (`sizes`, `surface`), so one compiled
+kernel serves every train, whatever its nx and Q.
 
 Time runs in the kernel's unit N1 / w_n (N1 stage-1 mesh periods make the
 section period), so that the section frequency, the kernel's OMEGA, is
@@ -26,6 +27,19 @@ from geardyn.kernel._cache import jit_noalloc
 from geardyn.models._excitation import harmonics, omega_derivatives
 
 OMEGA, SECTION, FM, NX, NM, NQ, CLEAR = 0, 1, 2, 3, 4, 5, 6
+
+
+@jit_noalloc
+def sizes(p):
+    """The kernel's state dimension N = 2 nx and its number of surfaces Q, read from p: one
+    compiled kernel serves every train (`geardyn.kernel.template`, GENERIC)."""
+    return 2 * int(p[NX]), int(p[NQ])
+
+
+@jit_noalloc
+def surface(p, q):
+    """Surface q: the coordinate x_q, its rate v_q = component nx + q, its clearance b_q."""
+    return q, int(p[NX]) + q, CLEAR + q
 
 
 @jit_noalloc
