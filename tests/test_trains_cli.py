@@ -149,11 +149,12 @@ def test_one_kernel_serves_every_train_and_its_first_compile_says_so(tmp_path, m
     from geardyn.kernel import _cache
     from geardyn.models import train as T
     from geardyn.numerics.integrate import warm_up
-    from geardyn.physical.trainfile import Train
+    from geardyn.physical.trainfile import Train, train_from_mapping
     model = T.load(Train.from_toml(TWO_STAGE))
     pair = T.load(Train.from_toml(PAIR_TRAIN))
     assert (model.dimension, pair.dimension) == (26, 6) and model.kernel() is pair.kernel()
-    assert model.kernel().GENERIC and T.warm_up_model().kernel() is model.kernel()
+    warm = T.load(train_from_mapping(T.WARM_UP_TRAIN))          # the install step's (python -m geardyn.kernel)
+    assert model.kernel().GENERIC and warm.kernel() is model.kernel() and warm.dimension == 2
     warm_up(model)                      # this process has the kernel: no compile below
     monkeypatch.setattr(_cache, "CACHE_DIR", tmp_path)     # a cache that has never seen it
     first, later = io.StringIO(), io.StringIO()

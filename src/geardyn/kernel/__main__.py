@@ -16,6 +16,7 @@ from geardyn.numerics.integrate import warm_up
 
 def main() -> None:
     from geardyn.models import train
+    from geardyn.physical.trainfile import train_from_mapping
 
     for name in models.NAMES:
         t0 = time.perf_counter()
@@ -23,7 +24,7 @@ def main() -> None:
         print(f"geardyn: kernels of model {name!r} ready in {time.perf_counter() - t0:.1f} s "
               f"(cache: {_cache.CACHE_DIR})")
     t0 = time.perf_counter()        # the trains' kernel: one for every train, whatever its size
-    warm_up(train.warm_up_model())
+    warm_up(train.load(train_from_mapping(train.WARM_UP_TRAIN)))
     marker = train.compile_marker()
     if marker is not None:
         marker.touch()

@@ -495,12 +495,6 @@ WARM_UP_TRAIN = {
 }
 
 
-def warm_up_model() -> Model:
-    """The model of `WARM_UP_TRAIN` (its kernel is every train's)."""
-    from geardyn.physical.trainfile import train_from_mapping
-    return load(train_from_mapping(WARM_UP_TRAIN), "the warm-up train of geardyn.models.train")
-
-
 def compile_marker(model=None):
     """The file that says the trains' kernel is in the cache for this code (None: no cache). numba
     cannot say whether a call will load or compile; the marker lets a command say which it does."""
