@@ -83,7 +83,7 @@ def test_point_all_on_a_train_tables_each_attractor_per_mesh(capsys):
 
 
 def test_diagram_and_map_on_a_train(capsys, tmp_path):
-    assert main(["diagram", "--train", PAIR_TRAIN, "--speed-rpm", "4300:4700", "--brute", "4",
+    assert main(["diagram", "--train", PAIR_TRAIN, "--speed-rpm", "4300:4700", "--brute", "4", "--mesh", "1",
                  "--plot", str(tmp_path / "d.png"), "--json"]) == 0
     rec = json.loads(capsys.readouterr().out)
     assert (tmp_path / "d.png").exists() and rec["meshes"]["names"] == ["mesh"]
@@ -103,6 +103,9 @@ def test_diagram_and_map_on_a_train(capsys, tmp_path):
     (["map", "--train", TWO_STAGE, "--omega", "1:2:3", "--y", "b_stage1=0:1:2", "--scheduler", "x:1"],
      "--scheduler: cannot reach"),
     (["campbell", "--train", TWO_STAGE, "--speed-rpm", "5000"], "--speed-rpm: expected START:STOP"),
+    (["diagram", "--train", TWO_STAGE, "--omega", "1:1.1", "--mesh", "stage3"],
+     "--mesh stage3: expected one of stage1, stage2 or 1..2"),
+    (["diagram", "--omega", "1:1.1", "--mesh", "stage2"], "--mesh stage2: a train's option"),
     (["curves", "--train", TWO_STAGE, "--omega", "1:2", "--set", "b_stage1=0:0.5", "--seeds", "0"],
      "--max-period and --seeds must be >= 1"),      # the one curves runner of cli/curves.py
     (["curves", "--train", TWO_STAGE, "--omega", "1:2"], "curves --train: give the speed range"),
@@ -139,21 +142,25 @@ def test_explore_pixels_of_a_train_store_reproduce_the_map_and_print_a_runnable_
     assert "was made by model" in capsys.readouterr().err
 
 
-def test_the_first_compile_of_a_train_size_says_so_and_later_runs_do_not(tmp_path, monkeypatch):
+def test_one_kernel_serves_every_train_and_its_first_compile_says_so(tmp_path, monkeypatch):
     import io
 
     from geardyn.cli.train import compile_train
     from geardyn.kernel import _cache
     from geardyn.models import train as T
     from geardyn.numerics.integrate import warm_up
-    from geardyn.physical.trainfile import Train
+    from geardyn.physical.trainfile import Train, train_from_mapping
     model = T.load(Train.from_toml(TWO_STAGE))
+    pair = T.load(Train.from_toml(PAIR_TRAIN))
+    assert (model.dimension, pair.dimension) == (26, 6) and model.kernel() is pair.kernel()
+    warm = T.load(train_from_mapping(T.WARM_UP_TRAIN))          # the install step's (python -m geardyn.kernel)
+    assert model.kernel().GENERIC and warm.kernel() is model.kernel() and warm.dimension == 2
     warm_up(model)                      # this process has the kernel: no compile below
-    monkeypatch.setattr(_cache, "CACHE_DIR", tmp_path)     # a cache that has never seen this size
+    monkeypatch.setattr(_cache, "CACHE_DIR", tmp_path)     # a cache that has never seen it
     first, later = io.StringIO(), io.StringIO()
     assert compile_train(model, first) is not None
     lines = first.getvalue().splitlines()
-    assert lines[0].startswith(f"geardyn: compiling the train model ({model.kernel_name}: 26 states, 3 surfaces; "
-                               "first time for this size, ~30 s") and lines[1].startswith("geardyn: compiled in ")
-    assert [p.name for p in tmp_path.iterdir()] == [f"geardyn-train_13x3-{_cache.source_stamp()[:16]}.compiled"]
-    assert compile_train(model, later) is None and later.getvalue() == ""
+    assert lines[0].startswith("geardyn: compiling the trains' kernel (train: one for every train; first time "
+                               "on this machine, ~60 s") and lines[1].startswith("geardyn: compiled in ")
+    assert [p.name for p in tmp_path.iterdir()] == [f"geardyn-train-{_cache.source_stamp()[:16]}.compiled"]
+    assert compile_train(pair, later) is None and later.getvalue() == ""      # any train, once
