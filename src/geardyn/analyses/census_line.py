@@ -71,8 +71,9 @@ def carry(p, att, options: MapOptions):
 
 
 def census_line(line_params: list, options: MapOptions, samples: int,
-                max_attractors: int = 8, seed: int = 0) -> dict:
-    """The census fields of the line over ``line_params`` (in order)."""
+                max_attractors: int = 8, seed: int = 0, on_point=None) -> dict:
+    """The census fields of the line over ``line_params`` (in order); ``on_point(i, census)``, when
+    given, is called with each point's census (a train measures its attractors per mesh)."""
     out = empty_fields(len(line_params), max_attractors)
     followed = []
     for i, p in enumerate(line_params):
@@ -82,6 +83,8 @@ def census_line(line_params: list, options: MapOptions, samples: int,
         c = census(p, options=copts, attractors=carried, settle_tol=LINE_SETTLE_TOL)
         followed = [a for a in c.attractors if a.kind != UNRESOLVED]
         _put(out, i, c)
+        if on_point is not None:
+            on_point(i, c)
     return out
 
 

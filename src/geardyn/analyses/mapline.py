@@ -93,12 +93,16 @@ def map_line(params: dict, b: float, omegas: np.ndarray, direction: str, method:
     line = [base.replace(**{names[0]: float(b), names[1]: float(w)}) for w in order]
     opts = MapOptions(**options)
     out = METHODS[method](line, opts)
+    censuses = []         # a train's census of each point, to measure its attractors per mesh
     if opts.census:
         from geardyn.analyses.census_line import census_line
-        out.update(census_line(line, opts, opts.census, opts.max_attractors))
+        keep = (lambda i, c: censuses.append(c)) if model.meshes else None
+        out.update(census_line(line, opts, opts.census, opts.max_attractors, on_point=keep))
     if model.meshes:      # a train: every mesh's metrics too (a mesh dimension in the store)
-        from geardyn.analyses.train import mesh_line
+        from geardyn.analyses.train import mesh_census, mesh_line
         out.update(mesh_line(line, out, opts))
+        if opts.census:
+            out.update(mesh_census(censuses, out, opts))
     if direction == "down":
         out = {k: v[::-1] for k, v in out.items()}
     return out

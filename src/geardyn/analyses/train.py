@@ -34,6 +34,17 @@ MESH_FIELDS = {
     "mesh_peak_force": (np.float64, np.nan), "mesh_min": (np.float64, np.nan),
     "mesh_max": (np.float64, np.nan),
 }
+#: Per-mesh fields of a train's census map (``map --census K``), along the ``mesh`` dimension: what
+#: the census records for a pair's contact (`geardyn.analyses.census_line`), for each mesh. Per point
+#: the worst case over the point's attractors; per attractor (``mesh_att_*``, along ``attractor`` too)
+#: its own. name -> (dtype, fill, per attractor).
+MESH_CENSUS_FIELDS = {
+    "mesh_worst_impact": (np.int64, -1, False), "mesh_worst_dc1": (np.float64, np.nan, False),
+    "mesh_worst_dlc": (np.float64, np.nan, False), "mesh_worst_peak_force": (np.float64, np.nan, False),
+    "mesh_att_impact": (np.int64, -1, True), "mesh_att_dc1": (np.float64, np.nan, True),
+    "mesh_att_dc2": (np.float64, np.nan, True), "mesh_att_dlc": (np.float64, np.nan, True),
+    "mesh_att_peak_force": (np.float64, np.nan, True),
+}
 
 
 @dataclass(frozen=True, slots=True)
@@ -155,6 +166,58 @@ def mesh_line(line_params, out: dict, options) -> dict:
             fields["mesh_dc1"][i, m], fields["mesh_dc2"][i, m] = mm.dc1, mm.dc2
             fields["mesh_dlc"][i, m], fields["mesh_peak_force"][i, m] = mm.kv, mm.peak_force_n
             fields["mesh_min"][i, m], fields["mesh_max"][i, m] = mm.x_min, mm.x_max
+    return fields
+
+
+def mesh_variables(shape: tuple, nm: int, max_attractors: int = 0) -> dict:
+    """The per-mesh variables of a map store of ``shape`` (sweep, y, x), filled: name -> (extra
+    dimensions, values); the census ones (`MESH_CENSUS_FIELDS`) when ``max_attractors`` > 0."""
+    out = {k: (("mesh",), np.full((*shape, nm), fill, dtype=dtype)) for k, (dtype, fill) in MESH_FIELDS.items()}
+    if max_attractors:
+        for k, (dtype, fill, per_attractor) in MESH_CENSUS_FIELDS.items():
+            extra = ("attractor", "mesh") if per_attractor else ("mesh",)
+            size = (max_attractors, nm) if per_attractor else (nm,)
+            out[k] = (extra, np.full((*shape, *size), fill, dtype=dtype))
+    return out
+
+
+def mesh_census(censuses, out: dict, options) -> dict:
+    """The per-mesh census fields (`MESH_CENSUS_FIELDS`) of a census line: ``censuses`` the census of
+    each point (`geardyn.analyses.census.census`, in the line's order), ``out`` the line's fields.
+
+    Each attractor of a point (in the census's order, as ``att_*``) is integrated again from its
+    section point, over its period when periodic and over ``min(options.window, WINDOW)`` section
+    periods otherwise, and measured per mesh by `mesh_metrics`; the worst case of each mesh is over the
+    point's attractors. A point whose attractor cannot be measured keeps its fill values and its
+    status says why (a failure is a value).
+    """
+    from geardyn.analyses.attractor import PERIODIC
+    from geardyn.errors import GeardynError
+    from geardyn.status import Status
+
+    n = len(censuses)
+    nm = len(models.of(censuses[0].params).meshes) if n else 0
+    k_max = out["att_motion"].shape[1]
+    fields = {k: np.full((n, k_max, nm) if per else (n, nm), fill, dtype=dtype)
+              for k, (dtype, fill, per) in MESH_CENSUS_FIELDS.items()}
+    for i, c in enumerate(censuses):
+        members = c.members[:k_max]
+        try:
+            metrics = [mesh_metrics(c.params, m.attractor.state, m.attractor.period
+                                    if m.attractor.kind == PERIODIC else min(options.window, WINDOW))
+                       for m in members]
+        except (GeardynError, RuntimeError) as exc:
+            out["status"][i], out["message"][i] = Status.FAILED.code, f"failed: per-mesh census metrics: {exc}"
+            continue
+        for a, per_mesh in enumerate(metrics):
+            for m, mm in enumerate(per_mesh):
+                fields["mesh_att_impact"][i, a, m] = mm.impact
+                fields["mesh_att_dc1"][i, a, m], fields["mesh_att_dc2"][i, a, m] = mm.dc1, mm.dc2
+                fields["mesh_att_dlc"][i, a, m], fields["mesh_att_peak_force"][i, a, m] = mm.kv, mm.peak_force_n
+        if metrics:
+            for name, att in (("impact", "mesh_att_impact"), ("dc1", "mesh_att_dc1"), ("dlc", "mesh_att_dlc"),
+                              ("peak_force", "mesh_att_peak_force")):
+                fields[f"mesh_worst_{name}"][i] = fields[att][i, :len(metrics)].max(axis=0)
     return fields
 
 

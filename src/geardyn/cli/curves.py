@@ -101,6 +101,8 @@ def curves_table(ds) -> str:
         k = int(ds["npoints"].values[i])
         x, y = ds[names[0]].values[i, :k], ds[names[1]].values[i, :k]
         kind = str(ds["type"].values[i]) + (f" {ds['surface'].values[i]}" if ds["surface"].values[i] else "")
+        grazed = str(ds["grazed"].values[i]) if "grazed" in ds else ""
+        kind += f" ({grazed})" if grazed not in ("", "mesh") else ""     # a train's mesh, a bearing
         lines.append(f"  {i:3d}  {kind:11s} P{int(ds['period'].values[i]):<3d} {k:5d} points  "
                      f"{names[0]} {x.min():.5f} .. {x.max():.5f}  {names[1]} {y.min():.5f} .. {y.max():.5f}")
     for q in range(ds.sizes["codim2"]):

@@ -146,9 +146,10 @@ def map_figure_names(sweep: str, fmt: str, census: bool = False, gear: bool = Fa
     """The figures a map writes; a train's (``meshes``: the meshes drawn) ip_NAME, dc1_NAME, ... per mesh."""
     suffixes = ("_up", "_down") if sweep == "both" else ("",)
     census_names = ("n_attractors", "worst_impact", "worst_dlc") if census else ()
-    if meshes:
-        return [f"{v}_{m}{s}.{fmt}" for m in meshes for s in suffixes for v in ("ip", "dc1", "dc2", "dlc")] + \
-            [f"{v}{s}.{fmt}" for s in suffixes for v in census_names]
+    if meshes:     # a census map: each mesh's worst cases, the train's number of attractors once
+        return [f"{v}_{m}{s}.{fmt}" for m in meshes for s in suffixes
+                for v in ("ip", "dc1", "dc2", "dlc") + census_names[1:]] + \
+            [f"{v}{s}.{fmt}" for s in suffixes for v in census_names[:1]]
     names = ("ip", "dc1", "dc2", "dlc", "rms") + census_names + (("mesh_force_max", "dte_pp") if gear else ())
     return [f"{v}{s}.{fmt}" for s in suffixes for v in names]
 

@@ -315,12 +315,30 @@ def _grid(option: str, text: str):
     return lo, hi, n
 
 
+def _stored_map(args, model):
+    """The settings of the store ``--out`` that ``--resume`` finishes (`read_settings`), once it is
+    known to be this train's (a store of another train, or of a changed file, is refused naming both)."""
+    import json
+    from pathlib import Path
+
+    from geardyn.store.mapstore import is_map_store, read_settings
+    if not is_map_store(args.out):
+        return None                    # not a map store: compute_map refuses it, naming it
+    stored = json.loads((Path(args.out) / ".zattrs").read_text()).get("model")
+    if stored != model.name:
+        raise GeardynError(f"--resume: the store {args.out} was made by model {stored!r}, the train "
+                           f"{args.train} is model {model.name!r} (another train, or the file changed)")
+    return read_settings(args.out)
+
+
 def _map(args) -> int:
+    import dataclasses
+
     from geardyn.analyses.mapline import Axis
     from geardyn.analyses.sweep import MapOptions
     from geardyn.batch.maps import compute_map
     from geardyn.cli.common import given as _given
-    from geardyn.cli.map import map_figure_names, map_summary, store_mode
+    from geardyn.cli.map import figure_settings, map_figure_names, map_summary, store_mode
     from geardyn.parallel.lines import Interrupted
     from geardyn.store.outputs import figure_dir
 
@@ -332,6 +350,9 @@ def _map(args) -> int:
     model = _train_model(args)
     base = model.params_class()
     a = base.assembly
+    # --resume finishes the store with its own grid, method, sweep, options and figures; a setting
+    # typed is compared with the store's (compute_map refuses one that differs)
+    stored = _stored_map(args, model) if args.resume else None
     if args.x is not None:
         raise GeardynError("map --train: the x axis is the speed, --speed-rpm START:STOP:COUNT (input rpm) "
                            "or --omega START:STOP:COUNT (stage 1)")
@@ -340,42 +361,53 @@ def _map(args) -> int:
     if args.speed_rpm is not None:
         lo, hi, n = _grid("--speed-rpm", args.speed_rpm)
         x = Axis("omega", a.omega(lo), a.omega(hi), n)
-    else:
+    elif args.omega is not None or stored is None:
         x = Axis("omega", *_grid("--omega", args.omega or "0.5:2:151"))
-    name, eq, grid = (args.y or "").partition("=")
-    if not eq or name not in base.scalar_names or name == "omega":
-        raise GeardynError(f"map --train: give the y axis as --y NAME=START:STOP:COUNT, NAME one of "
-                           f"{', '.join(base.scalar_names[1:])}")
-    y = Axis(name, *_grid("--y", grid))
-    options = MapOptions(**_given(args, max_period="max_period", max_transient="max_transient",
-                                  window="window", census="census", max_attractors="max_attractors"))
-    args.figures, args.format = args.figures or "figures", args.format or "png"   # (map's are applied late)
-    if not args.no_plot:
-        figure_dir("--figures", args.figures, map_figure_names(args.sweep or "up", args.format,
-                                                                options.census > 0, meshes=model.meshes))
+    else:
+        x = stored["omega"]
+    if args.y is None and stored is not None:
+        y = stored["b"]
+    else:
+        name, eq, grid = (args.y or "").partition("=")
+        if not eq or name not in base.scalar_names or name == "omega":
+            raise GeardynError(f"map --train: give the y axis as --y NAME=START:STOP:COUNT, NAME one of "
+                               f"{', '.join(base.scalar_names[1:])}")
+        y = Axis(name, *_grid("--y", grid))
+    typed = _given(args, max_period="max_period", max_transient="max_transient", window="window",
+                   census="census", max_attractors="max_attractors")
+    options = dataclasses.replace(stored["options"], **typed) if stored else MapOptions(**typed)
+    method = args.method or (stored["method"] if stored else "cpnf")
+    sweep = args.sweep or (stored["sweep"] if stored else "up")
+    figures = figure_settings(args, stored.get("figures") if stored else None)
+    if args.figures:
+        figure_dir("--figures", args.figures, map_figure_names(sweep, args.format, options.census > 0,
+                                                                meshes=model.meshes))
     if args.scheduler:
         from geardyn.parallel.lines import connect
         with connect(args.scheduler):       # an unreachable scheduler is refused before the compile
             pass
     compile_train(model)
     # forked workers inherit the train's model (models.register); spawned and Dask workers build it
-    # again from its description (TrainModel.built_from), the same model to the bit
-    # A train's store is resumed by the command that began it, with --resume: the model is built
-    # from the train file again, and the store refuses any setting that differs (its parameters,
-    # grid, method and options are compared), so a changed file or axis cannot mix into it.
+    # again from its description (TrainModel.built_from), the same model to the bit.
+    # A train's store is resumed with --resume and the train file: the model is built from the file
+    # again (a store of another model is refused above), and the store refuses any setting typed
+    # that differs from its own (its parameters, grid, method and options are compared).
     try:
-        ds = compute_map(base, x, y, method=args.method or "cpnf", sweep=args.sweep or "up", options=options,
-                         store=args.out, resume=bool(args.resume), overwrite=args.overwrite,
-                         workers=args.workers, scheduler=args.scheduler)
+        ds = compute_map(base, x, y, method=method, sweep=sweep, options=options, store=args.out,
+                         resume=bool(args.resume), overwrite=args.overwrite, workers=args.workers,
+                         scheduler=args.scheduler, figures=figures)
     except Interrupted as exc:
-        pair_hint = f"geardyn map --resume --out {args.out}"
-        raise Interrupted(str(exc).replace(pair_hint, "the same geardyn map --train command with --resume"),
-                          exc.exit_status - 128) from None
+        from pathlib import Path
+        pair_hint = f"geardyn map --resume --out {Path(args.out)}"      # as compute_map says it
+        raise Interrupted(str(exc).replace(pair_hint, f"geardyn map --train {args.train} --resume --out "
+                                                      f"{args.out}"), exc.exit_status - 128) from None
     print(map_summary(ds, args.out))
-    if not args.no_plot:
+    if args.figures:
         from geardyn.plots.maps import map_figures
         paths = map_figures(ds, args.figures, args.format)
         print(f"figures written to {args.figures}/: " + ", ".join(p.name for p in paths))
+    elif not args.no_plot:
+        print(f"no figures: {args.out} was started with --no-plot (give --figures DIR to draw them)")
     return 0
 
 

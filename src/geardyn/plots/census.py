@@ -63,6 +63,8 @@ def basins_figure(ds, path) -> Path:
     return save(draw_basins(ds), path)
 
 
+#: The census maps a census store draws.
+CENSUS_NAMES = ("n_attractors", "worst_impact", "worst_dlc")
 #: Colour-bar labels and titles of the census maps.
 CENSUS_WORDS = {"n_attractors": ("number of coexisting attractors", "number of attractors"),
                 "worst_impact": ("worst impact state over the attractors", "worst-case impact state"),
@@ -76,6 +78,8 @@ def draw_census_map(part, name: str, title_sweep: str):
     colours of `geardyn.plots.palette` and on the map's own (physical when it has them) axes."""
     values = part[name].values.astype(float)
     label, title = CENSUS_WORDS[name]
+    if name == "worst_dlc" and "mesh" in part.attrs:     # a train's mesh: over its own static force
+        label, title = r"worst $K_v$ = peak / static mesh force over the attractors", "worst-case $K_v$"
     ticks = labels = None
     if name == "n_attractors":     # a point has at least one attractor: no 0 class
         values[values < 1] = np.nan
@@ -103,15 +107,20 @@ def draw_census_map(part, name: str, title_sweep: str):
     return fig
 
 
-def census_figures(ds, outdir, fmt: str = "png") -> list[Path]:
+def census_figures(ds, outdir, fmt: str = "png", names=CENSUS_NAMES) -> list[Path]:
     """Maps of a census store, per sweep: the number of attractors, the worst-case impact state
-    and the worst-case DLC over every attractor found at each point."""
+    and the worst-case DLC over every attractor found at each point (``names``: which of them).
+    A train's mesh view (`geardyn.store.trains.mesh_view`) draws its mesh's worst cases,
+    ``worst_impact_NAME.png`` and ``worst_dlc_NAME.png`` (its K_v)."""
     outdir = Path(outdir)
     sweeps = list(ds["sweep"].values)
+    mesh = ds.attrs.get("mesh")
     written = []
     for sw in sweeps:
         suffix = f"_{sw}" if len(sweeps) > 1 else ""
-        for name in ("n_attractors", "worst_impact", "worst_dlc"):
-            fig = draw_census_map(ds.sel(sweep=sw), name, f", {sweep_words(ds)} swept {sw}")
-            written.append(save(fig, outdir / f"{name}{suffix}.{fmt}"))
+        for name in names:
+            own = mesh is not None and name != "n_attractors"      # the number of attractors is the train's
+            words = (f", mesh {mesh}" if own else "") + f", {sweep_words(ds)} swept {sw}"
+            fig = draw_census_map(ds.sel(sweep=sw), name, words)
+            written.append(save(fig, outdir / f"{name}{f'_{mesh}' if own else ''}{suffix}.{fmt}"))
     return written

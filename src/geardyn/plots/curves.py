@@ -18,21 +18,54 @@ _LABELS = {"PD": "period doubling", "SN": "fold (SN)", "NS": "Neimark-Sacker"}
 _MARKERS = {"PD-grazing": "o", "SN-grazing": "s", "NS-grazing": "D", "R1": "^", "R2": "v", "cusp": "*"}
 
 
+#: Colours of the grazing curves of the other surfaces of a model with several clearances (a train's
+#: stage 2, its bearings), in the order the curves meet them; the contact's keep black and grey.
+SURFACE_COLOURS = ("#8c564b", "#e377c2", "#17becf", "#bcbd22", "#ff7f0e")
+
+
 def _style_key(kind: str, surface: str) -> str:
     if kind != "grazing":
         return kind
     return "grazing-b" if surface.startswith("-") else "grazing+b"
 
 
-def _label(kind: str, surface: str, model) -> str:
-    """Legend text; a grazing curve names its surface, e.g. "grazing $x_5 = -b$" (gear6)."""
+def _style(kind: str, surface: str, contact: str, others: list) -> dict:
+    """The line style of a curve: by type; a grazing curve by side (dashed +, dotted -) and, when
+    it is not the contact's clearance ``contact``, in a colour of its own surface."""
+    style = dict(STYLES.get(_style_key(kind, surface), {"color": "#9467bd", "linestyle": "-"}))
+    clearance = surface[1:]
+    if kind == "grazing" and clearance != contact:
+        if clearance not in others:
+            others.append(clearance)
+        style["color"] = SURFACE_COLOURS[others.index(clearance) % len(SURFACE_COLOURS)]
+    return style
+
+
+def _label(kind: str, surface: str, model, grazed: str = "") -> str:
+    """Legend text; a grazing curve names its surface, e.g. "grazing $x_5 = -b$" (gear6), and a
+    train's its mesh or bearing: "grazing $x_{\\rm stage2} = b_{\\rm stage2}$ (mesh stage2)"."""
     if kind != "grazing":
         return _LABELS.get(kind, kind)
     from geardyn.plots.style import math_name
 
     sign, clearance = surface[0], surface[1:]
-    name = next((s.name for s in model.surfaces if s.clearance == clearance), "x")
-    return f"grazing ${math_name(name)} = {'-' if sign == '-' else ''}{clearance}$"
+    level = "-" if sign == "-" else ""
+    if clearance.startswith("b_"):      # a train's b_MESH, b_BEARING: x_MESH = b_MESH
+        what = clearance[2:]
+        words = f" ({grazed})" if grazed else ""
+        return rf"grazing $x_{{\rm {what}}} = {level}b_{{\rm {what}}}$" + words
+    name = next((s.name for s in model.surfaces if s.clearance == clearance), "x") if model else "x"
+    return f"grazing ${math_name(name)} = {level}{clearance}$"
+
+
+def _model(curves_ds):
+    """The curves' model, or None when this process cannot build it (a train not loaded here)."""
+    from geardyn import models
+    from geardyn.errors import GeardynError
+    try:
+        return models.get(curves_ds.attrs.get("model", "gear6"))   # files from before the attribute: gear6
+    except GeardynError:
+        return None
 
 
 def draw_curves(ax, curves_ds, *, linewidth: float = 0.9, legend: bool = True, transform=None):
@@ -45,21 +78,21 @@ def draw_curves(ax, curves_ds, *, linewidth: float = 0.9, legend: bool = True, t
     """
     from matplotlib.lines import Line2D
 
-    from geardyn import models
-
-    model = models.get(curves_ds.attrs.get("model", "gear6"))   # files from before the attribute: gear6
+    model = _model(curves_ds)
+    contact = model.contact_clearance if model else "b"
     names = json.loads(curves_ds.attrs["parameters"])
     transform = transform or (lambda x, y: (x, y))
     xs, ys = transform(curves_ds[names[0]].values, curves_ds[names[1]].values)
-    present = []     # (style key, legend text)
+    present, others = [], []     # (style, legend text); the other surfaces met
     for i in range(curves_ds.sizes["curve"]):
         kind, surface = str(curves_ds["type"].values[i]), str(curves_ds["surface"].values[i])
-        key = _style_key(kind, surface)
-        style = STYLES.get(key, {"color": "#9467bd", "linestyle": "-"})
+        grazed = str(curves_ds["grazed"].values[i]) if "grazed" in curves_ds else ""
+        style = _style(kind, surface, contact, others)
         ok = np.isfinite(xs[i])
         ax.plot(xs[i][ok], ys[i][ok], linewidth=linewidth, **style)
-        if (key, _label(kind, surface, model)) not in present:
-            present.append((key, _label(kind, surface, model)))
+        entry = (tuple(sorted(style.items())), _label(kind, surface, model, grazed))
+        if entry not in present:
+            present.append(entry)
     kinds = []
     for q in range(curves_ds.sizes.get("codim2", 0)):
         kind = str(curves_ds["codim2_type"].values[q])
@@ -70,8 +103,7 @@ def draw_curves(ax, curves_ds, *, linewidth: float = 0.9, legend: bool = True, t
         if kind not in kinds:
             kinds.append(kind)
     if legend and (present or kinds):
-        handles = [Line2D([], [], linewidth=1.2, label=label, **STYLES.get(k, {"color": "#9467bd"}))
-                   for k, label in present]
+        handles = [Line2D([], [], linewidth=1.2, label=label, **dict(style)) for style, label in present]
         handles += [Line2D([], [], linestyle="none", marker=_MARKERS.get(k, "x"), markersize=4,
                            markerfacecolor="white", markeredgecolor="black", label=k) for k in kinds]
         _legend_off_the_data(ax, handles)

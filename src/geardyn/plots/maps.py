@@ -225,12 +225,17 @@ def map_figures(ds, outdir, fmt: str = "png", curves=None, mesh: tuple[str, ...]
 
     A train's store draws the I/P, DC1, DC2 and DLC (K_v) maps of each mesh
     (``ip_NAME.png``, ...; of the meshes ``mesh`` only, when given), through
-    `geardyn.store.trains.mesh_view`."""
+    `geardyn.store.trains.mesh_view`; a train's census map adds each mesh's worst cases
+    (``worst_impact_NAME.png``, ``worst_dlc_NAME.png``) and the number of attractors once."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     from geardyn.store.trains import mesh_view, meshes
     if meshes(ds) and "mesh" not in ds.attrs:     # a train's store: every mesh's figures
-        return [p for m in (mesh or meshes(ds)) for p in map_figures(mesh_view(ds, m), outdir, fmt, curves)]
+        written = [p for m in (mesh or meshes(ds)) for p in map_figures(mesh_view(ds, m), outdir, fmt, curves)]
+        if "n_attractors" in ds:     # a census map: the train's number of attractors, once
+            from geardyn.plots.census import census_figures
+            written += census_figures(ds, outdir, fmt, names=("n_attractors",))
+        return written
     sweeps = list(ds["sweep"].values)
     written = []
     for sw in sweeps:
@@ -249,10 +254,10 @@ def map_figures(ds, outdir, fmt: str = "png", curves=None, mesh: tuple[str, ...]
         for var in physical_figures(ds):
             written.append(save(_overlay(draw_physical_map(part, var, title_sweep), curves, part),
                                 outdir / f"{var}{suffix}.{fmt}"))
-    if "n_attractors" in ds and ds.attrs.get("mesh") in (None, meshes(ds)[:1] and meshes(ds)[0]):
-        # a census map (geardyn map --census K); of a train's, once (stage 1's attractors)
+    if "n_attractors" in ds:       # a census map (geardyn map --census K); a train's mesh: its worst cases
         from geardyn.plots.census import census_figures
-        written += census_figures(ds, outdir, fmt)
+        written += census_figures(ds, outdir, fmt, names=("worst_impact", "worst_dlc") if "mesh" in ds.attrs
+                                  else ("n_attractors", "worst_impact", "worst_dlc"))
     return written
 
 

@@ -42,9 +42,14 @@ def curves_dataset(curves: list[Curve], params: GearParams, names, box, notes=()
                  {"long_name": "bifurcation type: PD, SN (fold), NS or grazing"}),
         "period": (("curve",), np.array([c.period for c in curves], dtype=np.int64),
                    {"long_name": "period of the orbit in forcing periods", "units": units}),
-        "surface": (("curve",), np.array([c.surface for c in curves], dtype="<U4"),
+        # the names as long as the model's (a train's surfaces are "mesh.stage2", "+b_stage2")
+        "surface": (("curve",), _strings([c.surface for c in curves], 4),
                     {"long_name": f"grazed surface ({_surface_words(model)}); empty if not grazing"}),
-        "test": (("curve",), np.array([c.test or "" for c in curves], dtype="<U8"),
+        "grazed": (("curve",), _strings([_grazed(model, c.test) for c in curves], 8),
+                   {"long_name": "what the grazed surface is: "
+                                 + ", ".join(dict.fromkeys(s.description for s in model.surfaces))
+                                 + "; empty if not grazing"}),
+        "test": (("curve",), _strings([c.test or "" for c in curves], 8),
                  {"long_name": f"grazing condition, e.g. {contact.name}min-{contact.clearance}: "
                                f"min {contact.name} = {contact.clearance}"}),
         "npoints": (("curve",), np.array([len(c.points) for c in curves], dtype=np.int64),
@@ -70,6 +75,19 @@ def curves_dataset(curves: list[Curve], params: GearParams, names, box, notes=()
     return xr.Dataset(data, attrs=attrs)
 
 
+def _strings(values, width: int) -> np.ndarray:
+    """A string array at least ``width`` wide and as wide as its longest value (never cut)."""
+    return np.array(values, dtype=f"<U{max([width, *map(len, values)])}")
+
+
+def _grazed(model, test: str | None) -> str:
+    """The description of the surface a grazing test watches ("mesh", "mesh stage2", "bearing 1")."""
+    from geardyn.analyses.bifurcations import grazing_table
+    if not test:
+        return ""
+    return next(model.surfaces[q].description for name, _, _, q, _ in grazing_table(model) if name == test)
+
+
 def _surface_words(model) -> str:
     """E.g. "+b: x5 = b, -b: x5 = -b" for each switching surface of the model."""
     return "; ".join(f"+{s.clearance}: {s.name} = {s.clearance}, -{s.clearance}: {s.name} = -{s.clearance}"
@@ -77,7 +95,7 @@ def _surface_words(model) -> str:
 
 
 def curves_record(ds) -> dict:
-    """The JSON form: {"curves": [{"type", "period", "surface", "points", "codim2"}]}."""
+    """The JSON form: {"curves": [{"type", "period", "surface", "grazed", "points", "codim2"}]}."""
     names = json.loads(ds.attrs["parameters"])
     out = []
     for i in range(ds.sizes["curve"]):
@@ -85,7 +103,8 @@ def curves_record(ds) -> dict:
         pts = np.column_stack([ds[names[0]].values[i, :k], ds[names[1]].values[i, :k]])
         sel = np.flatnonzero(ds["codim2_curve"].values == i)
         out.append({"type": str(ds["type"].values[i]), "period": int(ds["period"].values[i]),
-                    "surface": str(ds["surface"].values[i]), "points": pts.tolist(),
+                    "surface": str(ds["surface"].values[i]),
+                    "grazed": str(ds["grazed"].values[i]) if "grazed" in ds else "", "points": pts.tolist(),
                     "codim2": [{"type": str(ds["codim2_type"].values[q]),
                                 names[0]: float(ds[f"codim2_{names[0]}"].values[q]),
                                 names[1]: float(ds[f"codim2_{names[1]}"].values[q])} for q in sel],

@@ -122,10 +122,10 @@ def store_variables(omega, b, sweeps, attrs) -> tuple[dict, dict]:
     options = json.loads(attrs["options"])
     if options.get("census"):   # a census map: the attractor dimension (census_line)
         data.update(census_variables(shape, options["max_attractors"], dims, model))
-    if model.meshes:            # a train: every mesh's metrics along the mesh dimension
-        from geardyn.analyses.train import MESH_FIELDS
-        data.update({k: ((*dims, "mesh"), np.full((*shape, len(model.meshes)), fill, dtype=dtype),
-                         cf_attrs(k, model)) for k, (dtype, fill) in MESH_FIELDS.items()})
+    if model.meshes:            # a train: every mesh's metrics (and census) along the mesh dimension
+        from geardyn.analyses.train import mesh_variables
+        per_mesh = mesh_variables(shape, len(model.meshes), options["max_attractors"] if options.get("census") else 0)
+        data.update({k: ((*dims, *extra), values, cf_attrs(k, model)) for k, (extra, values) in per_mesh.items()})
         data["mesh_impact"][2].update(_IMPACT_FLAGS)
     # an axis other than Omega or b is named by its parameter
     coords = {"sweep": (("sweep",), np.array(list(sweeps)), cf_attrs("sweep", model)),

@@ -60,6 +60,15 @@ VARIABLES = {
     "mesh_peak_force": "peak elastic mesh force max |k_m k_m(tau) f(x_m, b_m)| L",
     "mesh_min": "minimum of the mesh deflection x_m along the orbit",
     "mesh_max": "maximum of the mesh deflection x_m along the orbit",
+    "mesh_worst_impact": "worst impact state of the mesh over the attractors of the point",
+    "mesh_worst_dc1": "largest DC1 of the mesh over the attractors of the point",
+    "mesh_worst_dlc": "largest DLC of the mesh (its K_v) over the attractors of the point",
+    "mesh_worst_peak_force": "largest peak elastic mesh force over the attractors of the point",
+    "mesh_att_impact": "impact state of the mesh on the attractor (-1: none)",
+    "mesh_att_dc1": "DC1 of the mesh on the attractor",
+    "mesh_att_dc2": "DC2 of the mesh on the attractor",
+    "mesh_att_dlc": "DLC of the mesh on the attractor (its K_v)",
+    "mesh_att_peak_force": "peak elastic mesh force on the attractor",
     # diagrams
     "branch": "index of the branch",
     "stable": "orbit is stable (all multipliers inside the unit circle)",
@@ -85,7 +94,7 @@ VARIABLES = {
 }
 
 #: Units of the variables that are not dimensionless (every other one: "1").
-UNITS = {"mesh_peak_force": "N"}
+UNITS = {"mesh_peak_force": "N", "mesh_worst_peak_force": "N", "mesh_att_peak_force": "N"}
 
 #: Parameters that are no field of the model's description, by name.
 _PARAMETERS = {"omega": "mesh frequency ratio Omega", "b": "mesh backlash b"}
