@@ -165,10 +165,11 @@ def test_a_diagram_records_every_mesh_at_every_branch_point(two_stage, reducer_m
     assert "mesh_dlc_stage1" in header and "mesh_dlc_stage2" in header
 
 
-def test_an_interrupted_train_map_resumes_to_the_uninterrupted_one(tmp_path):
-    """SIGINT after the first line (the test hook of parallel/lines.py), then the same command with
-    --resume: every variable, every mesh's included, equals the map computed in one go; a changed
-    axis is refused rather than mixed in."""
+def test_an_interrupted_train_map_resumes_to_the_uninterrupted_one(tmp_path, capsys):
+    """SIGINT after the first line (the test hook of parallel/lines.py), then ``--resume`` with the
+    train file and the store only (the grid, options and figure settings are the store's): every
+    variable, every mesh's included, equals the map computed in one go; a changed axis typed, or
+    another train's file, is refused rather than mixed in."""
     import os
     import subprocess
     import sys
@@ -185,9 +186,13 @@ def test_an_interrupted_train_map_resumes_to_the_uninterrupted_one(tmp_path):
     r = subprocess.run([sys.executable, "-m", "geardyn.cli", *argv, "--out", str(cut)], env=env,
                        capture_output=True, text=True, timeout=600)
     assert r.returncode == 130, r.stderr
-    assert "1 of 3 lines are saved" in r.stderr and "geardyn map --train command with --resume" in r.stderr
+    assert "1 of 3 lines are saved" in r.stderr
+    assert f"finish them with geardyn map --train {pair} --resume --out {cut}" in r.stderr
     assert main([*argv[:4], "1.3:1.7:4", *argv[5:], "--out", str(cut), "--resume"]) == 2   # another grid
-    assert main([*argv, "--out", str(cut), "--resume"]) == 0
+    assert main(["map", "--train", str(EXAMPLES / "two_stage.toml"), "--out", str(cut), "--resume"]) == 2
+    assert "was made by model" in capsys.readouterr().err
+    assert main(["map", "--train", pair, "--workers", "1", "--out", str(cut), "--resume"]) == 0
+    assert "started with --no-plot" in capsys.readouterr().out        # as it was begun: no figures
     a, b = open_zarr(whole).load(), open_zarr(cut).load()
     assert set(a.data_vars) == set(b.data_vars) and "mesh_dlc" in a
     for name in a.data_vars:
