@@ -446,6 +446,12 @@ def test_curves_of_the_pair_as_a_train_are_the_pairs():
         assert int(train["npoints"].values[i]) == k
         np.testing.assert_allclose(train["omega"].values[i, :k], pair["omega"].values[i, :k], rtol=1e-8)
         np.testing.assert_allclose(train["b_mesh"].values[i, :k], pair["b"].values[i, :k], rtol=1e-8)
+        for j in (0, k - 1):    # the mesh's impact state on the curve, as point measures it
+            p = tp.replace(omega=float(train["omega"].values[i, j]), b_mesh=float(train["b_mesh"].values[i, j]))
+            (mm,) = mesh_metrics(p, train["state"].values[i, j], int(train["period"].values[i]))
+            assert train["mesh_impact"].values[i, j, 0] == mm.impact
+    from geardyn.cli.curves import curves_table
+    assert "PD (mesh impacting)" in curves_table(train)     # a PD curve of the train names its meshes
 
 
 def test_trains_of_one_size_share_the_kernel_but_not_the_name():

@@ -130,6 +130,9 @@ def test_a_grazing_curve_of_stage_2_is_named_and_is_a_grazing(reducer, tmp_path)
         assert fl.stats[KL.extremum_slot(1, "min")] == pytest.approx(p.b_stage2, abs=1e-8)
         assert fl.stats[KL.extremum_slot(0, "min")] > 0.01          # stage 1 stays in contact
     assert 0.0255 < cv["fm"].values[0, :k].min() and cv["fm"].values[0, :k].max() < 0.0275
+    assert (cv["mesh_impact"].values[0, :k, 0] == 0).all() and cv["mesh"].values.tolist() == ["stage1", "stage2"]
+    from geardyn.cli.curves import curves_table
+    assert "grazing +b_stage2 (mesh stage2) P1" in curves_table(cv)
     save_curves(cv, tmp_path / "c.nc")
     assert load_curves(tmp_path / "c.nc")["grazed"].values.tolist() == ["mesh stage2"]
     assert curves_record(cv)["curves"][0]["grazed"] == "mesh stage2"

@@ -103,6 +103,9 @@ def curves_table(ds) -> str:
         kind = str(ds["type"].values[i]) + (f" {ds['surface'].values[i]}" if ds["surface"].values[i] else "")
         grazed = str(ds["grazed"].values[i]) if "grazed" in ds else ""
         kind += f" ({grazed})" if grazed not in ("", "mesh") else ""     # a train's mesh, a bearing
+        if "mesh_impact" in ds and not grazed:           # a train's PD, SN, NS curve: its impacting meshes
+            from geardyn.store.curves import impacting_words
+            kind += impacting_words(ds, i)
         lines.append(f"  {i:3d}  {kind:11s} P{int(ds['period'].values[i]):<3d} {k:5d} points  "
                      f"{names[0]} {x.min():.5f} .. {x.max():.5f}  {names[1]} {y.min():.5f} .. {y.max():.5f}")
     for q in range(ds.sizes["codim2"]):

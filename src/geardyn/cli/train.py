@@ -323,7 +323,7 @@ def _stored_map(args, model):
 
     from geardyn.store.mapstore import is_map_store, read_settings
     if not is_map_store(args.out):
-        return None                    # not a map store: compute_map refuses it, naming it
+        return read_settings(args.out)      # refused, naming it, before anything else is asked
     stored = json.loads((Path(args.out) / ".zattrs").read_text()).get("model")
     if stored != model.name:
         raise GeardynError(f"--resume: the store {args.out} was made by model {stored!r}, the train "

@@ -78,6 +78,8 @@ def draw_curves(ax, curves_ds, *, linewidth: float = 0.9, legend: bool = True, t
     """
     from matplotlib.lines import Line2D
 
+    from geardyn.store.curves import impacting_words
+
     model = _model(curves_ds)
     contact = model.contact_clearance if model else "b"
     names = json.loads(curves_ds.attrs["parameters"])
@@ -90,7 +92,8 @@ def draw_curves(ax, curves_ds, *, linewidth: float = 0.9, legend: bool = True, t
         style = _style(kind, surface, contact, others)
         ok = np.isfinite(xs[i])
         ax.plot(xs[i][ok], ys[i][ok], linewidth=linewidth, **style)
-        entry = (tuple(sorted(style.items())), _label(kind, surface, model, grazed))
+        words = _label(kind, surface, model, grazed) + (impacting_words(curves_ds, i) if kind != "grazing" else "")
+        entry = (tuple(sorted(style.items())), words)
         if entry not in present:
             present.append(entry)
     kinds = []

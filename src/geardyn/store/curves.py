@@ -67,12 +67,49 @@ def curves_dataset(curves: list[Curve], params: GearParams, names, box, notes=()
                                {"long_name": parameter_long_name(names[1], model), "units": units}),
         "codim2_detail": (("codim2",), np.array([q.detail for _, q in rows], dtype="<U80"), {}),
     }
+    if model.meshes:    # a train: which meshes impact along each curve (a PD curve is the whole train's)
+        data["mesh_impact"] = (("curve", "point", "mesh"), _mesh_impacts(curves, params, names, m),
+                               {"long_name": "impact state of the mesh on the curve's orbit (0 no impact, "
+                                             "1 single-sided, 2 double-sided; -1 past the curve's end)",
+                                "units": "1"})
     attrs = {"geardyn_version": __version__, "parameters": json.dumps(list(names)),
              "box": json.dumps([list(box[0]), list(box[1])]),
              "params": json.dumps(params.as_dict()), "notes": json.dumps(list(notes)),
              "model": model.name,
              "Conventions": "CF-1.8"}
-    return xr.Dataset(data, attrs=attrs)
+    coords = {"mesh": (("mesh",), np.array(list(model.meshes)), {"long_name": "mesh of the train"})} \
+        if model.meshes else {}
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def impacting_words(curves_ds, i: int) -> str:
+    """A train's curve: " (stage1 impacting)", the meshes that impact somewhere along it ("" for a
+    model without meshes, or a file without the record)."""
+    if "mesh_impact" not in curves_ds:
+        return ""
+    hit = (np.asarray(curves_ds["mesh_impact"].values[i]) > 0).any(axis=0)
+    names = [str(m) for m, h in zip(curves_ds["mesh"].values, hit) if h]
+    return f" ({', '.join(names)} impacting)" if names else " (no mesh impacting)"
+
+
+def _mesh_impacts(curves, params, names, width) -> np.ndarray:
+    """(curves, width, meshes) impact state of each mesh at each curve point, from the extrema of its
+    deflection that the point's grazing tests hold (min x_m -+ b_m, located by the kernel where the
+    rate vanishes): 2 below -b_m, 1 below b_m, else 0; a mesh whose surface is not watched (no
+    backlash, not the contact) is linear, 0."""
+    model = models.of(params)
+    out = np.full((len(curves), width, len(model.meshes)), -1, dtype=np.int8)
+    for i, c in enumerate(curves):
+        for k, cp in enumerate(c.points):
+            at = dict(zip(names, (float(v) for v in cp.ev.z[-2:])))
+            for q in range(len(model.meshes)):
+                s = model.surfaces[q]
+                b = at.get(s.clearance, float(getattr(params, s.clearance)))
+                test = cp.tests.get(f"{s.name}min-{s.clearance}")      # min x_m - b_m
+                low = None if test is None else test + b                # min x_m
+                out[i, k, q] = 0 if low is None else (2 if low < -b or (b == 0 and low < 0) else
+                                                     1 if low < b else 0)
+    return out
 
 
 def _strings(values, width: int) -> np.ndarray:
