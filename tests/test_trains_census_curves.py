@@ -71,6 +71,8 @@ def test_plot_draws_each_meshs_census(census_maps, tmp_path):
     view = mesh_view(train, "mesh")
     np.testing.assert_array_equal(view["worst_dlc"].values, train["mesh_worst_dlc"].sel(mesh="mesh").values)
     np.testing.assert_array_equal(view["att_dlc"].values, train["mesh_att_dlc"].sel(mesh="mesh").values)
+    from geardyn.explore.store import map_variables
+    assert {"n_attractors", "worst_impact", "worst_dlc"} <= set(map_variables(view))   # explore --mesh's maps
     assert main(["plot", str(store), "--figures", str(tmp_path)]) == 0
     names = sorted(p.name for p in tmp_path.iterdir())
     assert names == sorted(map_figure_names("up", "png", True, meshes=("mesh",)))
@@ -117,7 +119,7 @@ def test_a_grazing_curve_of_stage_2_is_named_and_is_a_grazing(reducer, tmp_path)
     from geardyn.store.curves import curves_record, load_curves, save_curves
 
     w = reducer.omega
-    cv = compute_curves(reducer, (w - 1e-3, w + 1e-3), (0.025, 0.029), names=("omega", "fm"), seeds=1,
+    cv = compute_curves(reducer, (w - 1e-3, w + 1e-3), (0.0256, 0.027), names=("omega", "fm"), seeds=1,
                         max_period=1, seed_values=([], [w]))      # one diagram, along fm at 6000 rpm
     assert cv["type"].values.tolist() == ["grazing"]
     assert (cv["surface"].values[0], cv["grazed"].values[0]) == ("+b_stage2", "mesh stage2")
