@@ -47,7 +47,9 @@ def test_the_pair_as_a_train_census_map_is_the_pairs(census_maps):
     np.testing.assert_array_equal(train["n_attractors"].values, pair["n_attractors"].values)
     for name in ("att_motion", "att_period", "att_impact", "worst_impact"):
         np.testing.assert_array_equal(train[name].values, pair[name].values, err_msg=name)
-    for name in ("att_dc1", "att_dc2", "att_dlc", "worst_dlc", "worst_dc1"):
+    # the basins too (every start reaches the one attractor here; with coexisting attractors the
+    # train's Sobol states, in its own order of the state components, would sample them otherwise)
+    for name in ("att_dc1", "att_dc2", "att_dlc", "worst_dlc", "worst_dc1", "att_basin", "att_basin_se"):
         np.testing.assert_allclose(train[name].values, pair[name].values, rtol=1e-8, atol=1e-12, err_msg=name)
     one = train.sel(mesh="mesh")
     assert train["mesh_att_dlc"].dims == ("sweep", "b_mesh", "omega", "attractor", "mesh")
