@@ -102,13 +102,15 @@ def sweep_attractor(p, sweep: dict, i: int, options: MapOptions):
 
 
 def census_line(line_params: list, options: MapOptions, samples: int,
-                max_attractors: int = 8, seed: int = 0, sweep: dict | None = None) -> dict:
+                max_attractors: int = 8, seed: int = 0, sweep: dict | None = None,
+                on_point=None) -> dict:
     """The census fields of the line over ``line_params`` (in order).
 
     ``sweep``: the line's own sweep (`geardyn.analyses.sweep.cpnf_line`'s fields, same
     order). Its attractor at each point is known to the census before any start runs
     (`sweep_attractor`), in place of carrying the neighbour's copy of it again: the
-    sweep has just done that continuation.
+    sweep has just done that continuation. ``on_point(i, census)``, when given, is
+    called with each point's census (a train measures its attractors per mesh).
     """
     out = empty_fields(len(line_params), max_attractors)
     followed, mine = [], None       # the previous point's attractors; which one is the sweep's
@@ -127,6 +129,8 @@ def census_line(line_params: list, options: MapOptions, samples: int,
         followed = [a for a in c.attractors if a.kind != UNRESOLVED]
         mine = next((j for j, a in enumerate(followed) if a is own), None) if own is not None else None
         _put(out, i, c)
+        if on_point is not None:
+            on_point(i, c)
     return out
 
 

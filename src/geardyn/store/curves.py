@@ -42,9 +42,14 @@ def curves_dataset(curves: list[Curve], params: GearParams, names, box, notes=()
                  {"long_name": "bifurcation type: PD, SN (fold), NS or grazing"}),
         "period": (("curve",), np.array([c.period for c in curves], dtype=np.int64),
                    {"long_name": "period of the orbit in forcing periods", "units": units}),
-        "surface": (("curve",), np.array([c.surface for c in curves], dtype="<U4"),
+        # the names as long as the model's (a train's surfaces are "mesh.stage2", "+b_stage2")
+        "surface": (("curve",), _strings([c.surface for c in curves], 4),
                     {"long_name": f"grazed surface ({_surface_words(model)}); empty if not grazing"}),
-        "test": (("curve",), np.array([c.test or "" for c in curves], dtype="<U8"),
+        "grazed": (("curve",), _strings([_grazed(model, c.test) for c in curves], 8),
+                   {"long_name": "what the grazed surface is: "
+                                 + ", ".join(dict.fromkeys(s.description for s in model.surfaces))
+                                 + "; empty if not grazing"}),
+        "test": (("curve",), _strings([c.test or "" for c in curves], 8),
                  {"long_name": f"grazing condition, e.g. {contact.name}min-{contact.clearance}: "
                                f"min {contact.name} = {contact.clearance}"}),
         "npoints": (("curve",), np.array([len(c.points) for c in curves], dtype=np.int64),
@@ -62,12 +67,62 @@ def curves_dataset(curves: list[Curve], params: GearParams, names, box, notes=()
                                {"long_name": parameter_long_name(names[1], model), "units": units}),
         "codim2_detail": (("codim2",), np.array([q.detail for _, q in rows], dtype="<U80"), {}),
     }
+    if model.meshes:    # a train: which meshes impact along each curve (a PD curve is the whole train's)
+        data["mesh_impact"] = (("curve", "point", "mesh"), _mesh_impacts(curves, params, names, m),
+                               {"long_name": "impact state of the mesh on the curve's orbit (0 no impact, "
+                                             "1 single-sided, 2 double-sided; -1 past the curve's end)",
+                                "units": "1"})
     attrs = {"geardyn_version": __version__, "parameters": json.dumps(list(names)),
              "box": json.dumps([list(box[0]), list(box[1])]),
              "params": json.dumps(params.as_dict()), "notes": json.dumps(list(notes)),
              "model": model.name,
              "Conventions": "CF-1.8"}
-    return xr.Dataset(data, attrs=attrs)
+    coords = {"mesh": (("mesh",), np.array(list(model.meshes)), {"long_name": "mesh of the train"})} \
+        if model.meshes else {}
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def impacting_words(curves_ds, i: int) -> str:
+    """A train's curve: " (stage1 impacting)", the meshes that impact somewhere along it ("" for a
+    model without meshes, or a file without the record)."""
+    if "mesh_impact" not in curves_ds:
+        return ""
+    hit = (np.asarray(curves_ds["mesh_impact"].values[i]) > 0).any(axis=0)
+    names = [str(m) for m, h in zip(curves_ds["mesh"].values, hit) if h]
+    return f" ({', '.join(names)} impacting)" if names else " (no mesh impacting)"
+
+
+def _mesh_impacts(curves, params, names, width) -> np.ndarray:
+    """(curves, width, meshes) impact state of each mesh at each curve point, from the extrema of its
+    deflection that the point's grazing tests hold (min x_m -+ b_m, located by the kernel where the
+    rate vanishes): 2 below -b_m, 1 below b_m, else 0; a mesh whose surface is not watched (no
+    backlash, not the contact) is linear, 0."""
+    model = models.of(params)
+    out = np.full((len(curves), width, len(model.meshes)), -1, dtype=np.int8)
+    for i, c in enumerate(curves):
+        for k, cp in enumerate(c.points):
+            at = dict(zip(names, (float(v) for v in cp.ev.z[-2:])))
+            for q in range(len(model.meshes)):
+                s = model.surfaces[q]
+                b = at.get(s.clearance, float(getattr(params, s.clearance)))
+                test = cp.tests.get(f"{s.name}min-{s.clearance}")      # min x_m - b_m
+                low = None if test is None else test + b                # min x_m
+                out[i, k, q] = 0 if low is None else (2 if low < -b or (b == 0 and low < 0) else
+                                                     1 if low < b else 0)
+    return out
+
+
+def _strings(values, width: int) -> np.ndarray:
+    """A string array at least ``width`` wide and as wide as its longest value (never cut)."""
+    return np.array(values, dtype=f"<U{max([width, *map(len, values)])}")
+
+
+def _grazed(model, test: str | None) -> str:
+    """The description of the surface a grazing test watches ("mesh", "mesh stage2", "bearing 1")."""
+    from geardyn.analyses.bifurcations import grazing_table
+    if not test:
+        return ""
+    return next(model.surfaces[q].description for name, _, _, q, _ in grazing_table(model) if name == test)
 
 
 def _surface_words(model) -> str:
@@ -77,7 +132,7 @@ def _surface_words(model) -> str:
 
 
 def curves_record(ds) -> dict:
-    """The JSON form: {"curves": [{"type", "period", "surface", "points", "codim2"}]}."""
+    """The JSON form: {"curves": [{"type", "period", "surface", "grazed", "points", "codim2"}]}."""
     names = json.loads(ds.attrs["parameters"])
     out = []
     for i in range(ds.sizes["curve"]):
@@ -85,7 +140,8 @@ def curves_record(ds) -> dict:
         pts = np.column_stack([ds[names[0]].values[i, :k], ds[names[1]].values[i, :k]])
         sel = np.flatnonzero(ds["codim2_curve"].values == i)
         out.append({"type": str(ds["type"].values[i]), "period": int(ds["period"].values[i]),
-                    "surface": str(ds["surface"].values[i]), "points": pts.tolist(),
+                    "surface": str(ds["surface"].values[i]),
+                    "grazed": str(ds["grazed"].values[i]) if "grazed" in ds else "", "points": pts.tolist(),
                     "codim2": [{"type": str(ds["codim2_type"].values[q]),
                                 names[0]: float(ds[f"codim2_{names[0]}"].values[q]),
                                 names[1]: float(ds[f"codim2_{names[1]}"].values[q])} for q in sel],
