@@ -55,8 +55,9 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_map.py --brute-every 10
 	$(BIN)/python benchmarks/bench_rk4.py --lines 3
 	$(BIN)/python benchmarks/bench_start.py
-	$(BIN)/python benchmarks/bench_command.py
+	$(BIN)/python benchmarks/bench_command.py --grids 41x21,201x101,41x21c16,curves
 	$(BIN)/python benchmarks/bench_compute.py --grid 201x101,41x21,41x21c16
+	$(BIN)/python benchmarks/bench_census.py
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info
