@@ -92,6 +92,19 @@ def test_diagram_and_map_on_a_train(capsys, tmp_path):
     assert main(["map", "--train", PAIR_TRAIN, "--omega", "1.4:1.6:3", "--y", "b_mesh=0.1:0.2:2",
                  "--out", str(tmp_path / "m.zarr"), "--workers", "1", "--no-plot"]) == 0
     assert "3 x 2 points" in capsys.readouterr().out
+    # the store knows its speed in rpm and its backlash in µm, and the figures and summary use them
+    from geardyn.physical.summary import axes
+    from geardyn.plots.style import map_axes, sweep_words
+    from geardyn.store.mapstore import load_map
+    ds = load_map(tmp_path / "m.zarr")
+    a = T.assemble(Train.from_toml(PAIR_TRAIN))
+    assert ds["input_speed_rpm"].values == pytest.approx(ds["omega"].values * a.speed_rpm(1.0), rel=1e-12)
+    assert ds["b_mesh_um"].values == pytest.approx(ds["b_mesh"].values * a.length * 1e6, rel=1e-12)
+    assert a.speed_rpm(1.0) == pytest.approx(1 / a.omega(1.0), rel=1e-12)   # rpm and Omega: one factor
+    assert map_axes(ds) == [("input_speed_rpm", f"{a.train.input} speed (rpm)"),
+                            ("b_mesh_um", "half backlash of mesh (µm)")]
+    assert sweep_words(ds) == f"{a.train.input} speed"
+    assert [w[1] for w in axes(ds)] == [f"{a.train.input} speed", "half backlash of mesh"]
 
 
 @pytest.mark.parametrize("argv, message", [

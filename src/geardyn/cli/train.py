@@ -427,6 +427,7 @@ def _map(args) -> int:
         pair_hint = f"geardyn map --resume --out {Path(args.out)}"      # as compute_map says it
         raise Interrupted(str(exc).replace(pair_hint, f"geardyn map --train {args.train} --resume --out "
                                                       f"{args.out}"), exc.exit_status - 128) from None
+    ds = _physical_axes(ds, base, args.out)
     print(map_summary(ds, args.out))
     if args.figures:
         from geardyn.plots.maps import map_figures
@@ -435,6 +436,29 @@ def _map(args) -> int:
     elif not args.no_plot:
         print(f"no figures: {args.out} was started with --no-plot (give --figures DIR to draw them)")
     return 0
+
+
+def _physical_axes(ds, params, store):
+    """The train map with the input's speed in rpm along Omega and, for a clearance axis, the half
+    backlash (or bearing clearance) in µm along it, written to ``store`` too: the figures and the
+    summary draw and name these, as a pair's ``--gear`` map's (``physical_axes``)."""
+    from geardyn.cli.mapaxes import _write_physical
+
+    a = params.assembly
+    y = ds["impact"].dims[1]
+    clear = [n for n in params.scalar_names if n.startswith("b_")]   # the meshes' first, as in diagrams
+    coords = {"input_speed_rpm": ("omega", ds["omega"].values * a.speed_rpm(1.0),
+                            {"units": "rpm", "long_name": f"{a.train.input} speed"})}
+    axes = {"omega": ["input_speed_rpm", "rpm"]}
+    if y.startswith("b_") and y in clear:
+        kind = "half backlash of " if clear.index(y) < a.nm else "half clearance of "
+        coords[f"{y}_um"] = (y, ds[y].values * a.length * 1e6, {"units": "µm", "long_name": kind + y[2:]})
+        axes[y] = [f"{y}_um", "µm"]
+    ds = ds.assign_coords({n: (d, v, attrs) for n, (d, v, attrs) in coords.items()})
+    ds.attrs["physical_axes"] = json.dumps(axes)
+    if store is not None:
+        _write_physical(store, ds, list(coords), {"physical_axes": ds.attrs["physical_axes"]})
+    return ds
 
 
 # -- curves -----------------------------------------------------------------------------

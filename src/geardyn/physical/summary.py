@@ -33,7 +33,7 @@ def axes(ds) -> list[tuple[str, str, np.ndarray, str]]:
         name, unit = physical.get(dim, (dim, ""))
         if name not in ds.coords:
             name, unit = dim, ""
-        out.append((dim, WORDS.get(name, name), ds[name].values, unit))
+        out.append((dim, WORDS.get(name, ds[name].attrs.get("long_name", name)), ds[name].values, unit))
     return out
 
 

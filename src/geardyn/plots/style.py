@@ -85,14 +85,17 @@ def map_axes(ds) -> list[tuple[str, str]]:
     for dim in grid[-2:][::-1]:
         name = physical.get(dim, [dim])[0]
         name = name if name in ds.coords else dim
-        out.append((name, AXIS_WORDS.get(name, name)))
+        attrs = ds[name].attrs
+        # a coordinate without words of its own here (a train's) is named by its attributes
+        own = f"{attrs['long_name']} ({attrs['units']})" if {"long_name", "units"} <= set(attrs) else name
+        out.append((name, AXIS_WORDS.get(name, own)))
     return out
 
 
 def sweep_words(ds) -> str:
     """The swept axis in a title: "$\\Omega$", "speed", ..."""
     x_name = map_axes(ds)[0][0]
-    return _SHORT.get(x_name, x_name)
+    return _SHORT.get(x_name, ds[x_name].attrs.get("long_name", x_name))
 
 
 def fit_to_grid(ax, x, y):
