@@ -174,6 +174,6 @@ def test_one_kernel_serves_every_train_and_its_first_compile_says_so(tmp_path, m
     assert compile_train(model, first) is not None
     lines = first.getvalue().splitlines()
     assert lines[0].startswith("geardyn: compiling the trains' kernel (train: one for every train; first time "
-                               "on this machine, ~60 s") and lines[1].startswith("geardyn: compiled in ")
+                               "on this machine, ~30 s") and lines[1].startswith("geardyn: compiled in ")
     assert [p.name for p in tmp_path.iterdir()] == [f"geardyn-train-{_cache.source_stamp()[:16]}.compiled"]
     assert compile_train(pair, later) is None and later.getvalue() == ""      # any train, once

@@ -32,7 +32,7 @@ def _train_model(args):
 #: The first compile of the trains' kernel (one for every train), measured (docs/trains.md). The
 #: install step (``python -m geardyn.kernel``) compiles it, so a command compiles it only on a
 #: machine where that step did not run, or after a change of geardyn's kernel or model sources.
-COMPILE_SECONDS = 60
+COMPILE_SECONDS = 30
 
 
 def compile_train(model, stream=None) -> float | None:
