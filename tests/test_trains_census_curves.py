@@ -86,7 +86,7 @@ def test_plot_draws_each_meshs_census(census_maps, tmp_path):
 def reducer():
     """The two-stage reducer with stage 1 and the wheel-2 bearing linear (no clearance): stage 2
     alone separates, at light load (fm about 0.027 at 6000 rpm)."""
-    model = T.load(Train.from_toml(EXAMPLES / "two_stage.toml"))
+    model = T.load(Train.from_toml(EXAMPLES / "two_stage.toml"), str(EXAMPLES / "two_stage.toml"))
     base = model.params_class(b_stage1=0.0, b_wheel2=0.0)
     return base.replace(omega=base.assembly.omega(6000.0), fm=0.03)
 
@@ -145,3 +145,5 @@ def test_a_grazing_curve_of_stage_2_is_named_and_is_a_grazing(reducer, tmp_path)
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
     assert labels == [r"grazing $x_{\rm stage2} = b_{\rm stage2}$ (mesh stage2)"]
     plt.close(fig)
+    from geardyn.plots.curves import _model_words     # the title names the file, not the model's digest
+    assert _model_words(load_curves(tmp_path / "c.nc").attrs) == "train two_stage.toml"

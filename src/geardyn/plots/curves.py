@@ -141,6 +141,16 @@ def curves_figure(curves_ds, path, box=None):
         draw_curves(ax, curves_ds)
         ax.set(xlim=lims[0], ylim=lims[1], xlabel=AXIS_WORDS.get(names[0], names[0]),
                ylabel=AXIS_WORDS.get(names[1], names[1]),
-               title=f"bifurcation curves, model {curves_ds.attrs.get('model', 'gear6')}")
+               title=f"bifurcation curves, {_model_words(curves_ds.attrs)}")
         return fig
     return save(draw(), path)
+
+
+def _model_words(attrs) -> str:
+    """The model in a title: "model sdof", or a train's file ("train two_stage.toml")."""
+    from pathlib import Path
+
+    described = attrs.get("model_description")
+    if described:
+        return f"train {Path(described).name}" if described.endswith(".toml") else described
+    return f"model {attrs.get('model', 'gear6')}"

@@ -77,6 +77,8 @@ def curves_dataset(curves: list[Curve], params: GearParams, names, box, notes=()
              "params": json.dumps(params.as_dict()), "notes": json.dumps(list(notes)),
              "model": model.name,
              "Conventions": "CF-1.8"}
+    if model.meshes:    # a train's model name is a digest: its file (or its description) says which
+        attrs["model_description"] = getattr(model, "source", "") or model.description
     coords = {"mesh": (("mesh",), np.array(list(model.meshes)), {"long_name": "mesh of the train"})} \
         if model.meshes else {}
     return xr.Dataset(data, coords=coords, attrs=attrs)
