@@ -105,6 +105,20 @@ def test_diagram_and_map_on_a_train(capsys, tmp_path):
                             ("b_mesh_um", "half backlash of mesh (µm)")]
     assert sweep_words(ds) == f"{a.train.input} speed"
     assert [w[1] for w in axes(ds)] == [f"{a.train.input} speed", "half backlash of mesh"]
+    # the same axis typed as half backlash in µm (b = b_h / L), its µm coordinate what was typed
+    lo, hi = (0.1 * a.length * 1e6, 0.2 * a.length * 1e6)
+    assert main(["map", "--train", PAIR_TRAIN, "--omega", "1.4:1.6:3", "--y", f"b_mesh={lo!r}:{hi!r}um:2",
+                 "--out", str(tmp_path / "m_um.zarr"), "--workers", "1", "--no-plot"]) == 0
+    ds_um = load_map(tmp_path / "m_um.zarr")
+    assert ds_um["b_mesh"].values == pytest.approx([0.1, 0.2], rel=1e-12)
+    assert ds_um["b_mesh_um"].values == pytest.approx([lo, hi], rel=1e-12)
+    assert (ds_um["label"].values == ds["label"].values).all()
+    for bad, said in (("b_mesh=10:30um:x", "COUNT"), ("b_mesh=30um:10um:2", "need 0 <= START < STOP"),
+                      ("b_mesh=10:30kg:2", "expected a length")):
+        assert main(["map", "--train", PAIR_TRAIN, "--omega", "1.4:1.6:3", "--y", bad, "--no-plot",
+                     "--out", str(tmp_path / "bad.zarr")]) == 2
+        err = capsys.readouterr().err
+        assert said in err and len(err.strip().splitlines()) == 1, err
 
 
 @pytest.mark.parametrize("argv, message", [

@@ -341,6 +341,24 @@ def _grid(option: str, text: str):
     return lo, hi, n
 
 
+def _y_grid(name: str, grid: str, a):
+    """``--y NAME=START:STOP:COUNT``; a clearance's (``b_NAME``) also as lengths, ``10um:30um:5``:
+    the half backlash of a mesh or half clearance of a bearing, b = b_h / L (the train's scale
+    length). A unit on STOP is START's too; a plain grid is the dimensionless b."""
+    from geardyn.cli.mapaxes import _unit
+    from geardyn.physical.units import si
+
+    parts = grid.split(":")
+    if not (name.startswith("b_") and len(parts) == 3 and _unit(parts[1])):
+        return _grid("--y", grid)
+    where, unit = f"--y {name}", _unit(parts[1])
+    lo_m, hi_m = (si(where, v if _unit(v) else f"{v} {unit}", "length") for v in parts[:2])
+    if not 0 <= lo_m < hi_m:
+        raise GeardynError(f"{where}: need 0 <= START < STOP, got {grid!r}")
+    _, _, n = _grid("--y", f"0:1:{parts[2]}")
+    return lo_m / a.length, hi_m / a.length, n
+
+
 def _stored_map(args, model):
     """The settings of the store ``--out`` that ``--resume`` finishes (`read_settings`), once it is
     known to be this train's (a store of another train, or of a changed file, is refused naming both)."""
@@ -371,7 +389,8 @@ def _map(args) -> int:
     _refuse_pair_options(args, allowed=("omega",))
     for opt in ("backlash", "curves"):
         if getattr(args, opt, None):
-            raise GeardynError(f"map --train takes no --{opt} (a train's clearances are --y b_NAME=...)")
+            raise GeardynError(f"map --train takes no --{opt} (a train's clearances are --y b_NAME=START:"
+                               "STOP:COUNT, dimensionless or as lengths, e.g. --y b_stage1=10um:30um:5)")
     store_mode(args)
     model = _train_model(args)
     base = model.params_class()
@@ -398,7 +417,7 @@ def _map(args) -> int:
         if not eq or name not in base.scalar_names or name == "omega":
             raise GeardynError(f"map --train: give the y axis as --y NAME=START:STOP:COUNT, NAME one of "
                                f"{', '.join(base.scalar_names[1:])}")
-        y = Axis(name, *_grid("--y", grid))
+        y = Axis(name, *_y_grid(name, grid, a))
     typed = _given(args, max_period="max_period", max_transient="max_transient", window="window",
                    census="census", max_attractors="max_attractors")
     options = dataclasses.replace(stored["options"], **typed) if stored else MapOptions(**typed)
