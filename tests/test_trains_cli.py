@@ -105,6 +105,13 @@ def test_diagram_and_map_on_a_train(capsys, tmp_path):
                             ("b_mesh_um", "half backlash of mesh (µm)")]
     assert sweep_words(ds) == f"{a.train.input} speed"
     assert [w[1] for w in axes(ds)] == [f"{a.train.input} speed", "half backlash of mesh"]
+    # geardyn summary speaks of each mesh; the one mesh of the pair as a train says what stage 1 says
+    from geardyn.physical.summary import summarise
+    capsys.readouterr()
+    assert main(["summary", str(tmp_path / "m.zarr")]) == 0
+    said = capsys.readouterr().out.splitlines()
+    assert said[0].startswith(f"geardyn summary   {tmp_path / 'm.zarr'}: {a.train.input} speed ")
+    assert said[1] == " mesh mesh:" and said[2:] == summarise(ds, 0)
     # the same axis typed as half backlash in µm (b = b_h / L), its µm coordinate what was typed
     lo, hi = (0.1 * a.length * 1e6, 0.2 * a.length * 1e6)
     assert main(["map", "--train", PAIR_TRAIN, "--omega", "1.4:1.6:3", "--y", f"b_mesh={lo!r}:{hi!r}um:2",

@@ -13,5 +13,10 @@ def _cmd_summary(args) -> int:
     from geardyn.store.mapstore import load_map
     from geardyn.physical.summary import summary_text
 
-    print(summary_text(load_map(args.store), args.store))
+    ds = load_map(args.store)
+    meshes = None
+    if "mesh" in ds.dims:       # a train: each mesh's ranges, not stage 1's alone
+        from geardyn.store.trains import mesh_view
+        meshes = {str(m): mesh_view(ds, str(m)) for m in ds["mesh"].values}
+    print(summary_text(ds, args.store, meshes))
     return 0

@@ -114,7 +114,9 @@ def physical_lines(ds) -> list[str]:
     return [f"  {static}{peak}; resonance (Omega = 1) at {_fmt(rpm, 'rpm', 5)}"]
 
 
-def summary_text(ds, store: str) -> str:
+def summary_text(ds, store: str, meshes: dict | None = None) -> str:
+    """The summary in words; ``meshes`` (a train's, name -> the store's view of that mesh,
+    `geardyn.store.trains.mesh_view`): the impact ranges and loads of each mesh in turn."""
     (_, xn, xv, xu), (_, yn, yv, yu) = axes(ds)
     head = (f"geardyn summary   {store}: {xn} {_span(xv, 0, len(xv) - 1, xu)} ({len(xv)} points) x "
             f"{yn} {_span(yv, 0, len(yv) - 1, yu)} ({len(yv)} points)")
@@ -122,7 +124,10 @@ def summary_text(ds, store: str) -> str:
     for k, sweep in enumerate(ds["sweep"].values):
         if len(ds["sweep"]) > 1:
             out.append(f" sweep {sweep}:")
-        out += summarise(ds, k)
+        for name, view in (meshes or {None: ds}).items():
+            if name is not None:
+                out.append(f" mesh {name}:")
+            out += summarise(view, k)
     missing = int((~ds["done"].values).sum()) if "done" in ds else 0
     if missing:
         out.append(f"  ({missing} lines not computed yet: finish them with geardyn map --resume)")
