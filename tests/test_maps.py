@@ -94,7 +94,7 @@ def test_results_identical_for_any_executor(tmp_path):
     two = compute_map(**grid, workers=2, progress=False)
     _assert_same(one, two)
     from distributed import LocalCluster
-    with LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None,
+    with LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=":0",
                       processes=True) as cluster:
         dask = compute_map(**grid, scheduler=cluster.scheduler_address, store=tmp_path / "d.zarr",
                            progress=False)

@@ -106,7 +106,7 @@ def test_a_dask_worker_builds_the_train_again_bit_for_bit(two_stage, reducer_map
     from distributed import LocalCluster
 
     ds, _ = reducer_map
-    with LocalCluster(n_workers=1, threads_per_worker=1, host="127.0.0.1", dashboard_address=None,
+    with LocalCluster(n_workers=1, threads_per_worker=1, host="127.0.0.1", dashboard_address=":0",
                       processes=True) as cluster:     # a process of its own: it never read the train file
         dask = compute_map(two_stage.params_class(), Axis("omega", *SPEEDS), Axis("b_stage1", *LINE),
                            scheduler=cluster.scheduler_address, store=tmp_path / "d.zarr", progress=False)
