@@ -82,10 +82,13 @@ def test_point_all_on_a_train_tables_each_attractor_per_mesh(capsys):
     assert att["meshes"][0]["kv"] == pytest.approx(pair["dlc"], rel=1e-8)
 
 
-def test_diagram_and_map_on_a_train(capsys, tmp_path):
+def test_diagram_and_map_on_a_train(capsys, tmp_path, monkeypatch):
+    monkeypatch.setenv("GEARDYN_PROGRESS_EVERY", "0")       # a progress line at every value
     assert main(["diagram", "--train", PAIR_TRAIN, "--speed-rpm", "4300:4700", "--brute", "4", "--mesh", "1",
                  "--plot", str(tmp_path / "d.png"), "--json"]) == 0
-    rec = json.loads(capsys.readouterr().out)
+    out, err = capsys.readouterr()
+    rec = json.loads(out)
+    assert "diagram brute force up: 4/4 values" in err and "diagram brute force down: 4/4 values" in err
     assert (tmp_path / "d.png").exists() and rec["meshes"]["names"] == ["mesh"]
     dlc = [v for b in rec["branches"] for v in b["dlc"]]       # the one mesh's K_v is stage 1's DLC
     assert len(dlc) > 2 and [m[0] for m in rec["meshes"]["mesh_dlc"]] == pytest.approx(dlc, rel=1e-8)
@@ -120,6 +123,7 @@ def test_diagram_and_map_on_a_train(capsys, tmp_path):
     assert ds_um["b_mesh"].values == pytest.approx([0.1, 0.2], rel=1e-12)
     assert ds_um["b_mesh_um"].values == pytest.approx([lo, hi], rel=1e-12)
     assert (ds_um["label"].values == ds["label"].values).all()
+    capsys.readouterr()                                     # the maps' progress lines
     for bad, said in (("b_mesh=10:30um:x", "COUNT"), ("b_mesh=30um:10um:2", "need 0 <= START < STOP"),
                       ("b_mesh=10:30kg:2", "expected a length")):
         assert main(["map", "--train", PAIR_TRAIN, "--omega", "1.4:1.6:3", "--y", bad, "--no-plot",

@@ -306,12 +306,23 @@ def _diagram(args) -> int:
     options = ContinuationOptions(locate_tol=args.locate_tol, ds_max=args.ds_max, ds=min(0.01, args.ds_max))
     guess = _parse_state(args.guess, model) if args.guess else None
     compile_train(model)
-    d = continue_orbits(params.replace(**{name: lo}), name, lo, hi, period=args.period, guess=guess,
-                        max_period=args.max_period, options=options)
+    from geardyn.parallel.executors import Progress, ProgressBar as tqdm
+    with tqdm(desc="continuation", unit=" orbits", disable=None, leave=False) as bar:
+        def progress(branch, pt):
+            bar.set_postfix_str(f"P{branch.period} {name}={pt.lam:.5f}", refresh=False)
+            bar.update()
+        d = continue_orbits(params.replace(**{name: lo}), name, lo, hi, period=args.period, guess=guess,
+                            max_period=args.max_period, options=options, progress=progress)
     if args.brute:
+        # 300 section periods settle each value, as a pair's: for two_stage.toml that is 1500 stage-1
+        # mesh periods and 7 of the diagram's 7.5 minutes, but 60 (300 mesh periods) left beats of
+        # the two meshes unsettled, read as false period changes 7 <-> 14 at 1.227 .. 1.238
         grid = np.linspace(lo, hi, args.brute)
         for direction in (("up", "down") if args.sweep == "both" else (args.sweep,)):
-            d.sweeps.append(brute_force(params, name, grid if direction == "up" else grid[::-1]))
+            values = grid if direction == "up" else grid[::-1]
+            # a bar on a terminal, else a line every few seconds: this is most of the diagram's time
+            with Progress(total=len(values), unit="value", desc=f"diagram brute force {direction}") as bar:
+                d.sweeps.append(brute_force(params, name, values, progress=lambda i: bar.update()))
     path = train_diagram_figure(d, args.plot, diagram_units(args, d), drawn)
     if args.out:
         save_diagram(d, args.out)
