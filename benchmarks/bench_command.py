@@ -26,7 +26,6 @@ same curves must be found).
 """
 
 import argparse
-import os
 import statistics
 import subprocess
 import sys
@@ -34,8 +33,7 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-BASE_COMMIT = "6425093"
+from baselines import BASE_COMMIT, ROOT, baseline, env_for
 
 IN_MEMORY = """
 import sys, time
@@ -78,8 +76,6 @@ print(min(times))
 """
 
 
-def env_for(src: Path) -> dict:
-    return {**os.environ, "PYTHONPATH": str(src / "src"), "NUMBA_CACHE_DIR": str(src / ".numba-cache")}
 
 
 def run(cmd, env, cwd=None) -> tuple[float, str]:
@@ -88,11 +84,6 @@ def run(cmd, env, cwd=None) -> tuple[float, str]:
     return time.perf_counter() - t0, out.stdout
 
 
-def baseline(path: Path) -> Path:
-    if not (path / "src" / "geardyn").is_dir():
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(path), BASE_COMMIT],
-                       check=True)
-    return path
 
 
 def curves_job(trees: dict, py: str, tmp: str, repeat: int) -> None:

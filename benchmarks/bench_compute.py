@@ -19,7 +19,6 @@ next to its plain ``NxM`` also prints census map / plain map for each tree
 """
 
 import argparse
-import resource
 import json
 import os
 import statistics
@@ -31,8 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parent.parent
-BASE_COMMIT = "6425093"
+from baselines import BASE_COMMIT, ROOT, baseline, children_cpu, env_for
 #: CPU seconds of each run_in_memory process with its workers, by (tree, n, m, census).
 CPU: dict = {}
 
@@ -56,21 +54,10 @@ np.savez(out, **{v: ds[v].values.astype(str) if ds[v].dtype.kind in "OUT" else d
 """
 
 
-def children_cpu() -> float:
-    """CPU seconds (user + system) of the finished child processes and theirs, so far."""
-    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return ru.ru_utime + ru.ru_stime
 
 
-def env_for(src: Path) -> dict:
-    return {**os.environ, "PYTHONPATH": str(src / "src"), "NUMBA_CACHE_DIR": str(src / ".numba-cache")}
 
 
-def baseline(path: Path) -> Path:
-    if not (path / "src" / "geardyn").is_dir():
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(path), BASE_COMMIT],
-                       check=True)
-    return path
 
 
 def run_in_memory(tree: Path, n: int, m: int, census: str = "0", out: str | None = None) -> float:

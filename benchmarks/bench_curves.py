@@ -20,7 +20,6 @@ or impact state that have a curve between them (target: at least 95 %).
 """
 
 import argparse
-import resource
 import os
 import statistics
 import subprocess
@@ -31,8 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parent.parent
-BASE_COMMIT = "6425093"
+from baselines import BASE_COMMIT, ROOT, baseline, children_cpu, env_for
 
 CURVES = """
 import sys, time
@@ -55,21 +53,10 @@ np.savez(out, type=ds["type"].values.astype(str), period=ds["period"].values,
 """
 
 
-def children_cpu() -> float:
-    """CPU seconds (user + system) of the finished child processes and theirs, so far."""
-    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return ru.ru_utime + ru.ru_stime
 
 
-def env_for(src: Path) -> dict:
-    return {**os.environ, "PYTHONPATH": str(src / "src"), "NUMBA_CACHE_DIR": str(src / ".numba-cache")}
 
 
-def baseline(path: Path) -> Path:
-    if not (path / "src" / "geardyn").is_dir():
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(path), BASE_COMMIT],
-                       check=True)
-    return path
 
 
 def compare(this: dict, base: dict) -> None:
