@@ -269,7 +269,7 @@ def diagram_units(args, d):
     a = p.assembly
     um = a.length * 1e6
     clear = [n for n in p.scalar_names if n.startswith("b_")]
-    words = {n: ("half backlash of " if i < a.nm else "half clearance of ") + n[2:] for i, n in enumerate(clear)}
+    words = clearance_words(p)
     parameter, label = {"omega": (a.speed_rpm(1.0), f"{a.train.input} speed (rpm)"),
                         **{n: (um, f"{words[n]} (µm)") for n in clear}}.get(d.parameter, (1.0, d.parameter))
     fixed = [f"{a.train.input} {a.speed_rpm(p.omega):.5g} rpm"] if d.parameter != "omega" else []
@@ -468,6 +468,14 @@ def _map(args) -> int:
     return 0
 
 
+def clearance_words(params) -> dict[str, str]:
+    """Each clearance parameter in words: ``b_stage1`` "half backlash of stage1" (the meshes come
+    first among the ``b_`` parameters), ``b_wheel2`` "half clearance of wheel2" (a bearing)."""
+    clear = [n for n in params.scalar_names if n.startswith("b_")]
+    return {n: ("half backlash of " if i < params.assembly.nm else "half clearance of ") + n[2:]
+            for i, n in enumerate(clear)}
+
+
 def _physical_axes(ds, params, store):
     """The train map with the input's speed in rpm along Omega and, for a clearance axis, the half
     backlash (or bearing clearance) in µm along it, written to ``store`` too: the figures and the
@@ -476,13 +484,12 @@ def _physical_axes(ds, params, store):
 
     a = params.assembly
     y = ds["impact"].dims[1]
-    clear = [n for n in params.scalar_names if n.startswith("b_")]   # the meshes' first, as in diagrams
+    words = clearance_words(params)
     coords = {"input_speed_rpm": ("omega", ds["omega"].values * a.speed_rpm(1.0),
                             {"units": "rpm", "long_name": f"{a.train.input} speed"})}
     axes = {"omega": ["input_speed_rpm", "rpm"]}
-    if y.startswith("b_") and y in clear:
-        kind = "half backlash of " if clear.index(y) < a.nm else "half clearance of "
-        coords[f"{y}_um"] = (y, ds[y].values * a.length * 1e6, {"units": "µm", "long_name": kind + y[2:]})
+    if y in words:
+        coords[f"{y}_um"] = (y, ds[y].values * a.length * 1e6, {"units": "µm", "long_name": words[y]})
         axes[y] = [f"{y}_um", "µm"]
     ds = ds.assign_coords({n: (d, v, attrs) for n, (d, v, attrs) in coords.items()})
     ds.attrs["physical_axes"] = json.dumps(axes)
