@@ -3,6 +3,7 @@ a click on a two-stage reducer's map shows the pixel's orbit, every mesh's force
 mesh's metrics, as the store has them, and the command that computes it again."""
 
 import math
+import os
 from pathlib import Path
 
 import pytest
@@ -65,9 +66,14 @@ def test_a_click_on_a_train_map_shows_the_orbit_and_every_mesh(browser, train_st
         assert lines["min"][0] < 0 < lines["min"][1]
         axes = p.evaluate(_TEXTS, "axes")
         assert "mesh force [kN]" in axes and "t [ms]" in axes
+        # the history panel's title in words: the bands' formula in a train's names would not fit
+        xc = models.get(ds.attrs["model"]).contact_name
+        assert f"{xc} over 1 period\n(bands: teeth apart, back-side contact)" in p.evaluate(_TEXTS, "titles")
         command = p.locator("textarea").input_value()
         assert command.startswith(f"geardyn point --train={TWO_STAGE} --omega=") and "--period=1" in command
         p.screenshot(path=str(tmp_path / "train.png"), full_page=True)
+        if os.environ.get("GEARDYN_SHOTS"):       # to look at the page
+            p.screenshot(path=os.path.join(os.environ["GEARDYN_SHOTS"], "train.png"), full_page=True)
         assert page.offline == [], f"the page asked for resources off this machine: {page.offline}"
         assert page.errors == [], f"console errors: {page.errors}"
     finally:

@@ -75,6 +75,14 @@ def test_plot_draws_each_meshs_census(census_maps, tmp_path):
     np.testing.assert_array_equal(view["att_dlc"].values, train["mesh_att_dlc"].sel(mesh="mesh").values)
     from geardyn.explore.store import map_variables
     assert {"n_attractors", "worst_impact", "worst_dlc"} <= set(map_variables(view))   # explore --mesh's maps
+    # the explorer's attractor table of the mesh view gives each attractor's K_v and its peak force in kN
+    from geardyn.explore.orbit import pixel, stored_attractors
+    b, w = float(view["b_mesh"].values[0]), float(view["omega"].values[0])
+    rows = stored_attractors(pixel(view, "up", b, w))
+    at = train.sel(sweep="up", b_mesh=b, omega=w, mesh="mesh")
+    assert [a.kv for a in rows] == at["mesh_att_dlc"].values[:len(rows)].tolist()
+    assert [a.force_kn for a in rows] == (at["mesh_att_peak_force"].values[:len(rows)] / 1e3).tolist()
+    assert all(f"K_v {a.kv:.3f}" in a.words() and "kN" in a.words() for a in rows)
     assert main(["plot", str(store), "--figures", str(tmp_path)]) == 0
     names = sorted(p.name for p in tmp_path.iterdir())
     assert names == sorted(map_figure_names("up", "png", True, meshes=("mesh",)))

@@ -216,7 +216,10 @@ class OrbitFigures:
         att = ok[0].attractor
         n = att.period if att.kind == PERIODIC else SHOWN_PERIODS
         span = f"{len(ok)} attractors" if len(ok) > 1 else f"{n} period{'s' * (n > 1)}"
-        self.f_history.title.text = f"{self.prefix}{xc} over {span} (bands: |{xc}| < {bn}, {xc} < -{bn})"
+        title = f"{self.prefix}{xc} over {span} (bands: |{xc}| < {bn}, {xc} < -{bn})"
+        if len(title) > 46:         # a train's long names: the panel is 46 characters wide
+            title = f"{self.prefix}{xc} over {span}\n(bands: teeth apart, back-side contact)"
+        self.f_history.title.text = title
         self.f_section.title.text = f"Poincare section ({len(sec['x5'])} point{'s' * (len(sec['x5']) != 1)})"
         self.dots.glyph.size = 3 if len(sec["x5"]) > 50 else 7
         with_mu = [o.attractor for o in ok if o.attractor.floquet is not None]

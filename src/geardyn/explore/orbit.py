@@ -360,6 +360,8 @@ def stored_attractors(px: Pixel) -> list[StoredAttractor]:
         kv = st.get("att_kv")
         dlc = float(st["att_dlc"][k])
         force = dlc * px.params.fm * px.units.kn if px.units is not None and np.isfinite(dlc) else None
+        if "att_peak_force" in st and np.isfinite(st["att_peak_force"][k]):    # a train's mesh view: N
+            force = float(st["att_peak_force"][k]) / 1e3
         out.append(StoredAttractor(label, float(st["att_basin"][k]), float(st["att_basin_se"][k]), dlc, impact,
                                    float(kv[k]) if kv is not None and np.isfinite(kv[k]) else None, force))
     return out

@@ -22,7 +22,10 @@ VIEW = {"label": "mesh_label", "impact": "mesh_impact", "dc1": "mesh_dc1", "dc2"
         # a census map's (map --census K): the worst case over the attractors, and each attractor's
         "worst_impact": "mesh_worst_impact", "worst_dc1": "mesh_worst_dc1", "worst_dlc": "mesh_worst_dlc",
         "att_impact": "mesh_att_impact", "att_dc1": "mesh_att_dc1", "att_dc2": "mesh_att_dc2",
-        "att_dlc": "mesh_att_dlc"}
+        "att_dlc": "mesh_att_dlc",
+        # the same numbers under the names a --gear census store gives them: a mesh's DLC is its
+        # K_v, and its peak force is in newtons (the explorer's attractor table reads these)
+        "att_kv": "mesh_att_dlc", "att_peak_force": "mesh_att_peak_force"}
 
 
 def meshes(ds) -> tuple[str, ...]:
