@@ -74,3 +74,21 @@ def test_only_a_call_outside_the_guard_counts(tmp_path):
             print(top is not None, inner() is None)
         """)
     assert r.returncode == 0 and r.stdout == "True True\n", r.stderr
+
+
+def test_a_script_that_cannot_be_read_any_more_is_refused_naming_it(tmp_path):
+    """A spawned worker runs the main script first: gone since it started, it is refused, not a BrokenProcessPool."""
+    r, script = _run(tmp_path, THREAD + textwrap.dedent("""
+        import os, sys
+        os.remove(sys.argv[0])
+        from geardyn import compute_map
+        from geardyn.errors import GeardynError
+        try:
+            compute_map(omega=(1.4, 1.5, 3), b=(0.1, 0.2, 2), workers=2, progress=False)
+        except GeardynError as exc:
+            print("REFUSED", exc)
+        """))
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith(f"REFUSED the workers would not fork, and a spawned worker runs the main script "
+                               f"{script} first, which cannot be read now (FileNotFoundError: "), r.stdout
+    assert r.stdout.rstrip().endswith("keep the script where it was started, or use one worker (workers=1)")

@@ -43,8 +43,9 @@ def unguarded_script() -> str | None:
     That is: the main module is a file that spawn re-imports (not an interactive
     session, ``python -c``, a notebook or a package's ``__main__``, which spawn
     leaves alone), and its top-level code is at a line outside the body of an
-    ``if __name__ == "__main__":`` block. None in every other case, and where
-    the source cannot be read (then nothing is refused).
+    ``if __name__ == "__main__":`` block. None in every other case. A script
+    whose source cannot be read (deleted, moved, unreadable since it started)
+    is refused naming it: a spawned worker must run it to start, and would fail.
     """
     main = sys.modules.get("__main__")
     path = getattr(main, "__file__", None)
@@ -59,8 +60,10 @@ def unguarded_script() -> str | None:
     line = frame.f_lineno
     try:
         tree = ast.parse(Path(path).read_text())
-    except (OSError, SyntaxError, ValueError, UnicodeDecodeError):
-        return None
+    except (OSError, SyntaxError, ValueError, UnicodeDecodeError) as exc:
+        raise GeardynError(f"the workers would not fork, and a spawned worker runs the main script {path} "
+                           f"first, which cannot be read now ({type(exc).__name__}: {exc}): keep the script "
+                           "where it was started, or use one worker (workers=1)") from None
     for node in ast.walk(tree):
         if isinstance(node, ast.If) and _is_main_test(node.test) \
                 and node.body[0].lineno <= line <= node.body[-1].end_lineno:
