@@ -41,8 +41,27 @@ pytestmark = pytest.mark.skipif(os.geteuid() != 0 or shutil.which("setpriv") is 
                                 reason="needs root and setpriv to run as another user")
 
 
+def _nobody_reaches_the_interpreter() -> str | None:
+    """Why nobody cannot run this interpreter with its packages (None when it can).
+
+    The tests run the venv's Python as another user: a checkout under a directory closed to
+    others (mode 700, e.g. ``mktemp -d``) hides the venv's site-packages from that user, and
+    every run would fail on ``import numpy`` for a reason that is not geardyn's."""
+    run = subprocess.run(["setpriv", f"--reuid={NOBODY}", f"--regid={NOBODY}", "--clear-groups",
+                          sys.executable, "-c", "import numpy, numba"], env={"PATH": "/usr/bin:/bin"},
+                         capture_output=True, text=True, timeout=300)
+    if run.returncode == 0:
+        return None
+    last = (run.stderr.strip().splitlines() or ["no message"])[-1]
+    return (f"user nobody cannot run {sys.executable} with its packages ({last}): the checkout lies in a "
+            "directory other users may not enter; clone it where they may (chmod 755 on its parents)")
+
+
 @pytest.fixture(scope="module")
 def read_only_root():
+    why = _nobody_reaches_the_interpreter()
+    if why is not None:         # on CI a failure that says why; elsewhere a skip that says why
+        (pytest.fail if os.environ.get("CI") == "true" else pytest.skip)(why)
     root = _read_only_copy()
     yield root
     for path in [root, *root.rglob("*")]:
