@@ -5,6 +5,8 @@
   ``mesh_worst_*`` / ``mesh_att_*`` are those of the stage-1 variables (1e-8); ``plot`` draws
   the mesh's census maps and the number of attractors once;
 - every mesh of a two-stage census point is `mesh_metrics` of its attractor;
+- a two-stage census map end to end: every mesh's worst case is its worst attractor's, stage 1's
+  per-mesh numbers are the census's own (1e-8), and the sweep's attractor is among the census's;
 - a grazing curve of the two-stage reducer's stage 2 in the (Omega, fm) plane, named by its mesh
   in the store and the legend: at every point of it the orbit's minimum stage-2 deflection, from
   a new flow, is the backlash b_stage2 (1e-8).
@@ -115,6 +117,26 @@ def test_every_mesh_of_a_census_point_is_its_attractors_own(reducer):
         assert fields["mesh_att_dc1"][0, 0, m] == fields["mesh_worst_dc1"][0, m] == mm[m].dc1
         assert fields["mesh_worst_peak_force"][0, m] == mm[m].peak_force_n
     assert np.isnan(fields["mesh_att_dc2"][0, 1]).all()
+
+
+def test_a_two_stage_census_map_keeps_every_meshs_attractors(tmp_path):
+    model = T.load(Train.from_toml(EXAMPLES / "two_stage.toml"), str(EXAMPLES / "two_stage.toml"))
+    p = model.params_class()
+    w = p.assembly.omega(12000.0)                   # stage 1 impacts on both flanks, stage 2 in contact
+    ds = compute_map(p, Axis("omega", w, w, 1), Axis("b_stage1", 0.1, 0.1, 1), options=CENSUS, workers=1,
+                     progress=False, store=tmp_path / "t.zarr").isel(sweep=0, b_stage1=0, omega=0)
+    assert ds["mesh"].values.tolist() == ["stage1", "stage2"]
+    n = int(ds["n_attractors"])
+    motion = ds["att_motion"].values
+    assert n >= 1 and all(motion[:n]) and not any(motion[n:])
+    att, worst = ds["mesh_att_impact"].values[:n], ds["mesh_worst_impact"].values
+    assert worst.tolist() == att.max(axis=0).tolist() and worst.tolist() == [2, 0]
+    np.testing.assert_array_equal(ds["mesh_worst_dlc"].values, ds["mesh_att_dlc"].values[:n].max(axis=0))
+    np.testing.assert_array_equal(att[:, 0], ds["att_impact"].values[:n])       # stage 1 is the census's contact
+    np.testing.assert_allclose(ds["mesh_att_dlc"].values[:n, 0], ds["att_dlc"].values[:n], rtol=1e-8)
+    labels = [f"{i}/{m[1:] if m.startswith('P') else m}" for i, m in zip(ds["att_impact"].values[:n], motion[:n])]
+    assert str(ds["label"].values) in labels                # the sweep's attractor is one of them
+    assert float(np.nansum(ds["att_basin"].values)) <= 1.0 + 1e-12
 
 
 def test_a_grazing_curve_of_stage_2_is_named_and_is_a_grazing(reducer, tmp_path):
