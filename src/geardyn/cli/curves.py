@@ -62,14 +62,30 @@ def _cmd_curves(args) -> int:
                            + ("; geardyn diagram is the one-parameter tool" if len(ranges) == 1 else ""))
     names = axes if set(ranges) == set(defaults) else tuple(ranges)
     box = [parse_range(n, ranges[n]) for n in names]
-    return run_curves(args, params, names, box, workers=args.workers or os.cpu_count() or 1)
+    return run_curves(args, params, names, box, workers=args.workers or os.cpu_count() or 1,
+                      axes=_pair_axes(args, names))
 
 
-def run_curves(args, params, names, box, workers: int, prepare=None) -> int:
+def _pair_axes(args, names):
+    """The figure's axes of ``curves --gear``: Omega in rpm when the speed was given in rpm, b as the
+    half backlash in µm (another parameter as it is); None without --gear."""
+    pair = getattr(args, "gear_pair", None)
+    if pair is None:
+        return None
+    from geardyn.plots.style import AXIS_WORDS
+    s = pair.scales()
+    physical = {"b": (s.length * 1e6, "half backlash (µm)")}
+    if getattr(args, "speed_rpm", None) is not None:
+        physical["omega"] = (s.omega_n / s.mesh_frequency_per_rpm, "pinion speed (rpm)")
+    return tuple(physical.get(n, (1.0, AXIS_WORDS.get(n, n))) for n in names)
+
+
+def run_curves(args, params, names, box, workers: int, prepare=None, axes=None) -> int:
     """The curves in the plane ``names`` over ``box`` ((lo, hi) each), saved, drawn and printed as
     the options say: what ``geardyn curves`` does once the plane is known (a pair's or, with
     ``--train``, a train's: `geardyn.cli.train`). ``prepare``: called once every option is
-    checked, before the work (a train compiles its kernel there)."""
+    checked, before the work (a train compiles its kernel there); ``axes``: the figure's
+    (factor, label) of each parameter (`geardyn.plots.curves.curves_figure`)."""
     from geardyn.batch.curves import compute_curves
     from geardyn.store.curves import curves_record, save_curves
 
@@ -87,7 +103,7 @@ def run_curves(args, params, names, box, workers: int, prepare=None) -> int:
         save_curves(ds, args.out)
     if args.plot:
         from geardyn.plots.curves import curves_figure
-        curves_figure(ds, args.plot)
+        curves_figure(ds, args.plot, axes=axes)
     print(json.dumps(curves_record(ds)) if args.json else curves_table(ds))
     if args.plot:
         print(written(args.plot, replaces), file=sys.stderr if args.json else sys.stdout)

@@ -513,7 +513,19 @@ def _curves(args) -> int:
     box = [tuple(float(v) for v in str(ranges[n]).split(":")) for n in ("omega", other)]
     # one process unless told: the seeding diagrams' workers get the train's parameters pickled
     return run_curves(args, params, ("omega", other), box, workers=args.workers or 1,
-                      prepare=lambda: compile_train(model))
+                      prepare=lambda: compile_train(model), axes=_train_axes(args, params, other))
+
+
+def _train_axes(args, params, other):
+    """The curves figure's axes of a train: the input speed in rpm (unless typed as --omega) and a
+    clearance in µm (another parameter as it is), as the train's map and diagram draw them."""
+    from geardyn.plots.style import AXIS_WORDS
+
+    a = params.assembly
+    words = clearance_words(params)
+    omega = (1.0, AXIS_WORDS["omega"]) if getattr(args, "omega", None) is not None else \
+        (a.speed_rpm(1.0), f"{a.train.input} speed (rpm)")
+    return omega, ((a.length * 1e6, f"{words[other]} (µm)") if other in words else (1.0, other))
 
 
 # -- convert ----------------------------------------------------------------------------

@@ -127,20 +127,29 @@ def _legend_off_the_data(ax, handles):
                                 borderaxespad=0.0, **style))
 
 
-def curves_figure(curves_ds, path, box=None):
-    """The curves alone on the parameter plane, written to ``path``."""
+def curves_figure(curves_ds, path, box=None, axes=None):
+    """The curves alone on the parameter plane, written to ``path``.
+
+    ``axes``: for each of the two parameters (factor, label), the axis drawn as the
+    parameter times its factor (Omega in rpm, a clearance in µm for a real pair or
+    train); None draws the parameters themselves.
+    """
     import matplotlib.pyplot as plt
 
     from geardyn.plots.style import AXIS_WORDS, save, styled
 
+    names = json.loads(curves_ds.attrs["parameters"])
+    axes = axes or tuple((1.0, AXIS_WORDS.get(n, n)) for n in names)
+    (fx, xlabel), (fy, ylabel) = axes
+    if not all(np.isfinite(f) and f > 0 for f in (fx, fy)):
+        raise ValueError(f"curves figure: axis factors must be positive and finite, got {fx}, {fy}")
+
     @styled
     def draw():
-        names = json.loads(curves_ds.attrs["parameters"])
         lims = box or json.loads(curves_ds.attrs["box"])
         fig, ax = plt.subplots(figsize=(7.0, 5.6), layout="constrained")   # the size of a map
-        draw_curves(ax, curves_ds)
-        ax.set(xlim=lims[0], ylim=lims[1], xlabel=AXIS_WORDS.get(names[0], names[0]),
-               ylabel=AXIS_WORDS.get(names[1], names[1]),
+        draw_curves(ax, curves_ds, transform=lambda x, y: (x * fx, y * fy))
+        ax.set(xlim=[v * fx for v in lims[0]], ylim=[v * fy for v in lims[1]], xlabel=xlabel, ylabel=ylabel,
                title=f"bifurcation curves, {_model_words(curves_ds.attrs)}")
         return fig
     return save(draw(), path)
