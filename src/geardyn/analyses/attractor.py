@@ -25,6 +25,7 @@ cannot be computed (the tangent integration failed) is a failure, not a class.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 
@@ -33,12 +34,13 @@ import numpy as np
 from geardyn import models
 from geardyn.errors import ConvergenceError, GeardynError
 from geardyn.numerics.floquet import Floquet
-from geardyn.numerics.integrate import DEFAULT_TOL, Tolerances, flow, tangent_growth
+from geardyn.numerics.integrate import DEFAULT_TOL, Tolerances, _as_state, flow, tangent_growth
+from geardyn.numerics.integrate import _settings as _flow_settings
 from geardyn.kernel import layout as L
 from geardyn.numerics.metrics import OrbitMetrics, label, metrics_from_stats
 from geardyn.models.params import GearParams
 from geardyn.numerics.shooting import ShootingOptions, Shot, shoot
-from geardyn.status import MESSAGES, Status
+from geardyn.status import MESSAGES, Status, from_kernel
 
 PERIODIC, QUASI_PERIODIC, CHAOTIC, UNRESOLVED = "periodic", "QP", "CH", "unresolved"
 #: Tolerances of a transient: it only has to bring the trajectory within the
@@ -223,6 +225,12 @@ class Attractor:
         return label(self.metrics.impact, self.period if self.period is not None else "?")
 
 
+@functools.cache
+def _kernel_search(model):
+    """The model's compiled attractor search (looked up once: a map searches at many points)."""
+    return model.kernel().search
+
+
 def static_equilibrium(params: GearParams) -> np.ndarray:
     """The model's static equilibrium under the mean load (teeth in drive-side contact)."""
     return models.of(params).static_equilibrium(params)
@@ -351,26 +359,32 @@ def find_attractor(params: GearParams, x0=None, *, options: AttractorOptions = A
     ('2/CH', True)
     """
     x = static_equilibrium(params) if x0 is None else np.array(x0, dtype=float)
-    fl = flow(params, x, options.transient, tol=options.transient_tol).raise_on_failure()
-    strobe = fl.strobe
-    done = options.transient
-    tried: dict[int, int] = {}          # period -> when its last shot failed
+    model = models.of(params)
+    x = _as_state(x, model.dimension)
+    # the transient and the looks at the section points run in the kernel
+    # (`geardyn.kernel.template.search`), one call up to each period worth a shot
+    search = _kernel_search(model)
+    p, settings = params.to_array(), _flow_settings(options.transient_tol, False, -1)
+    tail = np.empty((2 * options.max_period + 1, model.dimension))
+    info = np.zeros(2, dtype=np.int64)            # section points in tail, periods done
+    tried = np.full(options.max_period + 1, -options.chunk, dtype=np.int64)   # when a shot failed
+    resume = False
     while True:
-        scale = 1.0 + float(np.max(np.abs(strobe[-1])))
-        n = detect_period(strobe, options.max_period, options.candidate_tol * scale)
-        if n is not None and done - tried.get(n, -options.chunk) >= options.chunk:
-            tried[n] = done
-            shot = shoot(params, strobe[-1], n, options=shooting, tol=tol)
-            if shot.success and shot.floquet.stable:
-                shot = at_minimal_period(params, shot, shooting, tol)
-                if shot.success:
-                    return periodic_attractor(params, shot, tol)
-        if done >= options.max_transient:
+        n, status = search(x, p, settings, options.transient, options.look, options.max_transient,
+                           options.max_period, options.candidate_tol, options.chunk, tried, resume,
+                           tail, info)
+        if status != L.OK:
+            raise ConvergenceError(f"integration failed: {MESSAGES[from_kernel(status)]}")
+        if n == 0:
             break
-        step = min(options.look, options.max_transient - done)
-        fl = flow(params, strobe[-1], step, tol=options.transient_tol).raise_on_failure()
-        strobe = np.concatenate([strobe, fl.strobe[1:]])[-(2 * options.max_period + 1):]
-        done += step
+        tried[n] = info[1]
+        shot = shoot(params, tail[info[0] - 1], n, options=shooting, tol=tol)
+        if shot.success and shot.floquet.stable:
+            shot = at_minimal_period(params, shot, shooting, tol)
+            if shot.success:
+                return periodic_attractor(params, shot, tol)
+        resume = True
+    strobe = tail[:info[0]]
     att = _non_periodic(params, strobe[-1], options, tol)
     if slow and att.kind in (QUASI_PERIODIC, UNRESOLVED):
         att = slow_transient_orbit(params, att.strobe[-1], options, shooting, tol) or att
@@ -407,6 +421,7 @@ def slow_transient_orbit(params: GearParams, x, options: AttractorOptions,
     # seconds at chaotic points.
     probe = dataclasses.replace(shooting, max_iter=min(shooting.max_iter, PROBE_ITERATIONS),
                                 max_backtracks=0)
+    on = options.candidate_tol * scale
     for n in range(1, options.max_period + 1):
         if any(n % d == 0 for d in found):      # its multiples give the same orbit again
             continue
@@ -416,6 +431,13 @@ def slow_transient_orbit(params: GearParams, x, options: AttractorOptions,
             if 0 < gap < scale:
                 departures.append((math.ceil(n * math.log(scale / gap) /
                                              math.log(shot.floquet.max_modulus)), n))
+            if gap <= on:
+                # x lies on this unstable orbit (within the recurrence tolerance): Newton at a
+                # multiple of its period converges from x to it again (at b = 0.025, Omega = 1.5
+                # every probe from 17 to 32 found the unstable P1 the motion spirals away from,
+                # 2 steps each, half the check's time), and adds a departure of the same
+                # length (n log(scale/gap) / log|mu^k| for k n), which sorts after this one
+                found.append(minimal_period(shot.strobe))
         if not (shot.success and shot.floquet.stable):
             continue
         shot = at_minimal_period(params, shot, shooting, tol)

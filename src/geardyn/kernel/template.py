@@ -657,6 +657,103 @@ def shoot(x0, p, nper, settings, tol, max_iter, backtracks, x_out, M_out, strobe
     return outcome, OK, steps, size
 
 
+@jit_noalloc
+def recurrence(tail, m, max_period, tol):
+    """Smallest n <= max_period with |x_{k+n} - x_k| <= tol (every component) over the last
+    2 max_period + 1 of the m first points of ``tail``, else 0:
+    `geardyn.analyses.attractor.detect_period`, test for test.
+
+    The last point is tested against each earlier one first (the cheap test that rules out
+    most n), then every pair n apart.
+    """
+    N = tail.shape[1]
+    lo = m - min(m, 2 * max_period + 1)
+    last = m - 1
+    for n in range(1, min(max_period, m - 1 - lo) + 1):
+        near = True
+        for c in range(N):
+            if not abs(tail[last - n, c] - tail[last, c]) <= tol:
+                near = False
+                break
+        if not near:
+            continue
+        for k in range(lo + n, m):
+            for c in range(N):
+                if not abs(tail[k, c] - tail[k - n, c]) <= tol:
+                    near = False
+                    break
+            if not near:
+                break
+        if near:
+            return n
+    return 0
+
+
+@jit
+def search(x0, p, settings, transient, look, max_transient, max_period, candidate_tol, chunk,
+           tried, resume, tail, info):
+    """The search of `geardyn.analyses.attractor.find_attractor` up to its next shot, in one call.
+
+    From x0 (``resume`` false: ``transient`` periods first) the trajectory is
+    integrated ``look`` periods at a time (each a flow of its own from the last
+    section point, as the Python loop did), up to ``max_transient`` periods in
+    all, and after each piece the last 2 max_period + 1 section points are
+    tested for a period (`recurrence`, tolerance ``candidate_tol`` (1 + max |x|)
+    of the last point). A period n found whose last shot failed less than
+    ``chunk`` periods ago (tried[n]) is passed over. ``tail`` keeps the last
+    section points (info[0] of them) and info[1] the periods done, between
+    calls: ``resume`` continues after a shot that failed.
+
+    Returns (the period to shoot, or 0 when none was found within
+    ``max_transient`` periods, the flow's status); a failed flow stops it.
+    """
+    N = x0.size
+    size = tail.shape[0]
+    empty = np.empty(0)
+    no_y = np.empty((0, N))
+    no_info = np.empty((0, 3), dtype=np.int64)
+    if not resume:
+        strobe = np.empty((transient + 1, N))
+        status, _, _ = integrate(x0, empty, p, transient, settings, empty, strobe, empty, empty,
+                                 empty, no_y, empty, no_info, no_y)
+        if status != OK:
+            return 0, status
+        m = min(transient + 1, size)
+        for k in range(m):
+            copy(tail[k], strobe[transient + 1 - m + k])
+        info[0] = m
+        info[1] = transient
+    m = info[0]
+    done = info[1]
+    while True:
+        if not resume:
+            scale = 0.0
+            for c in range(N):
+                scale = max(scale, abs(tail[m - 1, c]))
+            n = recurrence(tail, m, max_period, candidate_tol * (1.0 + scale))
+            if n > 0 and done - tried[n] >= chunk:
+                return n, OK
+        resume = False
+        if done >= max_transient:
+            return 0, OK
+        step = min(look, max_transient - done)
+        strobe = np.empty((step + 1, N))
+        status, _, _ = integrate(tail[m - 1].copy(), empty, p, step, settings, empty, strobe,
+                                 empty, empty, empty, no_y, empty, no_info, no_y)
+        if status != OK:
+            return 0, status
+        keep = min(m, size - step) if step < size else 0
+        for k in range(keep):           # the last points of the tail, then the new ones
+            copy(tail[k], tail[m - keep + k])
+        new = min(step, size)
+        for k in range(new):
+            copy(tail[keep + k], strobe[step + 1 - new + k])
+        m = keep + new
+        done += step
+        info[0] = m
+        info[1] = done
+
+
 #: Distance to an orbit's point, over its capture radius, below which a section point counts as
 #: contracted (`settle`): well inside where a start was seen to leave a shadowed orbit (0.1).
 FLOOR = 1e-2

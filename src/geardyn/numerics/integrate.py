@@ -308,7 +308,7 @@ def linear_field(params: GearParams, t: float, region: tuple[int, ...]):
 def warm_up(model, integrator_only: bool = False, census: bool = True) -> None:
     """Compile (or load from the cache) every kernel of ``model`` (a `geardyn.models.Model`) now.
 
-    ``integrator_only``: only the integrator and the shooting, all that a map's lines call
+    ``integrator_only``: only the integrator, the shooting and the attractor search, all that a map's lines call
     (each entry point costs about a second to compile on a cold cache), and with ``census``
     the census's proximity loop.
     """
@@ -319,6 +319,8 @@ def warm_up(model, integrator_only: bool = False, census: bool = True) -> None:
     flow(p, x, 0)
     kernel.shoot(x, p.to_array(), 1, _settings(DEFAULT_TOL, False, -1), 1e-10, 1, 0,   # one step
                  np.empty(n), np.empty((n, n)), np.empty((2, n)))
+    kernel.search(x, p.to_array(), _settings(DEFAULT_TOL, False, -1), 1, 1, 2, 1, 1e-3, 1,
+                  np.zeros(2, dtype=np.int64), False, np.empty((3, n)), np.zeros(2, dtype=np.int64))
     if census or not integrator_only:
         known = (x[None, :].copy(), np.array([0, 1], dtype=np.int64), np.array([1.0]),
                  np.array([1], dtype=np.int64))

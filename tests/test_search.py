@@ -1,0 +1,113 @@
+"""The attractor search in the kernel against the Python loop it replaced; the slow-transient probes."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from geardyn import models
+from geardyn.analyses.attractor import (
+    TRANSIENT_TOL, detect_period, find_attractor, minimal_period, slow_transient_orbit,
+)
+from geardyn.analyses.sweep import MapOptions
+from geardyn.kernel import layout as L
+from geardyn.models.params import GearParams
+from geardyn.numerics.integrate import _settings, flow
+from geardyn.numerics.shooting import ShootingOptions, shoot
+
+
+def test_the_kernels_recurrence_test_is_detect_period():
+    """Random section points with a planted period (some with a defect, some too short): the
+    kernel's test gives detect_period's answer, whatever the tolerance."""
+    rng = np.random.default_rng(7)
+    recurrence = models.get("gear6").kernel().recurrence
+    seen = set()
+    for case in range(1000):
+        period, m = int(rng.integers(1, 9)), int(rng.integers(2, 30))
+        base = rng.normal(size=(period, 6))
+        tail = base[np.arange(m) % period] + rng.normal(scale=10.0 ** rng.uniform(-9, -3), size=(m, 6))
+        if case % 3 == 0:
+            tail[rng.integers(m)] += rng.normal(scale=1e-2, size=6)
+        max_period, tol = int(rng.integers(1, 12)), 10.0 ** rng.uniform(-8, -2)
+        want = detect_period(tail, max_period, tol)
+        got = recurrence(np.ascontiguousarray(tail), m, max_period, tol)
+        assert got == (want or 0), (case, want, got)
+        seen.add(want is None)
+    assert seen == {True, False}
+
+
+def _search_in_python(p, x, options, tried):
+    """The search loop of find_attractor before the kernel ran it: flows and detect_period."""
+    strobe = flow(p, x, options.transient, tol=options.transient_tol).raise_on_failure().strobe
+    done, out = options.transient, []
+    while True:
+        scale = 1.0 + float(np.max(np.abs(strobe[-1])))
+        n = detect_period(strobe, options.max_period, options.candidate_tol * scale)
+        if n is not None and done - tried.get(n, -options.chunk) >= options.chunk:
+            tried[n] = done
+            out.append((n, done, strobe[-1].copy()))     # the shot would start here; say it fails
+        if done >= options.max_transient:
+            return out, strobe[-(2 * options.max_period + 1):], done
+        step = min(options.look, options.max_transient - done)
+        fl = flow(p, strobe[-1], step, tol=options.transient_tol).raise_on_failure()
+        strobe = np.concatenate([strobe, fl.strobe[1:]])[-(2 * options.max_period + 1):]
+        done += step
+
+
+@pytest.mark.parametrize("name", models.NAMES)
+def test_the_kernels_search_is_the_python_loop_bit_for_bit_in_every_model(name):
+    """From the equilibrium at a periodic and a chaotic point of every model of the registry,
+    every shot failing: the kernel's search stops at the same periods, after as many periods,
+    from the same section point, and ends with the same section points, bit for bit."""
+    model = models.get(name)
+    search = model.kernel().search
+    options = dataclasses.replace(MapOptions().attractor_options(), max_transient=150, chunk=40)
+    for omega, b in ((1.2, 0.1), (1.4, 0.2)):
+        p = model.params_class().replace(omega=omega, b=b)
+        x = np.asarray(model.static_equilibrium(p), dtype=float)
+        want, want_tail, want_done = _search_in_python(p, x, options, {})
+        tail = np.empty((2 * options.max_period + 1, model.dimension))
+        info = np.zeros(2, dtype=np.int64)
+        tried = np.full(options.max_period + 1, -options.chunk, dtype=np.int64)
+        got, resume = [], False
+        while True:
+            n, status = search(x, p.to_array(), _settings(TRANSIENT_TOL, False, -1), options.transient,
+                               options.look, options.max_transient, options.max_period,
+                               options.candidate_tol, options.chunk, tried, resume, tail, info)
+            assert status == L.OK
+            if n == 0:
+                break
+            tried[n] = info[1]
+            got.append((n, int(info[1]), tail[info[0] - 1].copy()))
+            resume = True
+        assert [(n, d) for n, d, _ in got] == [(n, d) for n, d, _ in want], (name, omega, b)
+        assert all(np.array_equal(g[2], w[2]) for g, w in zip(got, want))
+        assert info[1] == want_done and np.array_equal(tail[:info[0]], want_tail)
+        assert name != "gear6" or omega == 1.4 or got, "the periodic point's period is seen"
+
+
+def test_a_failing_flow_in_the_search_raises_the_flows_message():
+    from geardyn.errors import ConvergenceError
+    from geardyn.numerics.integrate import Tolerances
+
+    options = dataclasses.replace(MapOptions().attractor_options(), transient_tol=Tolerances(max_steps=5))
+    with pytest.raises(ConvergenceError, match="integration failed: "):
+        find_attractor(GearParams(b=0.1, omega=1.2), options=options)
+
+
+def test_the_probes_at_multiples_of_an_unstable_orbit_through_the_start_find_it_again():
+    """slow_transient_orbit skips the multiples of an unstable orbit's period when the start lies
+    on the orbit (b = 0.025, Omega = 1.495, where the map's sweep spirals away from an unstable
+    P1): the probes it skips converge to that same orbit, and the check's answer is the same."""
+    p = GearParams(b=0.025, omega=1.495)
+    options = MapOptions().attractor_options()
+    x = flow(p, [-0.07733317, -0.14280411, 0.07733317, 0.14280411, 0.40844179, -0.53994527],
+             600, tol=TRANSIENT_TOL).end
+    probe = ShootingOptions(max_iter=8, max_backtracks=0)
+    one = shoot(p, x, 1, options=probe)
+    assert one.success and not one.floquet.stable and minimal_period(one.strobe) == 1
+    assert np.max(np.abs(one.state - x)) <= options.candidate_tol * (1 + np.max(np.abs(x)))
+    for n in (2, 3, 5):
+        again = shoot(p, x, n, options=probe)
+        assert again.success and np.max(np.abs(again.state - one.state)) < 1e-9
+    assert slow_transient_orbit(p, x, options) is None
