@@ -111,3 +111,50 @@ def test_the_probes_at_multiples_of_an_unstable_orbit_through_the_start_find_it_
         again = shoot(p, x, n, options=probe)
         assert again.success and np.max(np.abs(again.state - one.state)) < 1e-9
     assert slow_transient_orbit(p, x, options) is None
+
+
+def _periodic_by_three_calls(p, x, n, options):
+    """shoot, at_minimal_period, periodic_attractor: what shoot_periodic does in one kernel call."""
+    from geardyn.analyses.attractor import at_minimal_period, periodic_attractor
+
+    shot = shoot(p, x, n, options=options)
+    if not shot.success:
+        return shot, None, None
+    final = at_minimal_period(p, shot, options)
+    att = periodic_attractor(p, final) if final.success and final.floquet.stable else None
+    return shot, final, att
+
+
+@pytest.mark.parametrize("name", models.NAMES)
+def test_shoot_periodic_is_the_three_calls_bit_for_bit_in_every_model(name):
+    """A stable P1, a P2 shot as a P4 (the minimal period found and shot again), an unstable
+    orbit and a failed shot, in every model of the registry: the shots, the orbit's section
+    points, metrics and multipliers are the numbers of shoot, at_minimal_period and
+    periodic_attractor."""
+    from geardyn.analyses.attractor import shoot_periodic
+
+    model = models.get(name)
+    full = ShootingOptions(max_iter=10)
+    seen = set()
+    for omega, b, n, opts in ((1.2, 0.1, 1, full), (1.5, 0.1, 2, full), (1.5, 0.1, 4, full),
+                              (1.4, 0.2, 3, ShootingOptions(max_iter=1)), (1.9, 0.05, 2, full)):
+        p = model.params_class().replace(omega=omega, b=b)
+        x = np.asarray(model.static_equilibrium(p), dtype=float)
+        x = find_attractor(p, x, options=MapOptions().attractor_options()).strobe[-1] if n != 3 else x
+        got, want = shoot_periodic(p, x, n, full if n != 3 else opts), _periodic_by_three_calls(
+            p, x, n, full if n != 3 else opts)
+        for g, w in zip(got[:2], want[:2]):
+            assert (g is None) == (w is None)
+            if g is not None:
+                assert g.status is w.status and g.period == w.period and g.iterations == w.iterations
+                assert np.array_equal(g.state, w.state) and g.residual == w.residual
+                assert g.monodromy is None or np.array_equal(g.monodromy, w.monodromy)
+                assert g.floquet is None or np.array_equal(g.floquet.multipliers, w.floquet.multipliers)
+        assert (got[2] is None) == (want[2] is None), (name, omega, b, n)
+        if got[2] is not None:
+            a, c = got[2], want[2]
+            assert a.period == c.period and np.array_equal(a.state, c.state)
+            assert np.array_equal(a.strobe, c.strobe) and a.metrics == c.metrics and a.message == c.message
+        seen.add((got[0].success, got[2] is not None, got[1] is not None and got[1].period < n))
+    assert (True, True, True) in seen or name != "gear6", seen
+    assert (False, False, False) in seen, seen

@@ -36,10 +36,11 @@ from geardyn.errors import ConvergenceError, GeardynError
 from geardyn.numerics.floquet import Floquet
 from geardyn.numerics.integrate import DEFAULT_TOL, Tolerances, _as_state, flow, tangent_growth
 from geardyn.numerics.integrate import _settings as _flow_settings
+from geardyn.numerics.integrate import _stats_start
 from geardyn.kernel import layout as L
 from geardyn.numerics.metrics import OrbitMetrics, label, metrics_from_stats
 from geardyn.models.params import GearParams
-from geardyn.numerics.shooting import ShootingOptions, Shot, shoot
+from geardyn.numerics.shooting import ShootingOptions, Shot, _shot, shoot
 from geardyn.status import MESSAGES, Status, from_kernel
 
 PERIODIC, QUASI_PERIODIC, CHAOTIC, UNRESOLVED = "periodic", "QP", "CH", "unresolved"
@@ -268,7 +269,11 @@ def simulate(params: GearParams, x0, transient: int, window: int, max_period: in
     return win, detect_period(win.strobe, max_period, 1e-6 * scale)
 
 
-def minimal_period(orbit_strobe: np.ndarray, tol: float = 1e-7) -> int:
+#: Section points of an n-cycle this close (max norm) are one point (`minimal_period`).
+MINIMAL_PERIOD_TOL = 1e-7
+
+
+def minimal_period(orbit_strobe: np.ndarray, tol: float = MINIMAL_PERIOD_TOL) -> int:
     """Least d dividing n = len(orbit_strobe) - 1 with x_d = x_0 (the true period of an n-cycle)."""
     n = len(orbit_strobe) - 1
     for d in range(1, n):
@@ -308,6 +313,49 @@ def classify_non_periodic(lam: float, se: float, threshold: float, searched: str
                             "a longer window decides")
     return UNRESOLVED, (f"{searched}, and {exponent} is negative, below -{threshold:g}: a stable "
                         f"orbit of longer period or a longer transient; {remedy}")
+
+
+@functools.cache
+def _kernel_orbit(model):
+    """The model's compiled `shoot_periodic` (looked up once: a map calls it at most points)."""
+    return model.kernel().orbit
+
+
+def shoot_periodic(params: GearParams, guess, period: int,
+                   shooting: ShootingOptions = ShootingOptions(),
+                   tol: Tolerances = DEFAULT_TOL) -> tuple[Shot, Shot | None, Attractor | None]:
+    """`shoot`, `at_minimal_period` and `periodic_attractor` in one call of the kernel.
+
+    Returns (the shot at ``period``, the shot at the orbit's minimal period or
+    None when the first failed, its `periodic_attractor` or None when that shot
+    failed or is unstable), the numbers of the three calls
+    (`geardyn.kernel.template.orbit`). Raises ConvergenceError as
+    `periodic_attractor` does when the flow of a stable orbit fails.
+    """
+    if int(period) != period or period < 1:
+        raise GeardynError(f"period must be a whole number >= 1, got {period!r}")
+    n = int(period)
+    model = models.of(params)
+    dim = model.dimension
+    x0 = _as_state(guess, dim)
+    x, M, strobe = np.empty(dim), np.empty((dim, dim)), np.empty((n + 1, dim))
+    xd, Md, orbit = np.empty(dim), np.empty((dim, dim)), np.empty((n + 1, dim))
+    stats = _stats_start(len(model.surfaces)).copy()
+    (outcome, flow_status, it, res, d, outcome_d, flow_status_d, it_d, res_d,
+     flow_status_s) = _kernel_orbit(model)(
+        x0, params.to_array(), n, _flow_settings(tol, False, -1), float(shooting.residual),
+        int(shooting.max_iter), int(shooting.max_backtracks), _flow_settings(tol, True, -1),
+        MINIMAL_PERIOD_TOL, x, M, strobe, xd, Md, orbit, stats)
+    shot = _shot(outcome, flow_status, it, res, x, n, M, strobe, shooting)
+    if not shot.success:
+        return shot, None, None
+    final = shot if d == n else _shot(outcome_d, flow_status_d, it_d, res_d, xd, d, Md, None, shooting)
+    if not (final.success and final.floquet.stable):
+        return shot, final, None
+    if flow_status_s != L.OK:
+        raise ConvergenceError(f"integration failed: {MESSAGES[from_kernel(flow_status_s)]}")
+    return shot, final, Attractor(PERIODIC, d, final.state, metrics_from_stats(params, stats),
+                                  orbit[:d], shot=final, message=final.message)
 
 
 def periodic_attractor(params: GearParams, shot: Shot, tol: Tolerances = DEFAULT_TOL) -> Attractor:

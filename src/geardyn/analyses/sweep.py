@@ -45,6 +45,7 @@ from geardyn.analyses.attractor import (
     find_attractor,
     lyapunov_exponent,
     periodic_attractor,
+    shoot_periodic,
     simulate,
     static_equilibrium,
 )
@@ -183,21 +184,22 @@ def _extrapolate(history: list) -> np.ndarray:
 
 def _continue_periodic(p, x, n, options):
     """Steps 1-3 of CPNF; None when the attractor must be searched for by integration."""
-    shot = shoot(p, x, n, options=_NEWTON)
+    shot, _, att = shoot_periodic(p, x, n, _NEWTON)   # with steps 2's checks, one kernel call
     if not shot.success:
         return None
-    if not shot.floquet.stable:
-        if shot.floquet.kind != "PD" or 2 * n > options.max_period:
-            return None
-        v = critical_eigenvector(shot.monodromy, -1.0)
-        scale = 1e-2 * (1.0 + float(np.max(np.abs(shot.state))))
-        for sign in (1.0, -1.0):
-            doubled = shoot(p, shot.state + sign * scale * v, 2 * n, options=_NEWTON)
-            if doubled.success and doubled.floquet.stable:
-                shot = doubled
-                break
-        else:
-            return None
+    if shot.floquet.stable:
+        return att          # the orbit at its minimal period; None when that is no stable orbit
+    if shot.floquet.kind != "PD" or 2 * n > options.max_period:
+        return None
+    v = critical_eigenvector(shot.monodromy, -1.0)
+    scale = 1e-2 * (1.0 + float(np.max(np.abs(shot.state))))
+    for sign in (1.0, -1.0):
+        doubled = shoot(p, shot.state + sign * scale * v, 2 * n, options=_NEWTON)
+        if doubled.success and doubled.floquet.stable:
+            shot = doubled
+            break
+    else:
+        return None
     shot = at_minimal_period(p, shot, _NEWTON)
     if not (shot.success and shot.floquet.stable):
         return None

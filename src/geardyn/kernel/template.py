@@ -657,6 +657,59 @@ def shoot(x0, p, nper, settings, tol, max_iter, backtracks, x_out, M_out, strobe
     return outcome, OK, steps, size
 
 
+@jit
+def orbit(x0, p, nper, settings, tol, max_iter, backtracks, stats_settings, period_tol, x_out, M_out,
+          strobe_out, xd_out, Md_out, orbit_out, stats_out):
+    """A periodic point of a map in one call: `shoot`, the minimal period, the orbit's statistics.
+
+    `shoot` for period nper from x0 (x_out, M_out, strobe_out as there); when it
+    converges, the least d dividing nper with max |x_d - x_0| <= period_tol
+    (`geardyn.analyses.attractor.minimal_period`), `shoot` again at period d from
+    the orbit found when d < nper (into xd_out, Md_out), and, when that converges
+    too, the flow of d periods with statistics (``stats_settings``) from the orbit's
+    point: its d + 1 section points into orbit_out, its statistics added to
+    stats_out. The calls of `geardyn.analyses.attractor` (`shoot`,
+    `at_minimal_period`, `periodic_attractor`) in one, the same numbers.
+
+    Returns (outcome, flow status, steps, residual) of the first shot, d (0 when
+    it did not converge), the same four of the second (d < nper), and the status
+    of the statistics flow (-1 when not run).
+    """
+    N, _ = sizes(p)
+    outcome, status, steps, res = shoot(x0, p, nper, settings, tol, max_iter, backtracks, x_out,
+                                        M_out, strobe_out)
+    if outcome != SH_OK:
+        return outcome, status, steps, res, 0, SH_START, OK, 0, math.inf, -1
+    d = nper
+    for k in range(1, nper):
+        if nper % k == 0:
+            same = True
+            for c in range(N):
+                if not abs(strobe_out[k, c] - strobe_out[0, c]) <= period_tol:
+                    same = False
+                    break
+            if same:
+                d = k
+                break
+    outcome_d, status_d, steps_d, res_d = SH_OK, OK, 0, res
+    start = x_out
+    if d < nper:
+        strobe_d = np.empty((d + 1, N))
+        outcome_d, status_d, steps_d, res_d = shoot(x_out, p, d, settings, tol, max_iter, backtracks,
+                                                    xd_out, Md_out, strobe_d)
+        if outcome_d != SH_OK:
+            return outcome, status, steps, res, d, outcome_d, status_d, steps_d, res_d, -1
+        start = xd_out
+    empty = np.empty(0)
+    no_y = np.empty((0, N))
+    strobe_s = np.empty((d + 1, N))
+    status_s, _, _ = integrate(start, empty, p, d, stats_settings, empty, strobe_s, empty, empty,
+                               stats_out, no_y, empty, np.empty((0, 3), dtype=np.int64), no_y)
+    for k in range(d + 1):
+        copy(orbit_out[k], strobe_s[k])
+    return outcome, status, steps, res, d, outcome_d, status_d, steps_d, res_d, status_s
+
+
 @jit_noalloc
 def recurrence(tail, m, max_period, tol):
     """Smallest n <= max_period with |x_{k+n} - x_k| <= tol (every component) over the last

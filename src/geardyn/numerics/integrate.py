@@ -319,6 +319,9 @@ def warm_up(model, integrator_only: bool = False, census: bool = True) -> None:
     flow(p, x, 0)
     kernel.shoot(x, p.to_array(), 1, _settings(DEFAULT_TOL, False, -1), 1e-10, 1, 0,   # one step
                  np.empty(n), np.empty((n, n)), np.empty((2, n)))
+    kernel.orbit(x, p.to_array(), 1, _settings(DEFAULT_TOL, False, -1), 1e-10, 1, 0,
+                 _settings(DEFAULT_TOL, True, -1), 1e-7, np.empty(n), np.empty((n, n)), np.empty((2, n)),
+                 np.empty(n), np.empty((n, n)), np.empty((2, n)), _stats_start(len(model.surfaces)).copy())
     kernel.search(x, p.to_array(), _settings(DEFAULT_TOL, False, -1), 1, 1, 2, 1, 1e-3, 1,
                   np.zeros(2, dtype=np.int64), False, np.empty((3, n)), np.zeros(2, dtype=np.int64))
     if census or not integrator_only:

@@ -160,6 +160,11 @@ def shoot(params: GearParams, guess, period: int = 1, *,
     outcome, flow_status, it, res = _kernel_shoot(model)(
         x0, params.to_array(), n, _flow_settings(tol, False, -1), float(options.residual),
         int(options.max_iter), int(options.max_backtracks), x, M, strobe)
+    return _shot(outcome, flow_status, it, res, x, n, M, strobe, options)
+
+
+def _shot(outcome, flow_status, it, res, x, n, M, strobe, options: ShootingOptions) -> Shot:
+    """The `Shot` of the kernel's Newton outcome (`geardyn.kernel.template.shoot`)."""
     if outcome == KL.SH_START:
         status = from_kernel(flow_status)
         if status.success:
