@@ -138,11 +138,12 @@ def _periodic_by_three_calls(p, x, n, options):
 
 
 @pytest.mark.parametrize("name", models.NAMES)
-def test_shoot_periodic_is_the_three_calls_bit_for_bit_in_every_model(name):
+def test_shoot_periodic_is_the_three_calls_in_every_model(name):
     """A stable P1, a P2 shot as a P4 (the minimal period found and shot again), an unstable
-    orbit and a failed shot, in every model of the registry: the shots, the orbit's section
-    points, metrics and multipliers are the numbers of shoot, at_minimal_period and
-    periodic_attractor."""
+    orbit and a failed shot, in every model of the registry: the shots and multipliers are
+    the numbers of shoot and at_minimal_period bit for bit; the orbit's section points and
+    metrics, taken from Newton's last flow, those of periodic_attractor's own flow to the
+    integration's accuracy (1e-9), its impact state the same."""
     from geardyn.analyses.attractor import shoot_periodic
 
     model = models.get(name)
@@ -152,7 +153,8 @@ def test_shoot_periodic_is_the_three_calls_bit_for_bit_in_every_model(name):
                               (1.4, 0.2, 3, ShootingOptions(max_iter=1)), (1.9, 0.05, 2, full)):
         p = model.params_class().replace(omega=omega, b=b)
         x = np.asarray(model.static_equilibrium(p), dtype=float)
-        x = find_attractor(p, x, options=MapOptions().attractor_options()).strobe[-1] if n != 3 else x
+        if n != 3:      # near the orbit, as the map's extrapolated guess is: Newton takes a step
+            x = find_attractor(p, x, options=MapOptions().attractor_options()).strobe[-1] + 1e-6
         got, want = shoot_periodic(p, x, n, full if n != 3 else opts), _periodic_by_three_calls(
             p, x, n, full if n != 3 else opts)
         for g, w in zip(got[:2], want[:2]):
@@ -165,8 +167,10 @@ def test_shoot_periodic_is_the_three_calls_bit_for_bit_in_every_model(name):
         assert (got[2] is None) == (want[2] is None), (name, omega, b, n)
         if got[2] is not None:
             a, c = got[2], want[2]
-            assert a.period == c.period and np.array_equal(a.state, c.state)
-            assert np.array_equal(a.strobe, c.strobe) and a.metrics == c.metrics and a.message == c.message
+            assert a.period == c.period and np.array_equal(a.state, c.state) and a.message == c.message
+            assert a.strobe.shape == c.strobe.shape and np.allclose(a.strobe, c.strobe, rtol=0, atol=1e-9)
+            ma, mc = dataclasses.astuple(a.metrics), dataclasses.astuple(c.metrics)
+            assert ma[0] == mc[0] and np.allclose(ma[1:], mc[1:], rtol=1e-9, atol=1e-9), (ma, mc)
         seen.add((got[0].success, got[2] is not None, got[1] is not None and got[1].period < n))
     assert (True, True, True) in seen or name != "gear6", seen
     assert (False, False, False) in seen, seen
@@ -194,3 +198,24 @@ def test_a_map_windows_chaos_from_the_searchs_last_periods_as_a_long_run_measure
     assert abs(att.lyapunov - lam) < 4 * att.lyapunov_stderr + 2e-3, (att.lyapunov, lam)
     long = metrics_from_stats(p, st)
     assert abs(att.metrics.dc1 - long.dc1) < 0.02 and long.impact == att.metrics.impact
+
+
+def test_newtons_last_flow_gives_the_orbits_statistics_when_it_started_near_convergence():
+    """The kernel's Newton takes the statistics in a step that starts within STATS_BELOW of
+    convergence, and they are those of a flow with statistics from the converged point (1e-9)."""
+    from geardyn.numerics.integrate import DEFAULT_TOL, _stats_start
+
+    p = GearParams(b=0.1, omega=1.2)
+    kernel = models.of(p).kernel()
+    x = shoot(p, models.of(p).static_equilibrium(p), 1).state
+    for guess, near in ((x + 1e-6, True), (x + 3e-2, False)):
+        out = [np.empty(6), np.empty((6, 6)), np.empty((2, 6))]
+        stats = _stats_start(3).copy()
+        outcome, _, steps, _, have = kernel.newton_shoot(
+            guess, p.to_array(), 1, _settings(DEFAULT_TOL, False, -1), 1e-10, 10, 8, *out,
+            _settings(DEFAULT_TOL, True, -1), kernel.STATS_BELOW, stats)
+        assert outcome == L.SH_OK and steps >= 1 and (have or not near)
+        if have:
+            want = flow(p, out[0], 1, stats=True).stats
+            assert np.allclose(stats, want, rtol=1e-9, atol=1e-9)
+            assert np.array_equal(stats[1:3] > 0, want[1:3] > 0)

@@ -328,9 +328,14 @@ def shoot_periodic(params: GearParams, guess, period: int,
 
     Returns (the shot at ``period``, the shot at the orbit's minimal period or
     None when the first failed, its `periodic_attractor` or None when that shot
-    failed or is unstable), the numbers of the three calls
-    (`geardyn.kernel.template.orbit`). Raises ConvergenceError as
-    `periodic_attractor` does when the flow of a stable orbit fails.
+    failed or is unstable), by `geardyn.kernel.template.orbit`: the shots are
+    those of `shoot` and `at_minimal_period` bit for bit; the orbit's statistics
+    and section points come from the flow of Newton's last step where that step
+    started within 1e-6 of convergence (the flow is then the converged orbit's,
+    its steps sized for the monodromy too, and the metrics agree with
+    `periodic_attractor`'s to the integration's accuracy), else from
+    `periodic_attractor`'s flow. Raises ConvergenceError as `periodic_attractor`
+    does when the flow of a stable orbit fails.
     """
     if int(period) != period or period < 1:
         raise GeardynError(f"period must be a whole number >= 1, got {period!r}")

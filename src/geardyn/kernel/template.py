@@ -59,6 +59,13 @@ from geardyn.kernel.layout import (
     ST_FORCE_MAX, ST_FORCE_MIN, ST_INT, ST_INT_SQ, ST_TIME, Outputs, Settings,
 )
 
+#: Newton's residual below which its next point is likely the converged one, so that the flow
+#: from it takes the orbit's statistics too (`newton_shoot`, `orbit`). Where the orbit stays in
+#: one region (no impact: the map is affine) one step converges from any residual; elsewhere the
+#: steps shrink the residual from r to about 50 r^2 (1e-3, 5e-5, 2e-7, 2e-12 in the default map).
+#: A step that then does not converge wastes its statistics (a third of a flow's cost).
+STATS_BELOW = 1e-3
+
 # Constants typed int64, not Literal[int] (see the module docstring).
 ZERO = np.int64(0)   # row 0 of K, no crossings yet
 ONE = np.int64(1)    # one column: the state alone
@@ -563,15 +570,16 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
 
 
 @jit
-def residual(x, V0, p, nper, settings, strobe, V_end, F):
+def residual(x, V0, p, nper, settings, strobe, V_end, F, stats):
     """F = P^n(x) - x, the monodromy's columns in V_end; (flow status, max |F|).
 
     max |F| is inf when the flow failed or F is not finite (no step can be
-    taken from there).
+    taken from there). ``stats`` receives the flow's statistics when ``settings``
+    asks for them (else pass an empty array).
     """
     N, _ = sizes(p)
     empty = np.empty(0)
-    status, _, _ = integrate(x, V0, p, nper, settings, empty, strobe, V_end, empty, empty,
+    status, _, _ = integrate(x, V0, p, nper, settings, empty, strobe, V_end, empty, stats,
                              np.empty((0, N)), empty, np.empty((0, 3), dtype=np.int64),
                              np.empty((0, N)))
     if status != OK:
@@ -600,6 +608,32 @@ def shoot(x0, p, nper, settings, tol, max_iter, backtracks, x_out, M_out, strobe
     into M_out and its nper + 1 section points into strobe_out; returns
     (outcome SH_*, the flow's status at the guess, Newton steps, max |G|).
     """
+    outcome, status, steps, size, _ = newton_shoot(x0, p, nper, settings, tol, max_iter, backtracks,
+                                                   x_out, M_out, strobe_out, settings, -1.0,
+                                                   np.empty(0))
+    return outcome, status, steps, size
+
+
+@jit_noalloc
+def stats_reset(stats):
+    """The statistics before the first step (`geardyn.numerics.integrate._stats_start`)."""
+    for i in range(stats.size):
+        stats[i] = 0.0
+    stats[ST_FORCE_MIN] = math.inf
+    for i in range(ST_EXTREMA, stats.size - 1, 2):
+        stats[i] = math.inf
+        stats[i + 1] = -math.inf
+
+
+@jit
+def newton_shoot(x0, p, nper, settings, tol, max_iter, backtracks, x_out, M_out, strobe_out,
+                 stats_settings, stats_below, stats_out):
+    """`shoot`, whose trial points also take the statistics (``stats_settings``) where the
+    residual before the step is below ``stats_below``: there Newton's next point is as good
+    as converged, and its flow is the orbit's. Returns `shoot`'s four and whether the last
+    accepted point's flow took them (then in stats_out); the iteration is `shoot`'s: the
+    statistics do not steer the steps.
+    """
     N, _ = sizes(p)
     V0 = np.zeros(N * N)
     for j in range(N):
@@ -614,11 +648,15 @@ def shoot(x0, p, nper, settings, tol, max_iter, backtracks, x_out, M_out, strobe
     Ft = np.empty(N)
     J = np.empty((N, N))
     rhs = np.empty(N)
+    sa = np.empty(stats_out.size)
+    sb = np.empty(stats_out.size)
+    empty = np.empty(0)
+    have = False
     rcond = np.finfo(np.float64).eps * N
-    status, size = residual(x, V0, p, nper, settings, strobe, V, F)
+    status, size = residual(x, V0, p, nper, settings, strobe, V, F, empty)
     if not size < math.inf:
         copy(x_out, x)
-        return SH_START, status, 0, size
+        return SH_START, status, 0, size, False
     outcome = SH_NOT_CONVERGED
     steps = 0
     for k in range(max_iter + 1):
@@ -640,12 +678,17 @@ def shoot(x0, p, nper, settings, tol, max_iter, backtracks, x_out, M_out, strobe
             outcome = SH_FAILED
             break
         bound = max(size, 10.0 * tol)
+        with_stats = size < stats_below
         lam = 1.0
         accepted = False
         for _ in range(backtracks + 1):
             for i in range(N):
                 xt[i] = x[i] + lam * dx[i]
-            _, size_t = residual(xt, V0, p, nper, settings, st, Vt, Ft)
+            if with_stats:
+                stats_reset(sb)
+                _, size_t = residual(xt, V0, p, nper, stats_settings, st, Vt, Ft, sb)
+            else:
+                _, size_t = residual(xt, V0, p, nper, settings, st, Vt, Ft, empty)
             if size_t < bound:
                 accepted = True
                 break
@@ -657,6 +700,9 @@ def shoot(x0, p, nper, settings, tol, max_iter, backtracks, x_out, M_out, strobe
         strobe, st = st, strobe
         V, Vt = Vt, V
         F, Ft = Ft, F
+        if with_stats:
+            sa, sb = sb, sa
+        have = with_stats
         size = size_t
     copy(x_out, x)
     for i in range(N):
@@ -664,30 +710,34 @@ def shoot(x0, p, nper, settings, tol, max_iter, backtracks, x_out, M_out, strobe
             M_out[i, j] = V[N * j + i]
     for k in range(nper + 1):
         copy(strobe_out[k], strobe[k])
-    return outcome, OK, steps, size
+    if have:
+        copy(stats_out, sa)
+    return outcome, OK, steps, size, have
 
 
 @jit
 def orbit(x0, p, nper, settings, tol, max_iter, backtracks, stats_settings, period_tol, x_out, M_out,
           strobe_out, xd_out, Md_out, orbit_out, stats_out):
-    """A periodic point of a map in one call: `shoot`, the minimal period, the orbit's statistics.
+    """A periodic point of a map in one call: Newton, the minimal period, the orbit's statistics.
 
     `shoot` for period nper from x0 (x_out, M_out, strobe_out as there); when it
     converges, the least d dividing nper with max |x_d - x_0| <= period_tol
     (`geardyn.analyses.attractor.minimal_period`), `shoot` again at period d from
-    the orbit found when d < nper (into xd_out, Md_out), and, when that converges
-    too, the flow of d periods with statistics (``stats_settings``) from the orbit's
-    point: its d + 1 section points into orbit_out, its statistics added to
-    stats_out. The calls of `geardyn.analyses.attractor` (`shoot`,
-    `at_minimal_period`, `periodic_attractor`) in one, the same numbers.
+    the orbit found when d < nper (into xd_out, Md_out); when that converges too,
+    the orbit's d + 1 section points into orbit_out and its statistics
+    (``stats_settings``) into stats_out. The statistics come from the flow of
+    Newton's last step (`newton_shoot`, STATS_BELOW), or, when that step did not
+    take them, from a flow of d periods from the orbit's point
+    (`geardyn.analyses.attractor.periodic_attractor`'s).
 
     Returns (outcome, flow status, steps, residual) of the first shot, d (0 when
     it did not converge), the same four of the second (d < nper), and the status
     of the statistics flow (-1 when not run).
     """
     N, _ = sizes(p)
-    outcome, status, steps, res = shoot(x0, p, nper, settings, tol, max_iter, backtracks, x_out,
-                                        M_out, strobe_out)
+    outcome, status, steps, res, have = newton_shoot(x0, p, nper, settings, tol, max_iter, backtracks,
+                                                     x_out, M_out, strobe_out, stats_settings,
+                                                     STATS_BELOW, stats_out)
     if outcome != SH_OK:
         return outcome, status, steps, res, 0, SH_START, OK, 0, math.inf, -1
     d = nper
@@ -703,20 +753,25 @@ def orbit(x0, p, nper, settings, tol, max_iter, backtracks, stats_settings, peri
                 break
     outcome_d, status_d, steps_d, res_d = SH_OK, OK, 0, res
     start = x_out
+    points = strobe_out
     if d < nper:
-        strobe_d = np.empty((d + 1, N))
-        outcome_d, status_d, steps_d, res_d = shoot(x_out, p, d, settings, tol, max_iter, backtracks,
-                                                    xd_out, Md_out, strobe_d)
+        points = np.empty((d + 1, N))
+        outcome_d, status_d, steps_d, res_d, have = newton_shoot(
+            x_out, p, d, settings, tol, max_iter, backtracks, xd_out, Md_out, points, stats_settings,
+            STATS_BELOW, stats_out)
         if outcome_d != SH_OK:
             return outcome, status, steps, res, d, outcome_d, status_d, steps_d, res_d, -1
         start = xd_out
-    empty = np.empty(0)
-    no_y = np.empty((0, N))
-    strobe_s = np.empty((d + 1, N))
-    status_s, _, _ = integrate(start, empty, p, d, stats_settings, empty, strobe_s, empty, empty,
-                               stats_out, no_y, empty, np.empty((0, 3), dtype=np.int64), no_y)
+    status_s = OK
+    if not have:
+        empty = np.empty(0)
+        no_y = np.empty((0, N))
+        points = np.empty((d + 1, N))
+        stats_reset(stats_out)
+        status_s, _, _ = integrate(start, empty, p, d, stats_settings, empty, points, empty, empty,
+                                   stats_out, no_y, empty, np.empty((0, 3), dtype=np.int64), no_y)
     for k in range(d + 1):
-        copy(orbit_out[k], strobe_s[k])
+        copy(orbit_out[k], points[k])
     return outcome, status, steps, res, d, outcome_d, status_d, steps_d, res_d, status_s
 
 
