@@ -132,7 +132,7 @@ def test_bad_census_options_are_refused(kw):
 def _settle_by_flows(params, x0, known, options, tol):
     """The proximity loop written in Python with `flow` chunks and NumPy distances: each section
     point in turn, a run per attractor (for an orbit: along its points, contracting over its
-    last n periods; a cloud is tested at the chunk's end)."""
+    last n periods; a cloud is tested at the chunk's end, over its last ``cloud_confirm``)."""
     pts, starts, radius, ordered = known.packed(options.follow)
     k = len(radius)
     run, at, last, shrink = [0] * k, [0] * k, {}, [0] * k
@@ -161,7 +161,7 @@ def _settle_by_flows(params, x0, known, options, tol):
                     last[at[i]], shrink[i] = d.min(), 0
                 else:
                     run[i] = 0
-                if run[i] >= options.confirm and not ordered[i] and j == step:
+                if run[i] >= options.cloud_confirm and not ordered[i] and j == step:
                     return i, y
     return FAILED, y
 
@@ -257,7 +257,7 @@ def test_the_kernels_capture_by_a_chaotic_cloud_is_the_flows_bit_for_bit():
     att = Attractor(CHAOTIC, CHAOTIC, cloud.end, metrics_from_stats(p, cloud.stats), cloud.strobe[1:])
     known = Known(2e-2)
     known.add(att)
-    options = CensusOptions(samples=8, settle=41)
+    options = CensusOptions(samples=8, settle=61)       # 33 points in the cloud, a last chunk of 1
     hits = set()
     for x0 in sobol_states(p, 8, 5):
         hit, y = census_mod.settle(p, x0, known, options, LINE_SETTLE_TOL)
@@ -265,3 +265,40 @@ def test_the_kernels_capture_by_a_chaotic_cloud_is_the_flows_bit_for_bit():
                                               _settle_by_flows(p, x0, known, options, LINE_SETTLE_TOL)))
         hits.add(hit)
     assert 0 in hits, hits
+
+
+
+#: A section point of the chaotic attractor that the 41 x 21 census map carries to b = 0.3,
+#: Omega = 1.375 (the first of its cloud there).
+CLOUD_STATE = [-0.20281087936005499, -0.16568726855274113, 0.20281087936005499, 0.16568726855274113,
+               0.7174819975931187, -0.8590408159832668]
+
+
+def test_a_start_on_an_orbit_that_lies_partly_in_a_chaotic_cloud_is_not_taken_for_it():
+    """At b = 0.3, Omega = 1.375 (the 41 x 21 map's point) a stable P6 coexists with the chaotic
+    attractor, and three of its six points lie in the cloud: the start that long plain runs take
+    to the P6 (the 10th of the map's 16, benchmarks/census_check.py) was counted for the cloud
+    when a chunk ended on those three, and the census map lost the P6. A cloud credits a start
+    only after more consecutive points in it than any orbit's period: the other starts still
+    go to the cloud, that one is not captured, and the census finds the P6 from it."""
+    from geardyn.analyses.attractor import CHAOTIC, Attractor
+    from geardyn.analyses.census import Known, sobol_states
+    from geardyn.analyses.census_line import CAPTURE_TOL, LINE_SETTLE_TOL, point_seed
+    from geardyn.numerics.metrics import metrics_from_stats
+
+    b, omega = 0.30000000000000004, 1.375
+    p = GearParams(b=b, omega=omega)
+    fl = flow(p, CLOUD_STATE, 299, stats=True).raise_on_failure()
+    cloud = Attractor(CHAOTIC, CHAOTIC, fl.end, metrics_from_stats(p, fl.stats), fl.strobe)
+    options = CensusOptions(samples=10, seed=point_seed(0, b, omega), capture_tol=CAPTURE_TOL,
+                            search=MapOptions().attractor_options())
+    assert options.cloud_confirm == 33
+    known = Known(CAPTURE_TOL)
+    known.add(cloud)
+    x0 = sobol_states(p, 10, options.seed)
+    hits = [census_mod.settle(p, x, known, options, LINE_SETTLE_TOL)[0] for x in x0]
+    assert hits == [0] * 9 + [FAILED], hits
+    c = census(p, options=options, attractors=[cloud], settle_tol=LINE_SETTLE_TOL)
+    labels = [a.label for a in c.attractors]
+    assert labels == ["2/CH", "2/6"] and c.reached[c.n_seeds + 9] == 1, (labels, c.reached)
+    assert _on_orbit(p, c.attractors[1], x0[9], 2000) < 1e-6      # where it really goes

@@ -13,10 +13,11 @@ double-sided one of large amplitude). `census` starts trajectories from
 
 Each trajectory is identified as early as possible. It is integrated a few
 periods at a time and every section point is tested as it comes; once
-``confirm`` consecutive section points lie within the capture radius of an
-attractor already found, for an orbit each near the orbit's point after the
-one before (proximity mapping), it is counted for that attractor and
-stopped. The starts that are captured run one after the other in one call
+consecutive section points lie within the capture radius of an attractor
+already found (proximity mapping: for an orbit each near the orbit's point
+after the one before, contracting onto it over two of its periods; for a
+cloud more of them than any orbit's period, `CensusOptions.cloud_confirm`),
+it is counted for that attractor and stopped. The starts that are captured run one after the other in one call
 of the compiled kernel. Otherwise, after ``settle``
 periods, it is identified from where it is by `find_attractor` (period
 detection, Newton and Floquet; QP / CH by the Lyapunov exponent). A new
@@ -86,8 +87,10 @@ class CensusOptions:
         Consecutive section points that must be captured.
     follow : bool
         An orbit captures a trajectory that follows its points and contracts onto it
-        (`geardyn.kernel.template.settle`); False: as a cloud does (the last ``confirm``
-        points of a chunk near its points), the rule of the basin portraits.
+        (`geardyn.kernel.template.settle`), and a cloud one whose last
+        ``search.max_period + 1`` section points lie in it (`cloud_confirm`); False:
+        an orbit captures as a cloud does, and a cloud as an orbit: the last ``confirm``
+        points of a chunk near its points, the rule of the basin portraits.
     max_attractors : int
         Attractors kept.
     proximity : bool
@@ -115,6 +118,15 @@ class CensusOptions:
             raise GeardynError(f"seed must be a whole number >= 0, got {self.seed!r}")
         if not 0 < self.capture_tol < 1:
             raise GeardynError(f"capture_tol must be in (0, 1), got {self.capture_tol!r}")
+
+    @property
+    def cloud_confirm(self) -> int:
+        """Consecutive section points within a non-periodic attractor's cloud that credit a
+        start to it (at a chunk's end): more than the period of any orbit the search could
+        identify, so that a start on an orbit that lies partly in the cloud is not taken for
+        the cloud (at b = 0.3, Omega = 1.375 three of the six points of a stable P6 do). The
+        portraits (``follow`` False): ``confirm``."""
+        return self.search.max_period + 1 if self.follow else self.confirm
 
 
 @dataclass(frozen=True, slots=True)
@@ -353,7 +365,7 @@ def settle(params: GearParams, x0, known: Known, options: CensusOptions,
     out = np.empty(model.dimension)
     hit, status = model.kernel().settle(y, params.to_array(), _flow_settings(tol, False, -1),
                                         int(options.probe), int(options.settle), int(options.confirm),
-                                        *known.packed(options.follow), out)
+                                        int(options.cloud_confirm), *known.packed(options.follow), out)
     status = from_kernel(status)
     if not status.success:
         raise ConvergenceError(f"integration failed: {MESSAGES[status]}")
@@ -373,7 +385,8 @@ def settle_run(params, starts: np.ndarray, first: int, known: Known, options: Ce
     out = np.empty(model.dimension)
     stop, status = model.kernel().settle_starts(
         starts, int(first), params.to_array(), _flow_settings(tol, False, -1), int(options.probe),
-        int(options.settle), int(options.confirm), *known.packed(options.follow), hits, out)
+        int(options.settle), int(options.confirm), int(options.cloud_confirm),
+        *known.packed(options.follow), hits, out)
     status = from_kernel(status)
     return int(stop), ("" if status.success else f"integration failed: {MESSAGES[status]}"), out
 

@@ -663,7 +663,8 @@ FLOOR = 1e-2
 
 
 @jit
-def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, ordered, y_out):
+def settle(y0, p, settings, probe, periods, confirm, cloud_confirm, points, starts, radius, ordered,
+           y_out):
     """Integrate from y0 in chunks of ``probe`` periods until captured, up to ``periods`` in all.
 
     The proximity phase of a census (`geardyn.analyses.census.settle`), in one
@@ -672,11 +673,12 @@ def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, ord
     tested as it comes: it is near known attractor i when it lies within
     radius[i] (max norm) of a section point of attractor i,
     points[starts[i]:starts[i + 1]]. The trajectory is captured by a cloud
-    (ordered[i] == 0: a non-periodic motion) when the last ``confirm`` points
-    of a chunk are near it: a start on its way to an orbit may pass through
-    a chaotic cloud for a while (at b = 0.3, Omega = 1.375 one that long
-    runs take to a P6), and testing every point gives it five times the
-    chances to be taken for the cloud. For an orbit of n points (ordered[i] != 0:
+    (ordered[i] == 0: a non-periodic motion) when at a chunk's end its last
+    ``cloud_confirm`` section points are near it, every one: a start on an orbit that lies
+    partly in a cloud is not taken for the cloud as long as ``cloud_confirm``
+    exceeds the orbit's period (at b = 0.3, Omega = 1.375 three of the six
+    points of a stable P6 lie in the chaotic cloud, and a start on the P6 was
+    counted for the cloud when the chunk ended on those three). For an orbit of n points (ordered[i] != 0:
     its points in time order) a point after a near one must be near the
     orbit's next point, and the last n points of the run must each be no
     farther from their orbit point than the trajectory was n periods before
@@ -746,7 +748,7 @@ def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, ord
                     shrink[i] = 0
                 else:
                     run[i] = 0
-                if run[i] >= confirm and ordered[i] == 0 and k == step:
+                if run[i] >= cloud_confirm and ordered[i] == 0 and k == step:
                     copy(y_out, y)
                     return i, OK
     copy(y_out, y)
@@ -754,8 +756,8 @@ def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, ord
 
 
 @jit
-def settle_starts(Y0, first, p, settings, probe, periods, confirm, points, starts, radius, ordered,
-                  hits, y_out):
+def settle_starts(Y0, first, p, settings, probe, periods, confirm, cloud_confirm, points, starts,
+                  radius, ordered, hits, y_out):
     """`settle` for the starts Y0[first], Y0[first + 1], ... in turn, until one is not captured.
 
     hits[s] receives the attractor of each start settled. Returns (the index
@@ -764,8 +766,8 @@ def settle_starts(Y0, first, p, settings, probe, periods, confirm, points, start
     state reached.
     """
     for s in range(first, Y0.shape[0]):
-        hit, status = settle(Y0[s], p, settings, probe, periods, confirm, points, starts, radius,
-                             ordered, y_out)
+        hit, status = settle(Y0[s], p, settings, probe, periods, confirm, cloud_confirm, points,
+                             starts, radius, ordered, y_out)
         hits[s] = hit
         if hit < 0 or status != OK:
             return s, status
