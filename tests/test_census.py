@@ -122,7 +122,8 @@ def test_census_repeats_and_the_box_is_as_large_as_the_issue_asks():
 
 
 @pytest.mark.parametrize("kw", [dict(samples=0), dict(seed=-1), dict(capture_tol=0.0),
-                                dict(confirm=0), dict(max_attractors=0)])
+                                dict(confirm=0), dict(max_attractors=0), dict(orbit_reach=0.5),
+                                dict(capture_tol=0.5, orbit_reach=2.0)])
 def test_bad_census_options_are_refused(kw):
     from geardyn.errors import GeardynError
     with pytest.raises(GeardynError):
@@ -133,7 +134,7 @@ def _settle_by_flows(params, x0, known, options, tol):
     """The proximity loop written in Python with `flow` chunks and NumPy distances: each section
     point in turn, a run per attractor (for an orbit: along its points, contracting over its
     last n periods; a cloud is tested at the chunk's end, over its last ``cloud_confirm``)."""
-    pts, starts, radius, ordered = known.packed(options.follow)
+    pts, starts, radius, ordered = known.packed(options.follow, options.orbit_reach)
     k = len(radius)
     run, at, last, shrink = [0] * k, [0] * k, {}, [0] * k
     y, done = np.asarray(x0, dtype=float), 0
@@ -166,9 +167,11 @@ def _settle_by_flows(params, x0, known, options, tol):
     return FAILED, y
 
 
-@pytest.mark.parametrize("probe,confirm,follow", [(5, 3, True), (2, 3, True), (1, 4, True),
-                                                  (5, 3, False)])
-def test_the_kernels_proximity_loop_is_the_flows_bit_for_bit(coexisting, probe, confirm, follow):
+@pytest.mark.parametrize("probe,confirm,follow,reach", [(5, 3, True, 1.0), (2, 3, True, 1.0),
+                                                        (1, 4, True, 1.0), (5, 3, False, 1.0),
+                                                        (5, 3, True, 2.0)])
+def test_the_kernels_proximity_loop_is_the_flows_bit_for_bit(coexisting, probe, confirm, follow,
+                                                             reach):
     """Every Sobol start of a point with two attractors (and one with a single attractor
     known, so some starts are never captured): the same attractor and state, bit for bit."""
     from geardyn.analyses.census import Known, sobol_states
@@ -177,7 +180,7 @@ def test_the_kernels_proximity_loop_is_the_flows_bit_for_bit(coexisting, probe, 
     p, c = coexisting
     atts = c.attractors
     options = CensusOptions(samples=16, probe=probe, confirm=confirm, follow=follow,
-                            settle=41)                                       # a last chunk of 1
+                            orbit_reach=reach, settle=41)                    # a last chunk of 1
     outcomes = set()
     for known_atts in (atts, atts[:1]):
         known = Known(2e-2)
@@ -227,12 +230,13 @@ def test_a_start_on_an_orbit_next_to_a_known_one_is_not_taken_for_it():
     was counted for the P12 and the P4 never found. Near an orbit means near its next point:
     a census told the P12 still finds the P4, and long plain runs (benchmarks/census_check.py,
     2000 periods) take 15 of these 16 starts to the P4, 1 to the P12."""
-    from geardyn.analyses.census_line import CAPTURE_TOL, LINE_SETTLE_TOL
+    from geardyn.analyses.census_line import CAPTURE_TOL, LINE_SETTLE_TOL, ORBIT_REACH
 
     p = GearParams(b=0.30000000000000004, omega=1.45)
     p12 = find_attractor(p, P12_STATE, options=MapOptions().attractor_options())
     assert p12.label == "1/12"
-    c = census(p, options=CensusOptions(samples=16, seed=1, capture_tol=CAPTURE_TOL),
+    c = census(p, options=CensusOptions(samples=16, seed=1, capture_tol=CAPTURE_TOL,
+                                        orbit_reach=ORBIT_REACH),
                attractors=[p12], settle_tol=LINE_SETTLE_TOL)
     labels = [a.label for a in c.attractors]
     assert labels[0] == "1/12" and "1/4" in labels, labels

@@ -91,6 +91,11 @@ class CensusOptions:
         ``search.max_period + 1`` section points lie in it (`cloud_confirm`); False:
         an orbit captures as a cloud does, and a cloud as an orbit: the last ``confirm``
         points of a chunk near its points, the rule of the basin portraits.
+    orbit_reach : float
+        With ``follow``: an orbit's capture radius in the proximity phase, in units
+        of its radius (`Known.radius_of`, by which orbits are also told apart): a start
+        within it that follows the orbit's points and contracts onto them is the
+        orbit's. A cloud's radius stays as it is.
     max_attractors : int
         Attractors kept.
     proximity : bool
@@ -106,6 +111,7 @@ class CensusOptions:
     settle: int = 200
     confirm: int = 3
     follow: bool = True
+    orbit_reach: float = 1.0
     max_attractors: int = 8
     proximity: bool = True
     search: AttractorOptions = CENSUS_SEARCH
@@ -118,6 +124,8 @@ class CensusOptions:
             raise GeardynError(f"seed must be a whole number >= 0, got {self.seed!r}")
         if not 0 < self.capture_tol < 1:
             raise GeardynError(f"capture_tol must be in (0, 1), got {self.capture_tol!r}")
+        if not 1 <= self.orbit_reach < 1 / self.capture_tol:
+            raise GeardynError(f"orbit_reach must be in [1, 1 / capture_tol), got {self.orbit_reach!r}")
 
     @property
     def cloud_confirm(self) -> int:
@@ -156,7 +164,8 @@ class Census:
 
     ``starts`` are the initial states (seeds first, then the Sobol sample),
     ``reached`` the index of the attractor each reached (FAILED: none),
-    ``messages`` why a start failed ("" otherwise).
+    ``messages`` why a start failed ("" otherwise), ``periods`` how many periods
+    each was followed in the proximity phase (before an identification, if any).
     """
 
     params: GearParams
@@ -165,6 +174,7 @@ class Census:
     reached: np.ndarray
     n_seeds: int
     messages: tuple[str, ...] = field(default=())
+    periods: np.ndarray | None = None
 
     @property
     def attractors(self) -> list[Attractor]:
@@ -233,17 +243,22 @@ class Known:
         self._packed = None
         return len(self.attractors) - 1
 
-    def packed(self, follow: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def packed(self, follow: bool = True, reach: float = 1.0
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(every attractor's section points stacked, where each one's start, the radii, 1 for an
         orbit (its points in time order) and 0 for a cloud; with ``follow`` False 0 for all)
-        for the kernel."""
+        for the kernel; with ``follow`` an orbit's radius times ``reach``."""
         if self._packed is None or len(self._packed[2]) != len(self._points):
             starts = np.cumsum([0] + [len(p) for p in self._points]).astype(np.int64)
             self._packed = (np.ascontiguousarray(np.vstack(self._points), dtype=np.float64), starts,
                             np.array(self._radius, dtype=np.float64),
                             np.array([a.kind == PERIODIC for a in self.attractors], dtype=np.int64))
         points, starts, radius, ordered = self._packed
-        return points, starts, radius, (ordered if follow else np.zeros_like(ordered))
+        if not follow:
+            return points, starts, radius, np.zeros_like(ordered)
+        if reach != 1.0:
+            radius = np.where(ordered != 0, radius * reach, radius)
+        return points, starts, radius, ordered
 
     def same(self, att: Attractor, params=None, tol: Tolerances = DEFAULT_TOL) -> int:
         """Index of the known attractor that ``att`` is, else FAILED.
@@ -363,9 +378,10 @@ def settle(params: GearParams, x0, known: Known, options: CensusOptions,
     model = models.of(params)
     y = _as_state(x0, model.dimension)
     out = np.empty(model.dimension)
-    hit, status = model.kernel().settle(y, params.to_array(), _flow_settings(tol, False, -1),
+    hit, status, _ = model.kernel().settle(y, params.to_array(), _flow_settings(tol, False, -1),
                                         int(options.probe), int(options.settle), int(options.confirm),
-                                        int(options.cloud_confirm), *known.packed(options.follow), out)
+                                        int(options.cloud_confirm),
+                                        *known.packed(options.follow, options.orbit_reach), out)
     status = from_kernel(status)
     if not status.success:
         raise ConvergenceError(f"integration failed: {MESSAGES[status]}")
@@ -373,20 +389,23 @@ def settle(params: GearParams, x0, known: Known, options: CensusOptions,
 
 
 def settle_run(params, starts: np.ndarray, first: int, known: Known, options: CensusOptions,
-               tol: Tolerances, hits: np.ndarray) -> tuple[int, str, np.ndarray]:
+               tol: Tolerances, hits: np.ndarray, used: np.ndarray | None = None
+               ) -> tuple[int, str, np.ndarray]:
     """`settle` for starts[first], starts[first + 1], ... in one kernel call, until one is not
     captured.
 
-    hits[s] receives the attractor each captured start reached. Returns (the index
+    hits[s] receives the attractor each captured start reached, used[s] (when given) the
+    periods each start was integrated. Returns (the index
     of the first start not captured, or len(starts); "" or why its integration
     failed; the state it reached).
     """
     model = models.of(params)
     out = np.empty(model.dimension)
+    used = np.zeros(len(starts), dtype=np.int64) if used is None else used
     stop, status = model.kernel().settle_starts(
         starts, int(first), params.to_array(), _flow_settings(tol, False, -1), int(options.probe),
         int(options.settle), int(options.confirm), int(options.cloud_confirm),
-        *known.packed(options.follow), hits, out)
+        *known.packed(options.follow, options.orbit_reach), hits, used, out)
     status = from_kernel(status)
     return int(stop), ("" if status.success else f"integration failed: {MESSAGES[status]}"), out
 
@@ -475,11 +494,13 @@ def census(params: GearParams, seeds=(), options: CensusOptions = CensusOptions(
         if len(known) < options.max_attractors and known.same(att, params, tol) == FAILED:
             known.add(att)
     reached = np.full(len(starts), FAILED, dtype=np.int64)
+    periods = np.zeros(len(starts), dtype=np.int64)
     messages = [""] * len(starts)
     s = 0
     while s < len(starts):
         if options.proximity and len(known):     # the captured starts in one kernel call
-            s, msg, y = settle_run(params, starts, s, known, options, settle_tol or tol, reached)
+            s, msg, y = settle_run(params, starts, s, known, options, settle_tol or tol, reached,
+                                   periods)
             if s == len(starts):
                 break
             hit, new, msg = (FAILED, None, msg) if msg else identify(params, y, known, options,
@@ -493,13 +514,13 @@ def census(params: GearParams, seeds=(), options: CensusOptions = CensusOptions(
                 msg = f"more than max_attractors = {options.max_attractors} attractors"
         reached[s], messages[s] = hit, msg
         s += 1
-    return tally(params, known.attractors, starts, reached, len(seeds), tuple(messages))
+    return tally(params, known.attractors, starts, reached, len(seeds), tuple(messages), periods)
 
 
-def tally(params, attractors, starts, reached, n_seeds, messages) -> Census:
+def tally(params, attractors, starts, reached, n_seeds, messages, periods=None) -> Census:
     """The Census of ``attractors`` given which start reached which."""
     k = len(starts) - n_seeds
     members = tuple(Member(att, int(np.sum(reached[n_seeds:] == i)),
                            int(np.sum(reached[:n_seeds] == i)), k)
                     for i, att in enumerate(attractors))
-    return Census(params, members, starts, reached, n_seeds, messages)
+    return Census(params, members, starts, reached, n_seeds, messages, periods)

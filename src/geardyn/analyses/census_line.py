@@ -41,6 +41,9 @@ CAPTURE_TOL = 2e-2
 #: portrait's pixel (rtol 1e-8, `geardyn.analyses.census.SETTLE_TOL`); the attractors are identified
 #: with the default tolerances.
 LINE_SETTLE_TOL = Tolerances(rtol=1e-6, atol=1e-7)
+#: An orbit's capture radius in the proximity phase, in units of CAPTURE_TOL's
+#: (`geardyn.analyses.census.CensusOptions.orbit_reach`).
+ORBIT_REACH = 1.0
 #: Per-point fields of a census line, with their fill values.
 POINT_FIELDS = {"n_attractors": 0, "worst_impact": -1, "worst_dlc": np.nan, "worst_dc1": np.nan}
 #: Per-point-and-attractor fields, with their fill values.
@@ -136,7 +139,7 @@ def census_line(line_params: list, options: MapOptions, samples: int,
 
 def point_options(options: MapOptions, samples: int, max_attractors: int, seed: int) -> CensusOptions:
     """The census options of one point of a census line."""
-    return CensusOptions(samples=samples, seed=seed, capture_tol=CAPTURE_TOL,
+    return CensusOptions(samples=samples, seed=seed, capture_tol=CAPTURE_TOL, orbit_reach=ORBIT_REACH,
                          max_attractors=max_attractors, search=options.attractor_options())
 
 

@@ -690,7 +690,8 @@ def settle(y0, p, settings, probe, periods, confirm, cloud_confirm, points, star
     P12 within half the radius for 12 periods and more) is not taken for it;
     an orbit captures at the first point that completes such a run, and the
     rest of the chunk is not looked at. Returns (attractor index or -1, flow
-    status); the state reached (the chunk's end) is written into y_out.
+    status, periods integrated); the state reached (the chunk's end) is
+    written into y_out.
     """
     N, _ = sizes(p)
     empty = np.empty(0)
@@ -709,7 +710,7 @@ def settle(y0, p, settings, probe, periods, confirm, cloud_confirm, points, star
                                  np.empty((0, N)))
         if status != OK:
             copy(y_out, y)
-            return -1, status
+            return -1, status, done
         copy(y, strobe[step])
         done += step
         for k in range(1, step + 1):
@@ -728,7 +729,7 @@ def settle(y0, p, settings, probe, periods, confirm, cloud_confirm, points, star
                         last[nxt] = d
                         if run[i] >= confirm and shrink[i] >= 2 * (hi - lo):
                             copy(y_out, y)
-                            return i, OK
+                            return i, OK, done
                         continue
                 near = math.inf       # distance of section point k to attractor i's points
                 best = lo
@@ -750,25 +751,27 @@ def settle(y0, p, settings, probe, periods, confirm, cloud_confirm, points, star
                     run[i] = 0
                 if run[i] >= cloud_confirm and ordered[i] == 0 and k == step:
                     copy(y_out, y)
-                    return i, OK
+                    return i, OK, done
     copy(y_out, y)
-    return -1, OK
+    return -1, OK, done
 
 
 @jit
 def settle_starts(Y0, first, p, settings, probe, periods, confirm, cloud_confirm, points, starts,
-                  radius, ordered, hits, y_out):
+                  radius, ordered, hits, used, y_out):
     """`settle` for the starts Y0[first], Y0[first + 1], ... in turn, until one is not captured.
 
-    hits[s] receives the attractor of each start settled. Returns (the index
+    hits[s] receives the attractor of each start settled, used[s] the periods
+    it was integrated. Returns (the index
     of the start that was not captured or whose flow failed, its flow status),
     or (len(Y0), OK) when every start was captured; y_out is that start's
     state reached.
     """
     for s in range(first, Y0.shape[0]):
-        hit, status = settle(Y0[s], p, settings, probe, periods, confirm, cloud_confirm, points,
-                             starts, radius, ordered, y_out)
+        hit, status, done = settle(Y0[s], p, settings, probe, periods, confirm, cloud_confirm,
+                                   points, starts, radius, ordered, y_out)
         hits[s] = hit
+        used[s] = done
         if hit < 0 or status != OK:
             return s, status
     return Y0.shape[0], OK

@@ -325,7 +325,8 @@ def warm_up(model, integrator_only: bool = False, census: bool = True) -> None:
         kernel.settle(x, p.to_array(), _settings(DEFAULT_TOL, False, -1), 1, 1, 1, 1, *known,
                       np.empty(n))
         kernel.settle_starts(x[None, :].copy(), 0, p.to_array(), _settings(DEFAULT_TOL, False, -1), 1, 1,
-                             1, 1, *known, np.zeros(1, dtype=np.int64), np.empty(n))
+                             1, 1, *known, np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64),
+                             np.empty(n))
     if not integrator_only:
         reg, _ = kernel.regions(x, p.to_array())
         kernel.linear_field(0.0, p.to_array(), reg)
