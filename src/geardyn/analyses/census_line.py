@@ -42,8 +42,12 @@ CAPTURE_TOL = 2e-2
 #: with the default tolerances.
 LINE_SETTLE_TOL = Tolerances(rtol=1e-6, atol=1e-7)
 #: An orbit's capture radius in the proximity phase, in units of CAPTURE_TOL's
-#: (`geardyn.analyses.census.CensusOptions.orbit_reach`).
-ORBIT_REACH = 1.0
+#: (`geardyn.analyses.census.CensusOptions.orbit_reach`): a start within twice the radius that
+#: follows the orbit's points and contracts onto them over two of its periods is the orbit's.
+#: On the 41 x 21 map the starts were followed 17 % fewer periods (505 000 against 605 000) and
+#: one start of 14 637 went elsewhere (docs/speed.md); three times the radius took starts of a
+#: 2/1 orbit for a coexisting 1/1 close to it at b = 0.05, Omega = 1.35.
+ORBIT_REACH = 2.0
 #: Per-point fields of a census line, with their fill values.
 POINT_FIELDS = {"n_attractors": 0, "worst_impact": -1, "worst_dlc": np.nan, "worst_dc1": np.nan}
 #: Per-point-and-attractor fields, with their fill values.
