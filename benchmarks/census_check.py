@@ -37,9 +37,11 @@ from geardyn.models.params import GearParams
 from geardyn.numerics.integrate import flow
 from geardyn.numerics.metrics import metrics_from_stats
 
-#: Where the census map of 41 x 21 changed (b, Omega as the grid has them), docs/speed.md; and
-#: b = 0.35 and 0.375 at Omega = 1.45, where the same attractors got other basin fractions.
-CHANGED = ("0.225,1.375;0.30000000000000004,1.375;0.30000000000000004,1.45;0.325,1.45;"
+#: Where the census map of 41 x 21 changed (b, Omega as the grid has them), docs/speed.md: the
+#: census4 changes (the P6 found again at b = 0.3, Omega = 1.375; the equilibrium's 2/QP of
+#: basin 0 gone at b = 0.05, Omega = 1.525), then census3's (b = 0.35 and 0.375 at Omega = 1.45:
+#: the same attractors, other basin fractions).
+CHANGED = ("0.30000000000000004,1.375;0.05,1.525;0.225,1.375;0.30000000000000004,1.45;0.325,1.45;"
            "0.35000000000000003,1.45;0.375,1.45")
 
 
