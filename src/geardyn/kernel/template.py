@@ -904,7 +904,8 @@ FLOOR = 1e-2
 
 
 @jit
-def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, ordered, y_out):
+def settle(y0, p, settings, probe, periods, confirm, cloud_confirm, points, starts, radius, ordered,
+           y_out):
     """Integrate from y0 in chunks of ``probe`` periods until captured, up to ``periods`` in all.
 
     The proximity phase of a census (`geardyn.analyses.census.settle`), in one
@@ -913,11 +914,12 @@ def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, ord
     tested as it comes: it is near known attractor i when it lies within
     radius[i] (max norm) of a section point of attractor i,
     points[starts[i]:starts[i + 1]]. The trajectory is captured by a cloud
-    (ordered[i] == 0: a non-periodic motion) when the last ``confirm`` points
-    of a chunk are near it: a start on its way to an orbit may pass through
-    a chaotic cloud for a while (at b = 0.3, Omega = 1.375 one that long
-    runs take to a P6), and testing every point gives it five times the
-    chances to be taken for the cloud. For an orbit of n points (ordered[i] != 0:
+    (ordered[i] == 0: a non-periodic motion) when at a chunk's end its last
+    ``cloud_confirm`` section points are near it, every one: a start on an orbit that lies
+    partly in a cloud is not taken for the cloud as long as ``cloud_confirm``
+    exceeds the orbit's period (at b = 0.3, Omega = 1.375 three of the six
+    points of a stable P6 lie in the chaotic cloud, and a start on the P6 was
+    counted for the cloud when the chunk ended on those three). For an orbit of n points (ordered[i] != 0:
     its points in time order) a point after a near one must be near the
     orbit's next point, and the last n points of the run must each be no
     farther from their orbit point than the trajectory was n periods before
@@ -929,7 +931,8 @@ def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, ord
     P12 within half the radius for 12 periods and more) is not taken for it;
     an orbit captures at the first point that completes such a run, and the
     rest of the chunk is not looked at. Returns (attractor index or -1, flow
-    status); the state reached (the chunk's end) is written into y_out.
+    status, periods integrated); the state reached (the chunk's end) is
+    written into y_out.
     """
     N, _ = sizes(p)
     empty = np.empty(0)
@@ -948,7 +951,7 @@ def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, ord
                                  np.empty((0, N)))
         if status != OK:
             copy(y_out, y)
-            return -1, status
+            return -1, status, done
         copy(y, strobe[step])
         done += step
         for k in range(1, step + 1):
@@ -967,7 +970,7 @@ def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, ord
                         last[nxt] = d
                         if run[i] >= confirm and shrink[i] >= 2 * (hi - lo):
                             copy(y_out, y)
-                            return i, OK
+                            return i, OK, done
                         continue
                 near = math.inf       # distance of section point k to attractor i's points
                 best = lo
@@ -987,27 +990,29 @@ def settle(y0, p, settings, probe, periods, confirm, points, starts, radius, ord
                     shrink[i] = 0
                 else:
                     run[i] = 0
-                if run[i] >= confirm and ordered[i] == 0 and k == step:
+                if run[i] >= cloud_confirm and ordered[i] == 0 and k == step:
                     copy(y_out, y)
-                    return i, OK
+                    return i, OK, done
     copy(y_out, y)
-    return -1, OK
+    return -1, OK, done
 
 
 @jit
-def settle_starts(Y0, first, p, settings, probe, periods, confirm, points, starts, radius, ordered,
-                  hits, y_out):
+def settle_starts(Y0, first, p, settings, probe, periods, confirm, cloud_confirm, points, starts,
+                  radius, ordered, hits, used, y_out):
     """`settle` for the starts Y0[first], Y0[first + 1], ... in turn, until one is not captured.
 
-    hits[s] receives the attractor of each start settled. Returns (the index
+    hits[s] receives the attractor of each start settled, used[s] the periods
+    it was integrated. Returns (the index
     of the start that was not captured or whose flow failed, its flow status),
     or (len(Y0), OK) when every start was captured; y_out is that start's
     state reached.
     """
     for s in range(first, Y0.shape[0]):
-        hit, status = settle(Y0[s], p, settings, probe, periods, confirm, points, starts, radius,
-                             ordered, y_out)
+        hit, status, done = settle(Y0[s], p, settings, probe, periods, confirm, cloud_confirm,
+                                   points, starts, radius, ordered, y_out)
         hits[s] = hit
+        used[s] = done
         if hit < 0 or status != OK:
             return s, status
     return Y0.shape[0], OK
