@@ -241,6 +241,19 @@ def test_curves_cli_bad_input(capsys, argv, fragment):
     assert len(err) == 1 and err[0].startswith("geardyn: error:") and fragment in err[0], err
 
 
+def test_two_workers_find_the_curves_of_one_bit_for_bit(found):
+    """The diagrams and the curves on a pool of two (curves computed ahead of their turn, kept in
+    the seeds' order): the same curves in the same order, every point bit for bit."""
+    two, notes = find_curves(P, ("omega", "b"), BOX, max_period=MAX_PERIOD, seed_values=(SEED_B, SEED_OMEGA),
+                             workers=2)
+    assert notes == []
+    assert [(c.kind, c.period, c.test, c.ends) for c, _ in two] == [(c.kind, c.period, c.test, c.ends)
+                                                                      for c, _ in found]
+    for (a, _), (b, _) in zip(found, two):
+        assert np.array_equal(a.states(), b.states()) and np.array_equal(a.parameters(), b.parameters())
+        assert [(q.type, q.z.tolist()) for q in a.codim2] == [(q.type, q.z.tolist()) for q in b.codim2]
+
+
 def test_curves_cli_json_two_workers_same_as_one(capsys, tmp_path):
     out = tmp_path / "c.nc"
     assert main(["curves", "--omega", "1.52:1.535", "--b", "0.06:0.1", "--max-period", "1",

@@ -1,4 +1,4 @@
-"""`compute_curves`: the two-parameter curves of a plane (seeding diagrams on all cores) as a Dataset."""
+"""`compute_curves`: the two-parameter curves of a plane (seeding diagrams and curves on all cores) as a Dataset."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from geardyn.store.curves import curves_dataset
 def compute_curves(params: GearParams = DEFAULT_PARAMS, omega=(1.0, 2.0), b=(0.0, 0.5), *,
                    names: tuple[str, str] = ("omega", "b"), seeds: int = 5, max_period: int = 8,
                    options: CurveOptions = CurveOptions(), tol: Tolerances = DEFAULT_TOL,
-                   seed_values=None, workers: int = 1, progress=None):
+                   seed_values=None, workers: int = 1, progress: bool | None = None):
     """The bifurcation curves of a plane of two parameters as an xarray Dataset.
 
     PD, SN, NS and grazing curves of period-n orbits (n up to ``max_period``),
@@ -41,9 +41,10 @@ def compute_curves(params: GearParams = DEFAULT_PARAMS, omega=(1.0, 2.0), b=(0.0
     seed_values : optional
         The fixed values of the seeding diagrams (default: spread over the ranges).
     workers : int
-        Processes for the seeding diagrams.
-    progress : callable, optional
-        Progress callback.
+        Processes for the seeding diagrams and the curves (1: this process).
+    progress : bool or None
+        None (the default): a progress bar on a terminal, else a line on stderr every few
+        seconds (`geardyn.parallel.executors.Progress`); True: the bar; False: nothing.
 
     Returns
     -------
@@ -65,6 +66,37 @@ def compute_curves(params: GearParams = DEFAULT_PARAMS, omega=(1.0, 2.0), b=(0.0
             raise GeardynError(f"--{names[k]}: need a range with START < STOP, got {lo}:{hi}")
         params.replace(**{names[k]: lo})
         params.replace(**{names[k]: hi})
-    found, notes = find_curves(params, names, box, seeds=seeds, max_period=max_period, options=options,
-                               tol=tol, seed_values=seed_values, workers=workers, progress=progress)
+    with _Bar(progress) as bar:
+        found, notes = find_curves(params, names, box, seeds=seeds, max_period=max_period, options=options,
+                                   tol=tol, seed_values=seed_values, workers=workers, progress=bar)
     return curves_dataset([c for c, _ in found], params, names, box, notes)
+
+
+class _Bar:
+    """`find_curves`' progress(done, total) on a `Progress` bar, whose total grows as the
+    diagrams find their seeds: "curves: 37/158 tasks" (diagrams and seeds)."""
+
+    def __init__(self, enabled):
+        self.enabled, self.bar = enabled, None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        if self.bar is not None:
+            self.bar.__exit__(*exc)
+        return False
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.enabled is False:
+            return
+        if self.bar is None:
+            from geardyn.parallel.executors import Progress
+            self.bar = Progress(total=total, unit="task", desc="curves", enabled=self.enabled)
+        if total != self.bar.total:
+            self.bar.total = total
+            if self.bar.bar is not None:
+                self.bar.bar.total = total
+                self.bar.bar.refresh()
+        if done > self.bar.done:
+            self.bar.update(done - self.bar.done)

@@ -20,7 +20,7 @@ def add_parser(sub) -> None:
     cv.add_argument("--seeds", type=int, default=5, metavar="N",
                     help="one-parameter diagrams along each axis that seed the curves (5)")
     cv.add_argument("--workers", type=int, metavar="N",
-                    help="local processes for the seeding diagrams (default: all cores)")
+                    help="local processes for the seeding diagrams and the curves (default: all cores)")
     cv.add_argument("--out", metavar="FILE", help="save the curves (.nc NetCDF or .json)")
     cv.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
     cv.add_argument("--json", action="store_true", help="print the curves as JSON")

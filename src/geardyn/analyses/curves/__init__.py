@@ -13,6 +13,7 @@ The parameters are always the last two entries of z.
 ``problem``    the extended system, its Newton corrector and tangent
 ``march``      marching along a curve; codimension-two points; edges
 ``seeding``    seeds from one-parameter diagrams, curves of a plane (`find_curves`)
+``plan``       the diagrams and curves of a plane on several workers, kept in the serial order
 ============== ==========================================================
 
 The conditions (all zero exactly on the curve):

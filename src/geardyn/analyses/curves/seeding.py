@@ -2,16 +2,20 @@
 
 from __future__ import annotations
 
+import queue
+import signal
 from dataclasses import dataclass
 
 import numpy as np
 
+from geardyn import models
 from geardyn.analyses.bifurcations import point
 from geardyn.numerics.continuation import OrbitProblem
 from geardyn.errors import GeardynError
-from geardyn.numerics.integrate import DEFAULT_TOL, Tolerances, flow
+from geardyn.numerics.integrate import DEFAULT_TOL, Tolerances, flow, warm_up
 from geardyn.models.params import GearParams
 from geardyn.analyses.curves.march import Curve, continue_curve
+from geardyn.analyses.curves.plan import DIAGRAM, Plan
 from geardyn.analyses.curves.problem import CurveOptions, CurveProblem
 
 
@@ -61,16 +65,22 @@ def seeds_from_diagram(diagram, names: tuple[str, str], fixed: float) -> list[Se
     return out
 
 
-def _on_curve(seed: Seed, curve: Curve, problem: CurveProblem, tol: float) -> bool:
-    """Whether the seed's orbit (any of its n section points) lies on the polyline of the curve."""
+def _on_curve(seed: Seed, curve: Curve, problem: CurveProblem, tol: float, cache: dict | None = None) -> bool:
+    """Whether the seed's orbit (any of its n section points) lies on the polyline of the curve.
+
+    ``cache``: a dict kept with the seed, which holds its orbit after the first check.
+    """
     if curve.kind != seed.kind or curve.period != seed.period or curve.test != seed.test:
         return False
-    p = problem.at(seed.z)
-    fl = flow(p, seed.z[:-2], seed.period, tol=problem.tol)
-    if not fl.success:
+    cache = {} if cache is None else cache
+    if "strobe" not in cache:
+        p = problem.at(seed.z)
+        fl = flow(p, seed.z[:-2], seed.period, tol=problem.tol)
+        cache["strobe"] = fl.strobe[:-1] if fl.success else None
+    if cache["strobe"] is None:
         return False
     Z = np.array([c.ev.z for c in curve.points])
-    for x in fl.strobe[:-1]:
+    for x in cache["strobe"]:
         q = np.concatenate([x, seed.z[-2:]])
         if len(Z) == 1:
             d = np.linalg.norm(Z[0] - q)
@@ -108,18 +118,33 @@ def _line_seeds(params, names, box, along, value, max_period, tol):
     return [s for s in seeds_from_diagram(d, names, float(value)) if s.period <= max_period], None
 
 
+def _curve_task(params, names, seed: Seed, box, tol, options) -> tuple[Curve | None, CurveProblem]:
+    """The curve of one seed and its problem, in whichever process runs it (the same curve in any)."""
+    problem = CurveProblem(params, names, seed.period, seed.kind, seed.test, tol, options)
+    return continue_curve(problem, seed.z, box), problem
+
+
 def find_curves(params: GearParams, names: tuple[str, str], box, *, seeds: int = 5,
                 max_period: int = 8, options: CurveOptions = CurveOptions(),
-                tol: Tolerances = DEFAULT_TOL, seed_values=None, workers: int = 1, progress=None):
+                tol: Tolerances = DEFAULT_TOL, seed_values=None, workers: int = 1, progress=None,
+                start_method: str | None = None):
     """Seed from one-parameter diagrams, continue every curve found, skip duplicate seeds.
 
     Diagrams run along names[0] at ``seeds`` values of names[1] (the
     centres of ``seeds`` equal bins of its range) and along names[1] at as
     many values of names[0]; ``seed_values`` = (values of names[1], values
-    of names[0]) replaces those. The diagrams run on ``workers`` processes
-    (each is deterministic, and their seeds are taken in the same order, so
-    the result does not depend on ``workers``); the curves are continued in
-    this process. Returns (curves with their problems, notes).
+    of names[0]) replaces those. Their seeds are taken in order (diagram by
+    diagram), and a seed on a curve found before it is skipped. With
+    ``workers`` > 1 the diagrams and the curves run together on a pool of
+    that many processes, and the curves are kept in the same order with the
+    same skips (`geardyn.analyses.curves.plan`), so the result does not depend
+    on ``workers``; with one, everything runs in this process.
+    ``progress(done, total)``, if given, is called as tasks are decided:
+    diagrams finished and seeds skipped or continued, of the diagrams and the
+    seeds known so far. Returns (curves with their problems, notes).
+
+    Raises `geardyn.parallel.lines.Interrupted` on SIGINT or SIGTERM (the
+    workers stopped; nothing is kept).
     """
     if seeds < 1:
         raise GeardynError(f"--seeds must be >= 1, got {seeds}")
@@ -129,23 +154,95 @@ def find_curves(params: GearParams, names: tuple[str, str], box, *, seeds: int =
     lines = seed_values if seed_values is not None else (centres[1], centres[0])
     tasks = [(params, names, box, along, float(v), max_period, tol)
              for along in (0, 1) for v in lines[along]]
-    if workers == 1:
-        results = [_line_seeds(*t) for t in tasks]
-    else:
-        from geardyn.parallel.executors import process_pool
-        with process_pool(workers) as pool:
-            results = list(pool.map(_line_seeds, *zip(*tasks)))
-    found: list[tuple[Curve, CurveProblem]] = []
-    notes = [note for _, note in results if note]
-    for line, _ in results:
-        for seed in line:
-            problem = CurveProblem(params, names, seed.period, seed.kind, seed.test, tol, options)
-            if any(_on_curve(seed, c, problem, MERGE_TOL) for c, _ in found):
-                continue
-            curve = continue_curve(problem, seed.z, box, progress)
-            if curve is None:
-                notes.append(f"{seed.kind} P{seed.period} seed at {seed.origin} did not correct")
-                continue
-            found.append((curve, problem))
-    return found, notes
 
+    def make_problem(seed):
+        return CurveProblem(params, names, seed.period, seed.kind, seed.test, tol, options)
+
+    def on_curve(item, curve, problem):
+        return _on_curve(item.seed, curve, item.problem, MERGE_TOL, item.cache)
+
+    plan = Plan(len(tasks), make_problem, on_curve)
+    curve_args = (params, names, box, tol, options)
+    from geardyn.parallel.lines import Interrupted
+    try:
+        _run(plan, tasks, curve_args, workers, progress, start_method)
+    except KeyboardInterrupt as exc:       # the workers are stopped by now
+        signum = getattr(exc, "signum", signal.SIGINT)
+        raise Interrupted(f"stopped by {signal.Signals(signum).name} (no curves are kept: a curves run "
+                          "starts over)", signum) from None
+    return plan.kept, plan.all_notes()
+
+
+def _run(plan: Plan, tasks, curve_args, workers, progress, start_method) -> None:
+    """Run the plan's tasks in this process (one worker) or on a pool, until every seed is decided."""
+    from geardyn.parallel.lines import SignalGuard, started, terminate
+
+    def report():
+        plan.advance()
+        if progress is not None:
+            progress(*plan.counts())
+
+    def record(task, result, failed):
+        kind, what = task
+        if kind == DIAGRAM:
+            if failed:
+                raise result
+            plan.diagram_done(what, *result)
+        else:
+            plan.curve_done(what, result, failed)
+
+    with SignalGuard() as guard:
+        if workers > 1:
+            # loaded here, once: the forked workers inherit the kernel
+            with guard.deferred():
+                warm_up(models.of(curve_args[0]), integrator_only=True, census=False)
+        with started(workers, None, start_method, workers) as runner:
+            if runner.in_process:
+                report()
+                while (task := plan.next_task()) is not None:
+                    plan.started(task)
+                    fn, args = _task_call(task, tasks, curve_args)
+                    try:
+                        result, failed = fn(*args), False
+                    except Exception as exc:     # raised at the seed's turn, as by the serial loop
+                        result, failed = exc, True
+                    record(task, result, failed)
+                    report()
+                return
+            finished = queue.SimpleQueue()
+            running = {}
+            try:
+                report()
+                while not plan.finished:
+                    while len(running) < workers and (task := plan.next_task()) is not None:
+                        plan.started(task)
+                        future = runner.pool.submit(*_task_call(task, tasks, curve_args, flat=True))
+                        running[future] = task
+                        future.add_done_callback(finished.put)
+                    if not running:     # cannot be: an undecided seed is running or can start
+                        raise RuntimeError(f"curves: nothing to run at seed {plan.turn}")
+                    future = _next_done(finished, guard)
+                    task = running.pop(future)
+                    exc = future.exception()
+                    record(task, exc if exc is not None else future.result(), exc is not None)
+                    report()
+            finally:
+                if running:    # curves computed ahead that no seed needs any more (or a stop)
+                    terminate(runner.pool)
+
+
+def _task_call(task, tasks, curve_args, flat=False):
+    kind, what = task
+    fn, args = (_line_seeds, tasks[what]) if kind == DIAGRAM else \
+        (_curve_task, (*curve_args[:2], what.seed, *curve_args[2:]))
+    return (fn, *args) if flat else (fn, args)
+
+
+def _next_done(finished, guard):
+    """The next future to finish (from its done-callback); a signal whose exception was lost
+    stops the wait within a fraction of a second (`geardyn.parallel.lines._polled` does the same)."""
+    while True:
+        try:
+            return finished.get(timeout=0.25)
+        except queue.Empty:
+            guard.check()
