@@ -290,7 +290,7 @@ def continue_curve(problem: CurveProblem, z0, box, progress=None) -> Curve | Non
         return None
     guess = tangent(first, np.linalg.svd(first.jacobian())[2][-1])
     # a seed located on a one-parameter branch: correct it at fixed lam2
-    ev, _ = correct(problem, z0, _unit(z0.size, -1), float(z0[-1]), max_update=0.1)
+    ev, _ = correct(problem, z0, _unit(z0.size, -1), float(z0[-1]), max_update=0.1, start=first)
     if ev is None:
         return None
     problem.renew_borders(ev)

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -11,7 +12,7 @@ from geardyn.analyses.bifurcations import grazing_table
 from geardyn.numerics.continuation import ContinuationOptions, Evaluation, OrbitProblem
 from geardyn.errors import GeardynError
 from geardyn.numerics.integrate import DEFAULT_TOL, Tolerances, flow
-from geardyn.numerics.newton import Linearization, NewtonSettings, newton
+from geardyn.numerics.newton import NewtonSettings, newton
 from geardyn.models.params import GearParams
 from geardyn.analyses.curves.conditions import _condition_matrix, _grazing_slot, _unit, bordered, critical_borders
 
@@ -54,14 +55,29 @@ class CurveEval:
     grad: np.ndarray         # (n + 2,) dg / dz
     v: np.ndarray | None = None   # right / left vectors of the bordered system (PD, SN, NS)
     w: np.ndarray | None = None
+    pending: Callable | None = field(default=None, repr=False, compare=False)   # computes grad
 
     @property
     def residual(self) -> float:
         return float(np.max(np.abs(self.G)))
 
+    def complete(self) -> bool:
+        """Compute dg/dz now if it was left for later (`CurveProblem.evaluate` with ``lazy``);
+        whether it could be."""
+        if self.grad is None and self.pending is not None:
+            fn, self.pending = self.pending, None
+            self.grad = fn()
+        return self.grad is not None
+
     def jacobian(self) -> np.ndarray:
-        """(n + 1, n + 2): [[M - I, S], [dg/dz]]."""
+        """(n + 1, n + 2): [[M - I, S], [dg/dz]]; raises `GradientFailed` when dg/dz cannot be had."""
+        if not self.complete():
+            raise GradientFailed(f"no gradient of the condition at {self.z.tolist()}")
         return np.vstack([np.column_stack([self.M - np.eye(len(self.M)), self.S]), self.grad])
+
+
+class GradientFailed(Exception):
+    """A lazily evaluated condition gradient could not be computed (an integration failed)."""
 
 
 class CurveProblem:
@@ -159,8 +175,13 @@ class CurveProblem:
         h = self.options.diff_step
         return h * np.maximum(1.0, np.abs(z)) if v is None else h / max(np.linalg.norm(v), 1e-300)
 
-    def evaluate(self, z) -> CurveEval | None:
-        """F, DF at z; None when an integration fails or z is outside the parameter domain."""
+    def evaluate(self, z, lazy: bool = False) -> CurveEval | None:
+        """F, DF at z; None when an integration fails or z is outside the parameter domain.
+
+        ``lazy``: dg/dz (most of the cost: 4 to 9 more flows) is computed only when
+        asked for (`CurveEval.complete`, `CurveEval.jacobian`), the same numbers then;
+        a Newton iteration that stops at this point without a step never needs it.
+        """
         z = np.asarray(z, dtype=float)
         base = self._orbit(z)
         if base is None:
@@ -168,18 +189,18 @@ class CurveProblem:
         G, M, S = base
         if self.kind == "grazing":
             g = self.grazing_value(z)
-            grad = None if g is None else self._difference(z, g, self.grazing_value)
-            if grad is None:
+            if g is None:
                 return None
-            return CurveEval(z, G, M, S, g, grad)
-        g, v, w = self.condition(M)
-        if self.kind == "NS":
-            grad = self._difference(z, g, self._ns_condition)
+            ev = CurveEval(z, G, M, S, g, None, pending=lambda: self._difference(z, g, self.grazing_value))
         else:
-            grad = self._bordered_gradient(z, v, w)
-        if grad is None:
-            return None
-        return CurveEval(z, G, M, S, g, grad, v, w)
+            g, v, w = self.condition(M)
+            if self.kind == "NS":
+                ev = CurveEval(z, G, M, S, g, None, v, w, pending=lambda: self._difference(z, g, self._ns_condition))
+            else:
+                ev = CurveEval(z, G, M, S, g, None, v, w, pending=lambda: self._bordered_gradient(z, v, w))
+        if lazy:
+            return ev
+        return ev if ev.complete() else None
 
     def _ns_condition(self, z) -> float | None:
         M = self._monodromy(z)
@@ -229,25 +250,51 @@ class CurveProblem:
                 Evaluation(ev.z[:-2].copy(), float(ev.z[-2]), ev.G, ev.M, ev.S[:, 0]))
 
 
+class _Linearization:
+    """`geardyn.numerics.newton.Linearization` whose Jacobian is made when Newton takes a step."""
+
+    __slots__ = ("F", "data", "_a")
+
+    def __init__(self, F, data, a):
+        self.F, self.data, self._a = F, data, a
+
+    @property
+    def J(self) -> np.ndarray:
+        return np.vstack([self.data.jacobian(), self._a])
+
+    @property
+    def size(self) -> float:
+        return float(np.max(np.abs(self.F)))
+
+
 def correct(problem: CurveProblem, z0: np.ndarray, a: np.ndarray, c: float,
-            max_update: float = np.inf) -> tuple[CurveEval | None, int]:
+            max_update: float = np.inf, start: CurveEval | None = None) -> tuple[CurveEval | None, int]:
     """Newton on [F(z); a . z - c] = 0 from z0; (evaluation, Newton evaluations), None on divergence.
 
     An iteration past the second that does not halve max |F| gives up (the
     caller halves its step rather than spend evaluations on a poor predictor).
+    ``start``: the evaluation at z0, when the caller has it. The gradient of the
+    condition is computed only at points Newton steps from and at the point it
+    converges to (the tangent needs it), not at a point where it gives up.
     """
     opt = problem.options
+    first = [start]
 
     def evaluate(z):
-        ev = problem.evaluate(z)
+        ev, first[0] = (first[0], None) if first[0] is not None else (problem.evaluate(z, lazy=True), None)
         if ev is None or not np.isfinite(ev.g):
             return None
-        return Linearization(np.concatenate([ev.G, [ev.g, a @ z - c]]), np.vstack([ev.jacobian(), a]), ev)
+        return _Linearization(np.concatenate([ev.G, [ev.g, a @ z - c]]), ev, a)
 
     tol = np.concatenate([np.full(len(z0) - 2, opt.residual), [opt.condition, 1e-10]])
-    out = newton(evaluate, z0, NewtonSettings(tol=tol, max_steps=opt.max_newton - 1,
-                                              max_step=max_update, contraction=0.5))
-    return (out.last.data if out.success else None), out.steps + 1
+    try:
+        out = newton(evaluate, z0, NewtonSettings(tol=tol, max_steps=opt.max_newton - 1,
+                                                  max_step=max_update, contraction=0.5))
+    except GradientFailed:      # where the eager evaluation returned None: Newton failed there
+        return None, 0
+    if not out.success or not out.last.data.complete():
+        return None, out.steps + 1
+    return out.last.data, out.steps + 1
 
 
 def tangent(ev: CurveEval, previous: np.ndarray) -> np.ndarray:
