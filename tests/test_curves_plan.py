@@ -18,6 +18,8 @@ import time
 import numpy as np
 import pytest
 
+from test_map_command import _group_alive
+
 from geardyn.analyses.curves.plan import CURVE, DIAGRAM, Plan
 from geardyn.analyses.curves.seeding import Seed
 
@@ -131,18 +133,6 @@ def test_a_task_that_failed_raises_at_its_turn_only():
     plan.curve_done(plan.lines[0][0], RuntimeError("needed"), failed=True)
     with pytest.raises(RuntimeError, match="needed"):
         plan.advance()
-
-
-def _group_alive(pgid: int, within: float) -> bool:
-    end = time.monotonic() + within
-    while True:
-        try:
-            os.killpg(pgid, 0)
-        except ProcessLookupError:
-            return False
-        if time.monotonic() > end:
-            return True
-        time.sleep(0.1)
 
 
 def test_ctrl_c_stops_a_curves_run_on_two_workers_cleanly(tmp_path):

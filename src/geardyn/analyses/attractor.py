@@ -331,7 +331,7 @@ def shoot_periodic(params: GearParams, guess, period: int,
     failed or is unstable), by `geardyn.kernel.template.orbit`: the shots are
     those of `shoot` and `at_minimal_period` bit for bit; the orbit's statistics
     and section points come from the flow of Newton's last step where that step
-    started within 1e-6 of convergence (the flow is then the converged orbit's,
+    started at a residual below STATS_BELOW, 1e-3 (the flow is then the converged orbit's,
     its steps sized for the monodromy too, and the metrics agree with
     `periodic_attractor`'s to the integration's accuracy), else from
     `periodic_attractor`'s flow. Raises ConvergenceError as `periodic_attractor`
