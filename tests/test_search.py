@@ -55,33 +55,25 @@ def _search_in_python(p, x, options, tried):
 
 
 @pytest.mark.parametrize("name", models.NAMES)
-@pytest.mark.parametrize("carried", [False, True], ids=["state", "tangent-carried"])
-def test_the_kernels_search_is_the_python_loop_bit_for_bit_in_every_model(name, carried):
+def test_the_kernels_search_is_the_python_loop_bit_for_bit_in_every_model(name):
     """From the equilibrium at a periodic and a chaotic point of every model of the registry,
     every shot failing: the kernel's search stops at the same periods, after as many periods,
-    from the same section point, and ends with the same section points, bit for bit; also
-    when its last periods carry the tangent and the statistics of the window."""
-    from geardyn.analyses.attractor import _search_window
-
+    from the same section point, and ends with the same section points, bit for bit."""
     model = models.get(name)
     search = model.kernel().search
     options = dataclasses.replace(MapOptions().attractor_options(), max_transient=150, chunk=40)
-    window = _search_window(model, options)
-    if not carried:
-        window = (options.max_transient + 1, *window[1:])
-    assert window[0] == (20 if carried else 151)
     for omega, b in ((1.2, 0.1), (1.4, 0.2)):
         p = model.params_class().replace(omega=omega, b=b)
         x = np.asarray(model.static_equilibrium(p), dtype=float)
         want, want_tail, want_done = _search_in_python(p, x, options, {})
         tail = np.empty((2 * options.max_period + 1, model.dimension))
-        info = np.zeros(3, dtype=np.int64)
+        info = np.zeros(2, dtype=np.int64)
         tried = np.full(options.max_period + 1, -options.chunk, dtype=np.int64)
         got, resume = [], False
         while True:
             n, status = search(x, p.to_array(), _settings(TRANSIENT_TOL, False, -1), options.transient,
                                options.look, options.max_transient, options.max_period,
-                               options.candidate_tol, options.chunk, tried, resume, tail, info, *window)
+                               options.candidate_tol, options.chunk, tried, resume, tail, info)
             assert status == L.OK
             if n == 0:
                 break
@@ -91,10 +83,6 @@ def test_the_kernels_search_is_the_python_loop_bit_for_bit_in_every_model(name, 
         assert [(n, d) for n, d, _ in got] == [(n, d) for n, d, _ in want], (name, omega, b)
         assert all(np.array_equal(g[2], w[2]) for g, w in zip(got, want))
         assert info[1] == want_done and np.array_equal(tail[:info[0]], want_tail)
-        if carried:     # the window's section points are the search's, its growth the tangent's
-            assert info[2] == 130 and np.array_equal(window[3][-1], want_tail[-1])
-            v = window[2]
-            assert abs(np.linalg.norm(v) - 1) < 1e-12 and np.all(np.isfinite(window[4]))
         assert name != "gear6" or omega == 1.4 or got, "the periodic point's period is seen"
 
 
@@ -174,30 +162,6 @@ def test_shoot_periodic_is_the_three_calls_in_every_model(name):
         seen.add((got[0].success, got[2] is not None, got[1] is not None and got[1].period < n))
     assert (True, True, True) in seen or name != "gear6", seen
     assert (False, False, False) in seen, seen
-
-
-def test_a_map_windows_chaos_from_the_searchs_last_periods_as_a_long_run_measures_it():
-    """With the map's settings (window tolerances the transient's), a chaotic point's window is
-    the search's last 180 periods (settling and half the blocks) carried with the tangent and
-    the statistics, and its exponent and duty cycle agree with a long independent run (2000
-    periods at 1e-11 from the window's end, the first 200 dropped) within their errors."""
-    from geardyn.analyses.attractor import CHAOTIC
-    from geardyn.numerics.integrate import tangent_growth
-    from geardyn.numerics.metrics import metrics_from_stats
-
-    p = GearParams(b=0.2, omega=1.4)
-    options = MapOptions().short_search()
-    att = find_attractor(p, options=options)
-    assert att.kind == CHAOTIC and att.label == "2/CH"
-    assert len(att.strobe) >= 151
-    v = np.array(models.of(p).tangent_seed)
-    status, strobe, _, _, v = tangent_growth(p, att.strobe[-1], v, 200)
-    status, _, growth, st, _ = tangent_growth(p, strobe[-1], v, 1800, stats=True)
-    assert status.success
-    lam = growth.sum() / (len(growth) * p.period)
-    assert abs(att.lyapunov - lam) < 4 * att.lyapunov_stderr + 2e-3, (att.lyapunov, lam)
-    long = metrics_from_stats(p, st)
-    assert abs(att.metrics.dc1 - long.dc1) < 0.02 and long.impact == att.metrics.impact
 
 
 def test_newtons_last_flow_gives_the_orbits_statistics_when_it_started_near_convergence():

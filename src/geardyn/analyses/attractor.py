@@ -419,14 +419,13 @@ def find_attractor(params: GearParams, x0=None, *, options: AttractorOptions = A
     search = _kernel_search(model)
     p, settings = params.to_array(), _flow_settings(options.transient_tol, False, -1)
     tail = np.empty((2 * options.max_period + 1, model.dimension))
-    info = np.zeros(3, dtype=np.int64)      # section points in tail, periods done, window periods
+    info = np.zeros(2, dtype=np.int64)            # section points in tail, periods done
     tried = np.full(options.max_period + 1, -options.chunk, dtype=np.int64)   # when a shot failed
-    window = _search_window(model, options)
     resume = False
     while True:
         n, status = search(x, p, settings, options.transient, options.look, options.max_transient,
                            options.max_period, options.candidate_tol, options.chunk, tried, resume,
-                           tail, info, *window)
+                           tail, info)
         if status != L.OK:
             raise ConvergenceError(f"integration failed: {MESSAGES[from_kernel(status)]}")
         if n == 0:
@@ -438,54 +437,11 @@ def find_attractor(params: GearParams, x0=None, *, options: AttractorOptions = A
             if shot.success:
                 return periodic_attractor(params, shot, tol)
         resume = True
-    if info[2] > 0:          # the search's last periods carried the window
-        _, _, v, win_strobe, growth, stats = window
-        start = (win_strobe[:info[2] + 1], growth[:info[2]], stats, v)
-        att = _non_periodic(params, win_strobe[0], options, tol, start=start)
-    else:
-        att = _non_periodic(params, tail[info[0] - 1], options, tol)
+    strobe = tail[:info[0]]
+    att = _non_periodic(params, strobe[-1], options, tol)
     if slow and att.kind in (QUASI_PERIODIC, UNRESOLVED):
         att = slow_transient_orbit(params, att.strobe[-1], options, shooting, tol) or att
     return att
-
-
-def _search_window(model, options: AttractorOptions) -> tuple:
-    """The arguments of the kernel's search that make its last periods the window of a motion
-    without a period (``tangent_from`` ... ``stats``; `geardyn.kernel.template.search`).
-
-    A search that ends without a period no longer integrates a window after it: the
-    periods before its end are one, the tangent vector and the statistics carried along
-    from where the first decision of `_lyapunov_window` (its settling and half its blocks,
-    180 periods of a map's 300) would be due at the search's end, at the look before. Where
-    the window's tolerances are not the transient's (a caller's 1e-11), the window is
-    integrated after the search as before (``tangent_from`` beyond the search).
-    """
-    dim = model.dimension
-    tol = options.window_tol
-    if tol is None or dataclasses.replace(tol, variational=False) != dataclasses.replace(
-            options.transient_tol, variational=False):
-        return (options.max_transient + 1, _flow_settings(options.transient_tol, False, -1),
-                np.zeros(dim), np.empty((1, dim)), np.empty(0), np.empty(0))
-    first = _first_window(options.window, options.lyapunov_blocks)
-    begin = options.max_transient - first
-    if begin <= options.transient:
-        begin = options.transient
-    else:
-        begin = options.transient + -(-(begin - options.transient) // options.look) * options.look
-    periods = max(options.max_transient - begin, 0)
-    v = np.array(model.tangent_seed, dtype=float)
-    return (begin, _flow_settings(_carried(tol), True, -1), v / np.linalg.norm(v),
-            np.empty((periods + 1, dim)), np.empty(periods), _stats_start(len(model.surfaces)).copy())
-
-
-def _carried(tol: Tolerances) -> Tolerances:
-    """The window's tolerances with the tangent carried along, not steering the steps."""
-    return dataclasses.replace(tol, variational=False)
-
-
-def _first_window(periods: int, blocks: int) -> int:
-    """Periods of a window before its first decision: the settling and half the blocks."""
-    return max(periods // 10, 1) + (periods // blocks) * max(blocks // 2, 2)
 
 
 def slow_transient_orbit(params: GearParams, x, options: AttractorOptions,
@@ -580,14 +536,10 @@ def _reaches(params, x, shot, options, tol) -> bool:
     return False
 
 
-def _non_periodic(params, x, options, tol, start=None) -> Attractor:
-    """The window of a motion without a period from x (``start``: its beginning from the search,
-    `_lyapunov_window`), its class and metrics."""
+def _non_periodic(params, x, options, tol) -> Attractor:
     tol = options.window_tol or tol
-    if start is not None:
-        tol = _carried(tol)
     lam, se, strobe, stats = _lyapunov_window(params, x, options.window, options.lyapunov_blocks, tol,
-                                              threshold=options.chaos_threshold, start=start)
+                                              threshold=options.chaos_threshold)
     metrics = metrics_from_stats(params, stats)
     kind, msg = classify_non_periodic(
         lam, se, options.chaos_threshold,
@@ -611,7 +563,7 @@ def lyapunov_exponent(params: GearParams, x0, periods: int, blocks: int = 10,
     return lam, se
 
 
-def _lyapunov_window(params, x0, periods, blocks, tol, stats=True, threshold=None, start=None):
+def _lyapunov_window(params, x0, periods, blocks, tol, stats=True, threshold=None):
     """(exponent, standard error, section points, statistics) of one window.
 
     With a ``threshold`` the window stops early, after at least half of its
@@ -631,19 +583,9 @@ def _lyapunov_window(params, x0, periods, blocks, tol, stats=True, threshold=Non
         _check_growth(status, growth[settle:])
         lam, se = _block_estimate(growth[settle:], blocks, params.period)
         return lam, se, strobe[settle:], st
-    first = _first_window(periods, blocks)
-    if start is None:
-        status, strobe, growth, st, v = tangent_growth(params, x0, v, first, tol, stats)
-        _check_growth(status, growth[settle:])
-    else:       # the search's last periods (`_search_window`), made up to ``first`` if fewer
-        strobe, growth, st, v = start
-        _check_growth(Status.OK, growth[settle:])
-        if len(growth) < first:
-            status, more, g, st_more, v = tangent_growth(params, strobe[-1], v, first - len(growth),
-                                                         tol, stats)
-            _check_growth(status, g)
-            strobe, growth = np.concatenate([strobe, more[1:]]), np.concatenate([growth, g])
-            st = L.merge_stats(st, st_more)
+    first = settle + per_block * max(blocks // 2, 2)
+    status, strobe, growth, st, v = tangent_growth(params, x0, v, first, tol, stats)
+    _check_growth(status, growth[settle:])
     n = len(growth) - settle
     while True:
         lam, se = _block_estimate(growth[settle:], n // per_block, params.period)

@@ -425,13 +425,7 @@ def switch(t, tg0, T, hs, q, r_to, nev, Y, ncol, p, reg, dpar, K, ytmp, ynew, ou
 
 @jit_noalloc
 def close_period(iper, Y, ncol, p, reg, opts, K, out):
-    """Record the section point; renormalise a single tangent vector (Lyapunov) and log its growth.
-
-    Without err_all (the tangent does not steer the steps) the field of the
-    renormalised tangent is the old one scaled (it is linear in the tangent) and
-    the state's is kept: the state then runs bit for bit as in a flow without the
-    tangent (`search` relies on it).
-    """
+    """Record the section point; renormalise a single tangent vector (Lyapunov) and log its growth."""
     N, _ = sizes(p)
     copy(out.strobe[iper + 1], Y)
     if ncol == 2 and opts.dpar < 0:
@@ -442,11 +436,7 @@ def close_period(iper, Y, ncol, p, reg, opts, K, out):
         out.growth[iper] = math.log(nv)
         for i in range(N, 2 * N):
             Y[i] /= nv
-        if opts.err_all:
-            evaluate(0.0, 0.0, Y, ncol, p, reg, opts.dpar, K, ZERO)
-        else:
-            for i in range(N, 2 * N):
-                K[0, i] /= nv
+        evaluate(0.0, 0.0, Y, ncol, p, reg, opts.dpar, K, ZERO)
 
 
 @jit
@@ -809,7 +799,7 @@ def recurrence(tail, m, max_period, tol):
 
 @jit
 def search(x0, p, settings, transient, look, max_transient, max_period, candidate_tol, chunk,
-           tried, resume, tail, info, tangent_from, tangent_settings, v, win_strobe, growth, stats):
+           tried, resume, tail, info):
     """The search of `geardyn.analyses.attractor.find_attractor` up to its next shot, in one call.
 
     From x0 (``resume`` false: ``transient`` periods first) the trajectory is
@@ -821,14 +811,6 @@ def search(x0, p, settings, transient, look, max_transient, max_period, candidat
     ``chunk`` periods ago (tried[n]) is passed over. ``tail`` keeps the last
     section points (info[0] of them) and info[1] the periods done, between
     calls: ``resume`` continues after a shot that failed.
-
-    The pieces that start at ``tangent_from`` periods or later also carry the
-    tangent vector v (renormalised every period, its log growths into
-    ``growth``) and the statistics (added to ``stats``), by
-    ``tangent_settings`` (the same tolerances without err_all: the state runs
-    bit for bit as without them); their section points go to ``win_strobe``
-    (its first row the piece's start), info[2] counts their periods. When no
-    period turns up they are the window of the non-periodic motion.
 
     Returns (the period to shoot, or 0 when none was found within
     ``max_transient`` periods, the flow's status); a failed flow stops it.
@@ -849,10 +831,8 @@ def search(x0, p, settings, transient, look, max_transient, max_period, candidat
             copy(tail[k], strobe[transient + 1 - m + k])
         info[0] = m
         info[1] = transient
-        info[2] = 0
     m = info[0]
     done = info[1]
-    tn = info[2]
     while True:
         if not resume:
             scale = 0.0
@@ -866,26 +846,10 @@ def search(x0, p, settings, transient, look, max_transient, max_period, candidat
             return 0, OK
         step = min(look, max_transient - done)
         strobe = np.empty((step + 1, N))
-        if done >= tangent_from:
-            g = np.empty(step)
-            v_end = np.empty(N)
-            status, _, _ = integrate(tail[m - 1].copy(), v, p, step, tangent_settings, empty, strobe,
-                                     v_end, g, stats, no_y, empty, no_info, no_y)
-            if status != OK:
-                return 0, status
-            if tn == 0:
-                copy(win_strobe[0], strobe[0])
-            for k in range(step):
-                growth[tn + k] = g[k]
-                copy(win_strobe[tn + 1 + k], strobe[k + 1])
-            copy(v, v_end)
-            tn += step
-            info[2] = tn
-        else:
-            status, _, _ = integrate(tail[m - 1].copy(), empty, p, step, settings, empty, strobe,
-                                     empty, empty, empty, no_y, empty, no_info, no_y)
-            if status != OK:
-                return 0, status
+        status, _, _ = integrate(tail[m - 1].copy(), empty, p, step, settings, empty, strobe,
+                                 empty, empty, empty, no_y, empty, no_info, no_y)
+        if status != OK:
+            return 0, status
         keep = min(m, size - step) if step < size else 0
         for k in range(keep):           # the last points of the tail, then the new ones
             copy(tail[k], tail[m - keep + k])

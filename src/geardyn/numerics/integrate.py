@@ -323,9 +323,7 @@ def warm_up(model, integrator_only: bool = False, census: bool = True) -> None:
                  _settings(DEFAULT_TOL, True, -1), 1e-7, np.empty(n), np.empty((n, n)), np.empty((2, n)),
                  np.empty(n), np.empty((n, n)), np.empty((2, n)), _stats_start(len(model.surfaces)).copy())
     kernel.search(x, p.to_array(), _settings(DEFAULT_TOL, False, -1), 1, 1, 2, 1, 1e-3, 1,
-                  np.zeros(2, dtype=np.int64), False, np.empty((3, n)), np.zeros(3, dtype=np.int64),
-                  0, _settings(Tolerances(variational=False), True, -1), np.ones(n) / math.sqrt(n),
-                  np.empty((3, n)), np.empty(2), _stats_start(len(model.surfaces)).copy())
+                  np.zeros(2, dtype=np.int64), False, np.empty((3, n)), np.zeros(2, dtype=np.int64))
     if census or not integrator_only:
         known = (x[None, :].copy(), np.array([0, 1], dtype=np.int64), np.array([1.0]),
                  np.array([1], dtype=np.int64))
