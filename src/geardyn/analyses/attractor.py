@@ -40,7 +40,7 @@ from geardyn.numerics.integrate import _stats_start
 from geardyn.kernel import layout as L
 from geardyn.numerics.metrics import OrbitMetrics, label, metrics_from_stats
 from geardyn.models.params import GearParams
-from geardyn.numerics.shooting import ShootingOptions, Shot, _shot, shoot
+from geardyn.numerics.shooting import ShootingOptions, Shot, _shot, _shot_arguments, shoot
 from geardyn.status import MESSAGES, Status, from_kernel
 
 PERIODIC, QUASI_PERIODIC, CHAOTIC, UNRESOLVED = "periodic", "QP", "CH", "unresolved"
@@ -337,14 +337,8 @@ def shoot_periodic(params: GearParams, guess, period: int,
     `periodic_attractor`'s flow. Raises ConvergenceError as `periodic_attractor`
     does when the flow of a stable orbit fails.
     """
-    if int(period) != period or period < 1:
-        raise GeardynError(f"period must be a whole number >= 1, got {period!r}")
-    n = int(period)
-    model = models.of(params)
-    dim = model.dimension
-    x0 = _as_state(guess, dim)
-    x, M, strobe = np.empty(dim), np.empty((dim, dim)), np.empty((n + 1, dim))
-    xd, Md, orbit = np.empty(dim), np.empty((dim, dim)), np.empty((n + 1, dim))
+    model, n, x0, (x, M, strobe) = _shot_arguments(params, guess, period)
+    xd, Md, orbit = np.empty_like(x), np.empty_like(M), np.empty_like(strobe)
     stats = _stats_start(len(model.surfaces)).copy()
     (outcome, flow_status, it, res, d, outcome_d, flow_status_d, it_d, res_d,
      flow_status_s) = _kernel_orbit(model)(

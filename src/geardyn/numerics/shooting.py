@@ -149,18 +149,22 @@ def shoot(params: GearParams, guess, period: int = 1, *,
     >>> orbit.success, round(orbit.floquet.leading.real, 5), orbit.floquet.critical
     (True, -1.0015, 'PD')
     """
-    if int(period) != period or period < 1:
-        raise GeardynError(f"period must be a whole number >= 1, got {period!r}")
-    n = int(period)
-    model = models.of(params)
-    dim = model.dimension
-    x0 = _as_state(guess, dim)
-    x, M, strobe = np.empty(dim), np.empty((dim, dim)), np.empty((n + 1, dim))
+    model, n, x0, (x, M, strobe) = _shot_arguments(params, guess, period)
     # Newton whole in the compiled kernel: one call per solve, not one flow per iteration
     outcome, flow_status, it, res = _kernel_shoot(model)(
         x0, params.to_array(), n, _flow_settings(tol, False, -1), float(options.residual),
         int(options.max_iter), int(options.max_backtracks), x, M, strobe)
     return _shot(outcome, flow_status, it, res, x, n, M, strobe, options)
+
+
+def _shot_arguments(params: GearParams, guess, period):
+    """(model, n, the guess as a state, empty (x, M, strobe)) for a shooting kernel's call."""
+    if int(period) != period or period < 1:
+        raise GeardynError(f"period must be a whole number >= 1, got {period!r}")
+    n = int(period)
+    model = models.of(params)
+    dim = model.dimension
+    return model, n, _as_state(guess, dim), (np.empty(dim), np.empty((dim, dim)), np.empty((n + 1, dim)))
 
 
 def _shot(outcome, flow_status, it, res, x, n, M, strobe, options: ShootingOptions) -> Shot:
