@@ -44,8 +44,9 @@ STEP_TOO_SMALL = 2
 NOT_FINITE = 3
 
 #: Integration settings (crossing the boundary as one float64 array, in this
-#: order). dpar >= 0: the last variational column is the sensitivity to p[dpar].
-Settings = namedtuple("Settings", "rtol atol h_max max_steps err_all want_stats dpar")
+#: order). dpar >= 0: the last variational column is the sensitivity to p[dpar]; dpar_before
+#: >= 0 too: the column before it is the sensitivity to p[dpar_before] (two in one flow).
+Settings = namedtuple("Settings", "rtol atol h_max max_steps err_all want_stats dpar dpar_before")
 #: The arrays the kernel writes (see `geardyn.numerics.integrate` for their shapes).
 Outputs = namedtuple("Outputs", "strobe V_end growth stats y_out ev_t ev_info ev_x")
 

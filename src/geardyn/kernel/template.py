@@ -18,8 +18,9 @@ in a fresh namespace that already holds the model's compiled description
   region ``reg`` for ``ncol`` columns of N (column 0 the state, the others
   variational), at the forcing phase (cs, sn) = (cos Omega t, sin Omega t);
 - ``add_source(t, tg0, cs, sn, y, ncol, p, reg, dpar, out, row)``: adds the
-  source d f / d p[dpar] of the sensitivity column (the last one) at local
-  time t of the period that starts at tg0;
+  source d f / d p[dpar] of the sensitivity column (the last one of ``ncol``)
+  at local time t of the period that starts at tg0 (the kernel passes ncol - 1
+  for a second sensitivity column, the one before the last);
 - ``contact_force(cs, sn, u, du, r, p)``: the contact force and its rate
   for the contact coordinate u (rate du) in region r.
 
@@ -132,16 +133,24 @@ def linear_field(t, p, reg):
 
 
 @jit_noalloc
-def evaluate(t, tg0, y, ncol, p, reg, dpar, K, row):
-    """K[row] = the field at local time t, plus the sensitivity source when dpar >= 0."""
-    cs, sn = phase(p[OMEGA] * t)
-    field(cs, sn, y, ncol, p, reg, K, row)
+def add_sources(t, tg0, cs, sn, y, ncol, p, reg, dpar, dpar_before, K, row):
+    """The sensitivity sources: to p[dpar] in the last column, to p[dpar_before] in the one before."""
     if dpar >= 0:
         add_source(t, tg0, cs, sn, y, ncol, p, reg, dpar, K, row)
+    if dpar_before >= 0:
+        add_source(t, tg0, cs, sn, y, ncol - 1, p, reg, dpar_before, K, row)
 
 
 @jit_noalloc
-def step(t, tg0, y, h, ncol, p, reg, dpar, K, ytmp, ynew):
+def evaluate(t, tg0, y, ncol, p, reg, dpar, dpar_before, K, row):
+    """K[row] = the field at local time t, plus the sensitivity sources (`add_sources`)."""
+    cs, sn = phase(p[OMEGA] * t)
+    field(cs, sn, y, ncol, p, reg, K, row)
+    add_sources(t, tg0, cs, sn, y, ncol, p, reg, dpar, dpar_before, K, row)
+
+
+@jit_noalloc
+def step(t, tg0, y, h, ncol, p, reg, dpar, dpar_before, K, ytmp, ynew):
     """One DOP853 step of size h from (t, y) with K[0] = f(t, y); K[1..12] receive the stages.
 
     Stage 12 is the new state ynew (row 12 of the tableau is the weights B),
@@ -166,8 +175,7 @@ def step(t, tg0, y, h, ncol, p, reg, dpar, K, ytmp, ynew):
                     yy[i] += ha * K[q, i]
         cs, sn = shifted_phase(c0, s0, C[s] * th)
         field(cs, sn, yy, ncol, p, reg, K, s)
-        if dpar >= 0:
-            add_source(t + C[s] * h, tg0, cs, sn, yy, ncol, p, reg, dpar, K, s)
+        add_sources(t + C[s] * h, tg0, cs, sn, yy, ncol, p, reg, dpar, dpar_before, K, s)
 
 
 @jit_noalloc
@@ -380,7 +388,7 @@ def advance(t, tg0, T, h_prop, Y, ncol, p, reg, opts, K, ytmp, ynew):
     while True:
         if h < 1e-14 * T:
             return STEP_TOO_SMALL, h, 0.0, clipped, rejected
-        step(t, tg0, Y, h, ncol, p, reg, opts.dpar, K, ytmp, ynew)
+        step(t, tg0, Y, h, ncol, p, reg, opts.dpar, opts.dpar_before, K, ytmp, ynew)
         err = error_norm(K, h, Y, ynew, nerr, opts.rtol, opts.atol)
         if not math.isfinite(err):
             return NOT_FINITE, h, err, clipped, rejected
@@ -402,14 +410,14 @@ def copy(dst, src):
 
 
 @jit_noalloc
-def switch(t, tg0, T, hs, q, r_to, nev, Y, ncol, p, reg, dpar, K, ytmp, ynew, out):
+def switch(t, tg0, T, hs, q, r_to, nev, Y, ncol, p, reg, dpar, dpar_before, K, ytmp, ynew, out):
     """Take the step again exactly up to the crossing (hs), record it, switch the region.
 
     Returns the new time and whether the re-take moved the state.
     """
     moved = hs > 1e-15 * T
     if moved:
-        step(t, tg0, Y, hs, ncol, p, reg, dpar, K, ytmp, ynew)
+        step(t, tg0, Y, hs, ncol, p, reg, dpar, dpar_before, K, ytmp, ynew)
         copy(Y, ynew)
         t += hs
     if nev < out.ev_t.size:
@@ -419,7 +427,7 @@ def switch(t, tg0, T, hs, q, r_to, nev, Y, ncol, p, reg, dpar, K, ytmp, ynew, ou
         out.ev_info[nev, 2] = r_to
         copy(out.ev_x[nev], Y)
     reg[q] = r_to
-    evaluate(t, tg0, Y, ncol, p, reg, dpar, K, ZERO)
+    evaluate(t, tg0, Y, ncol, p, reg, dpar, dpar_before, K, ZERO)
     return t, moved
 
 
@@ -436,7 +444,7 @@ def close_period(iper, Y, ncol, p, reg, opts, K, out):
         out.growth[iper] = math.log(nv)
         for i in range(N, 2 * N):
             Y[i] /= nv
-        evaluate(0.0, 0.0, Y, ncol, p, reg, opts.dpar, K, ZERO)
+        evaluate(0.0, 0.0, Y, ncol, p, reg, opts.dpar, opts.dpar_before, K, ZERO)
 
 
 @jit
@@ -457,7 +465,8 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
         float64 (numba's dispatcher types plain arrays fastest). With dpar >=
         0 the last column is the sensitivity to p[dpar], and V_end's last column is
         d strobe[-1] / d p[dpar] (for the frequency including the change of
-        the end time nper T). err_all: control the error of the variational
+        the end time nper T); with dpar_before >= 0 too, the column before
+        the last is the sensitivity to p[dpar_before]. err_all: control the error of the variational
         columns too.
     t_out : sorted times (from tau = 0) at which the state is written to y_out.
     strobe ... ev_x : the arrays of `geardyn.kernel.layout.Outputs`; ev_*
@@ -470,13 +479,13 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
     strobe[k] is the state after k periods; V_end the final columns.
     """
     opts = Settings(settings[0], settings[1], settings[2], int(settings[3]), settings[4] != 0.0,
-                    settings[5] != 0.0, int(settings[6]))
+                    settings[5] != 0.0, int(settings[6]), int(settings[7]))
     out = Outputs(strobe, V_end, growth, stats, y_out, ev_t, ev_info, ev_x)
     N, _ = sizes(p)
     ncol = 1 + V0.size // N
     n = N * ncol
     T = 2.0 * math.pi / p[OMEGA]
-    dpar = opts.dpar
+    dpar, dpar_before = opts.dpar, opts.dpar_before
     Y = np.empty(n)
     copy(Y, y0)
     for i in range(N, n):
@@ -486,7 +495,7 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
     ytmp = np.empty(n)
     ynew = np.empty(n)
     Fd = np.empty((NDENSE, N))
-    evaluate(0.0, 0.0, Y, ncol, p, reg, dpar, K, ZERO)
+    evaluate(0.0, 0.0, Y, ncol, p, reg, dpar, dpar_before, K, ZERO)
     copy(out.strobe[0], Y)
     h_prop = T / 64.0
     steps = 0
@@ -537,7 +546,7 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
                 zero_switches = 0
             else:
                 t, moved = switch(t, tg0, T, xe * h, q, r_to, nev, Y, ncol, p, reg, dpar,
-                                  K, ytmp, ynew, out)
+                                  dpar_before, K, ytmp, ynew, out)
                 zero_switches = 0 if moved else zero_switches + 1
                 nev += 1
                 h_prop = h_next
@@ -550,8 +559,9 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
         io += 1
     for i in range(N, n):
         out.V_end[i - N] = Y[i]
-    if dpar == OMEGA:  # P^n is taken at tau = n T(Omega): add x'(nT) dT_n/dOmega
-        o = N * (ncol - 2)
+    if dpar == OMEGA or dpar_before == OMEGA:
+        # P^n is taken at tau = n T(Omega): add x'(nT) dT_n/dOmega to the frequency's column
+        o = N * (ncol - 2) if dpar == OMEGA else N * (ncol - 3)
         cs, sn = phase(p[OMEGA] * T)
         field(cs, sn, Y, ONE, p, reg, K, NS + 1)
         for i in range(N):

@@ -95,7 +95,7 @@ class Flow:
     message: str
     strobe: np.ndarray                 # (periods + 1, n) section points
     monodromy: np.ndarray | None       # (n, n) d strobe[-1] / d strobe[0]; None unless success
-    sensitivity: np.ndarray | None     # (n,) d strobe[-1] / d lambda; None unless success
+    sensitivity: np.ndarray | None     # (n,) d strobe[-1] / d lambda, (n, 2) for two; None unless success
     stats: np.ndarray | None           # raw statistics, layout in geardyn.kernel.layout (ST_*)
     crossings: Crossings | None
     t: np.ndarray | None               # sample times (from the start)
@@ -161,11 +161,11 @@ def _no_outputs(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 
 @functools.lru_cache(maxsize=64)
-def _settings(tol: Tolerances, stats: bool, dpar: int) -> np.ndarray:
+def _settings(tol: Tolerances, stats: bool, dpar: int, dpar_before: int = -1) -> np.ndarray:
     """The kernel's settings array (`geardyn.kernel.layout.Settings`), built once per combination."""
     return np.array(KL.Settings(rtol=tol.rtol, atol=tol.atol, h_max=tol.max_step,
                                 max_steps=tol.max_steps, err_all=tol.variational,
-                                want_stats=stats, dpar=dpar), dtype=np.float64)
+                                want_stats=stats, dpar=dpar, dpar_before=dpar_before), dtype=np.float64)
 
 
 @functools.cache
@@ -174,7 +174,7 @@ def _integrate(model):
     return model.kernel().integrate
 
 
-def _run(model, params, x0, periods, V0, stats, t_eval, max_events, tol, dpar=-1):
+def _run(model, params, x0, periods, V0, stats, t_eval, max_events, tol, dpar=-1, dpar_before=-1):
     if int(periods) != periods or periods < 0:
         raise GeardynError(f"periods must be a whole number >= 0, got {periods!r}")
     periods = int(periods)
@@ -195,7 +195,7 @@ def _run(model, params, x0, periods, V0, stats, t_eval, max_events, tol, dpar=-1
     out = KL.Outputs(np.full((periods + 1, n), np.nan), np.empty(V0.size), growth, st, y_out,
                      ev_t, ev_info, ev_x)
     status, steps, nev = _integrate(model)(x0, V0, params.to_array(), periods,
-                                           _settings(tol, bool(stats), dpar), t_out, *out)
+                                           _settings(tol, bool(stats), dpar, dpar_before), t_out, *out)
     kept = min(nev, max_events)
     crossings = Crossings(ev_t[:kept], ev_info[:kept, 0], ev_info[:kept, 1],
                           ev_info[:kept, 2], ev_x[:kept], nev) if max_events else None
@@ -203,7 +203,7 @@ def _run(model, params, x0, periods, V0, stats, t_eval, max_events, tol, dpar=-1
 
 
 def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
-         sensitivity: str | None = None, stats: bool = False, t_eval=None,
+         sensitivity: str | tuple[str, str] | None = None, stats: bool = False, t_eval=None,
          max_events: int = 0, tol: Tolerances = DEFAULT_TOL) -> Flow:
     """Integrate ``periods`` forcing periods from state ``x0`` at tau = 0.
 
@@ -221,11 +221,12 @@ def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
     monodromy : bool
         Also integrate Phi' = A Phi from Phi(0) = I (n + n^2 states);
         ``Flow.monodromy`` is then d x(nT) / d x0.
-    sensitivity : {None, "b", "omega"}
+    sensitivity : {None, "b", "omega"} or a pair of them
         A parameter of the model's ``exact_sensitivity``: also integrate
         S' = A S + df/dlambda, so that ``Flow.sensitivity`` is the exact
         d x(nT) / d lambda (for omega including the change of the end time
-        nT = 2 pi n / Omega).
+        nT = 2 pi n / Omega). Two different ones, (lam1, lam2): both columns in
+        one flow, ``Flow.sensitivity`` of shape (n, 2) in that order.
     stats : bool
         Accumulate the trajectory statistics (time in each region of the
         contact surface from the located crossings, integrals of the contact
@@ -256,19 +257,26 @@ def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
     model = models.of(params)
     n = model.dimension
     V0 = _identity(n) if monodromy else _NO_TIMES
-    dpar = -1
-    if sensitivity is not None:
-        if sensitivity not in model.exact_sensitivity:
-            raise GeardynError(f"sensitivity must be one of {model.exact_sensitivity}, "
-                               f"got {sensitivity!r}")
-        dpar = model.slot(sensitivity)
-        V0 = np.concatenate([V0, np.zeros(n)])
+    names = () if sensitivity is None else (sensitivity,) if isinstance(sensitivity, str) else tuple(sensitivity)
+    bad = [name for name in names if name not in model.exact_sensitivity]
+    if bad or len(names) > 2 or len(set(names)) < len(names):
+        raise GeardynError(f"sensitivity must be one of {model.exact_sensitivity} or two different "
+                           f"ones, got {sensitivity!r}")
+    # the last column is the last name's (dpar), the one before it the first's of two (dpar_before)
+    slots = [model.slot(name) for name in names]
+    dpar = slots[-1] if slots else -1
+    dpar_before = slots[0] if len(slots) == 2 else -1
+    if names:
+        V0 = np.concatenate([V0, np.zeros(n * len(names))])
     status, out, st, crossings, t_out, steps = _run(
-        model, params, x0, periods, V0, stats, t_eval, max_events, tol, dpar)
+        model, params, x0, periods, V0, stats, t_eval, max_events, tol, dpar, dpar_before)
     status = from_kernel(status)
     V_end = out.V_end
     M = V_end[:n * n].reshape(n, n).T.copy() if monodromy and status.success else None
-    S = V_end[-n:].copy() if sensitivity is not None and status.success else None
+    S = None
+    if names and status.success:
+        S = V_end[-n * len(names):].reshape(len(names), n).T.copy()
+        S = S[:, 0] if isinstance(sensitivity, str) else S
     return Flow(status, MESSAGES[status], out.strobe, M, S, st, crossings,
                 t_out if t_eval is not None else None,
                 out.y_out if t_eval is not None else None, steps)
