@@ -20,7 +20,9 @@ or impact state that have a curve between them (target: at least 95 %).
 """
 
 import argparse
+import math
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -49,7 +51,9 @@ ds = compute_curves(p, (1.0, 2.0), (0.0, 0.5), seeds=5, max_period=max_period, w
 print(time.perf_counter() - t0)
 np.savez(out, type=ds["type"].values.astype(str), period=ds["period"].values,
          npoints=ds["npoints"].values, omega=ds["omega"].values, b=ds["b"].values,
-         state=ds["state"].values, codim2=np.array(ds.sizes["codim2"]))
+         state=ds["state"].values, codim2=np.array(ds.sizes["codim2"]),
+         codim2_curve=ds["codim2_curve"].values, codim2_type=ds["codim2_type"].values.astype(str),
+         codim2_omega=ds["codim2_omega"].values, codim2_b=ds["codim2_b"].values)
 """
 
 
@@ -57,6 +61,74 @@ np.savez(out, type=ds["type"].values.astype(str), period=ds["period"].values,
 
 
 
+
+
+def _to_polyline(points: np.ndarray, line: np.ndarray) -> np.ndarray:
+    """The distance of each point (k, 2) to the polyline (m, 2), in the (Omega, b) plane."""
+    if len(line) == 1:
+        return np.linalg.norm(points - line[0], axis=1)
+    a, d = line[:-1], np.diff(line, axis=0)
+    t = np.einsum("ksj,sj->ks", points[:, None, :] - a[None], d) / np.maximum(np.einsum("sj,sj->s", d, d), 1e-300)
+    foot = a[None] + np.clip(t, 0.0, 1.0)[..., None] * d[None]
+    return np.min(np.linalg.norm(points[:, None, :] - foot, axis=2), axis=1)
+
+
+def where(this: dict, base: dict) -> None:
+    """When the two trees' curves differ in their points: whether they are the same curves.
+
+    Each curve of this tree is matched with the baseline's curve of its type and
+    period nearest to it (median distance of its points to that curve's polyline).
+    A point is on the other curve when it is within 1e-3 of its polyline in the
+    (Omega, b) plane (beside the largest sagitta, the distance of a point from the
+    chord of its two neighbours: how far a chord can be from the curve it samples);
+    the points beyond are where one curve goes further than the other.
+    """
+    def curves(d):
+        return [(str(d["type"][i]), int(d["period"][i]),
+                 np.column_stack([d["omega"][i], d["b"][i]])[:int(d["npoints"][i])])
+                for i in range(d["type"].size)]
+    mine, theirs = curves(this), curves(base)
+
+    def sagitta(line):
+        if len(line) < 3:
+            return 0.0
+        return float(np.max(_to_polyline(line[1:-1], line[::2]), initial=0.0))
+    sag = max(max(sagitta(c) for *_, c in mine), max(sagitta(c) for *_, c in theirs))
+    near = 1e-3
+    used, unmatched, beyond = set(), [], []
+    worst_on = 0.0
+    for i, (kind, period, line) in enumerate(mine):
+        options = [(float(np.median(_to_polyline(line, other))), j) for j, (k2, p2, other) in enumerate(theirs)
+                   if k2 == kind and p2 == period and j not in used]
+        if not options or min(options)[0] > near:
+            unmatched.append(f"{kind} {period} #{i}")
+            continue
+        j = min(options)[1]
+        used.add(j)
+        other = theirs[j][2]
+        d_mine, d_theirs = _to_polyline(line, other), _to_polyline(other, line)
+        worst_on = max(worst_on, float(np.max(d_mine[d_mine <= near], initial=0.0)),
+                       float(np.max(d_theirs[d_theirs <= near], initial=0.0)))
+        extra_mine, extra_theirs = int((d_mine > near).sum()), int((d_theirs > near).sum())
+        if extra_mine or extra_theirs:
+            beyond.append(f"{kind} {period} #{i}/#{j}: {extra_mine}/{extra_theirs} points")
+    print(f"  curves matched by type, period and place: {len(mine) - len(unmatched)} of this tree's "
+          f"{len(mine)}, {len(used)} of the baseline's {len(theirs)}"
+          + (f"; not matched: {', '.join(unmatched)}" if unmatched else ""))
+    print(f"  matched points lie on the other curve's polyline within {worst_on:.1e} (the largest "
+          f"sagitta {sag:.1e})")
+    print(f"  curves where one goes further than the other (points of this tree / the baseline's off the "
+          f"other curve): {len(beyond)}" + (": " + "; ".join(beyond) if beyond else ""))
+    # codimension-two points: found where a test changes sign between two points of a curve, so
+    # other points can find or miss a pair of close roots; each one is looked for in the other set
+    def codim2(d):
+        return [(str(d["codim2_type"][q]), float(d["codim2_omega"][q]), float(d["codim2_b"][q]))
+                for q in range(int(d["codim2"]))]
+    for name, ours, other in (("this tree", codim2(this), codim2(base)), ("the baseline", codim2(base), codim2(this))):
+        alone = [f"{k} at ({w:.5f}, {b:.5f})" for k, w, b in ours
+                 if not any(k == k2 and math.hypot(w - w2, b - b2) < 1e-6 for k2, w2, b2 in other)]
+        print(f"  codimension-two points of {name} not in the other (within 1e-6): "
+              + ("; ".join(alone) if alone else "none"))
 
 
 def compare(this: dict, base: dict) -> None:
@@ -69,7 +141,8 @@ def compare(this: dict, base: dict) -> None:
     same = (this["type"].size == base["type"].size and np.array_equal(this["type"], base["type"])
             and np.array_equal(this["period"], base["period"]) and np.array_equal(this["npoints"], base["npoints"]))
     if not same:
-        print("  the curves differ in count, type, period or points per curve")
+        print("  the curves differ in count, type, period or points per curve; where they lie:")
+        where(this, base)
         return
     worst = {}
     for name in ("omega", "b", "state"):
@@ -116,6 +189,7 @@ def main():
     ap.add_argument("--max-period", type=int, default=8)
     ap.add_argument("--explain", action="store_true", help="also: how well the curves explain a map")
     ap.add_argument("--map-store", default="results/map101x51.zarr")
+    ap.add_argument("--keep", help="a folder to keep both trees' curves in (this.npz, baseline.npz)")
     args = ap.parse_args()
     if args.explain:
         explain(args)
@@ -142,6 +216,10 @@ def main():
             print(f"  CPU of the process and its workers, {name:18s} {' '.join(f'{x:6.1f}' for x in t)} s")
         qc = statistics.median(cpu["this tree"]) / statistics.median(cpu[f"baseline {BASE_COMMIT}"])
         print(f"  CPU, this tree / baseline: {qc:.2f} (less sensitive to the load than wall time)")
+        if args.keep:
+            Path(args.keep).mkdir(parents=True, exist_ok=True)
+            for w in ("this", "baseline"):
+                shutil.copy(f"{tmp}/{w}.npz", Path(args.keep) / f"{w}.npz")
         this, base = (dict(np.load(f"{tmp}/{w}.npz", allow_pickle=False)) for w in ("this", "baseline"))
         compare(this, base)
 

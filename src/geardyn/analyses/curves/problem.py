@@ -134,6 +134,10 @@ class CurveProblem:
         p = self.at(z)
         if p is None:
             return None
+        if all(name in models.of(p).exact_sensitivity for name in self.names):
+            # both exact columns ride on one flow with the monodromy (not one flow each)
+            fl = flow(p, z[:-2], self.period, monodromy=True, sensitivity=self.names, tol=self.tol)
+            return (fl.end - z[:-2], fl.monodromy, fl.sensitivity) if fl.success else None
         cols = []
         for j, name in enumerate(self.names):
             if name in models.of(p).exact_sensitivity:   # the kernel's exact column, at these parameters
