@@ -76,59 +76,45 @@ def _to_polyline(points: np.ndarray, line: np.ndarray) -> np.ndarray:
 def where(this: dict, base: dict) -> None:
     """When the two trees' curves differ in their points: whether they are the same curves.
 
-    Each curve of this tree is matched with the baseline's curve of its type and
-    period nearest to it (median distance of its points to that curve's polyline).
-    A point is on the other curve when it is within 1e-3 of its polyline in the
-    (Omega, b) plane (beside the largest sagitta, the distance of a point from the
-    chord of its two neighbours: how far a chord can be from the curve it samples);
-    the points beyond are where one curve goes further than the other.
+    The curves are the same when every point of each tree lies on a curve of the
+    other of its type and period: within 1e-3 of its polyline in the (Omega, b)
+    plane (printed beside the largest sagitta, the distance of a point from the
+    chord of its two neighbours: how far a chord can be from the curve it samples).
+    A curve can then still be cut in two, or two joined, where a corrector stopped
+    elsewhere; points off every such curve are where one tree found what the other
+    did not. Codimension-two points are looked for in the other set within 1e-5.
     """
     def curves(d):
         return [(str(d["type"][i]), int(d["period"][i]),
                  np.column_stack([d["omega"][i], d["b"][i]])[:int(d["npoints"][i])])
                 for i in range(d["type"].size)]
-    mine, theirs = curves(this), curves(base)
 
     def sagitta(line):
-        if len(line) < 3:
-            return 0.0
-        return float(np.max(_to_polyline(line[1:-1], line[::2]), initial=0.0))
-    sag = max(max(sagitta(c) for *_, c in mine), max(sagitta(c) for *_, c in theirs))
-    near = 1e-3
-    used, unmatched, beyond = set(), [], []
-    worst_on = 0.0
-    for i, (kind, period, line) in enumerate(mine):
-        options = [(float(np.median(_to_polyline(line, other))), j) for j, (k2, p2, other) in enumerate(theirs)
-                   if k2 == kind and p2 == period and j not in used]
-        if not options or min(options)[0] > near:
-            unmatched.append(f"{kind} {period} #{i}")
-            continue
-        j = min(options)[1]
-        used.add(j)
-        other = theirs[j][2]
-        d_mine, d_theirs = _to_polyline(line, other), _to_polyline(other, line)
-        worst_on = max(worst_on, float(np.max(d_mine[d_mine <= near], initial=0.0)),
-                       float(np.max(d_theirs[d_theirs <= near], initial=0.0)))
-        extra_mine, extra_theirs = int((d_mine > near).sum()), int((d_theirs > near).sum())
-        if extra_mine or extra_theirs:
-            beyond.append(f"{kind} {period} #{i}/#{j}: {extra_mine}/{extra_theirs} points")
-    print(f"  curves matched by type, period and place: {len(mine) - len(unmatched)} of this tree's "
-          f"{len(mine)}, {len(used)} of the baseline's {len(theirs)}"
-          + (f"; not matched: {', '.join(unmatched)}" if unmatched else ""))
-    print(f"  matched points lie on the other curve's polyline within {worst_on:.1e} (the largest "
-          f"sagitta {sag:.1e})")
-    print(f"  curves where one goes further than the other (points of this tree / the baseline's off the "
-          f"other curve): {len(beyond)}" + (": " + "; ".join(beyond) if beyond else ""))
-    # codimension-two points: found where a test changes sign between two points of a curve, so
-    # other points can find or miss a pair of close roots; each one is looked for in the other set
+        return float(np.max(_to_polyline(line[1:-1], line[::2]), initial=0.0)) if len(line) > 2 else 0.0
+
     def codim2(d):
         return [(str(d["codim2_type"][q]), float(d["codim2_omega"][q]), float(d["codim2_b"][q]))
                 for q in range(int(d["codim2"]))]
-    for name, ours, other in (("this tree", codim2(this), codim2(base)), ("the baseline", codim2(base), codim2(this))):
+
+    sets = {"this tree": curves(this), "the baseline": curves(base)}
+    sag = max(sagitta(c) for found in sets.values() for *_, c in found)
+    worst = 0.0
+    for (name, ours), other in zip(sets.items(), reversed(sets.values())):
+        off = []
+        for i, (kind, period, line) in enumerate(ours):
+            lines = [c for k, n, c in other if (k, n) == (kind, period)]
+            d = np.min([_to_polyline(line, c) for c in lines], axis=0) if lines else np.full(len(line), np.inf)
+            worst = max(worst, float(np.max(d[d <= 1e-3], initial=0.0)))
+            if (d > 1e-3).any():
+                off.append(f"{kind} {period} #{i}: {int((d > 1e-3).sum())} of {len(line)} points")
+        print(f"  points of {name} off every curve of the other of their type and period: "
+              + ("; ".join(off) if off else "none"))
+    print(f"  the other points lie on the other tree's curves within {worst:.1e} (largest sagitta {sag:.1e})")
+    c_this, c_base = codim2(this), codim2(base)
+    for name, ours, other in (("this tree", c_this, c_base), ("the baseline", c_base, c_this)):
         alone = [f"{k} at ({w:.5f}, {b:.5f})" for k, w, b in ours
-                 if not any(k == k2 and math.hypot(w - w2, b - b2) < 1e-6 for k2, w2, b2 in other)]
-        print(f"  codimension-two points of {name} not in the other (within 1e-6): "
-              + ("; ".join(alone) if alone else "none"))
+                 if not any(k == k2 and math.hypot(w - w2, b - b2) < 1e-5 for k2, w2, b2 in other)]
+        print(f"  codimension-two points of {name} not in the other's: " + ("; ".join(alone) if alone else "none"))
 
 
 def compare(this: dict, base: dict) -> None:
