@@ -60,3 +60,24 @@ def test_locator_supports_numbas_not_cachable_warning():
         assert impl.check_cachable(uncachable) is False
     assert any(issubclass(w.category, NumbaWarning) and "Cannot cache" in str(w.message)
                for w in caught)
+
+
+def test_the_kernels_tables_are_scipys_read_without_scipy_integrate(monkeypatch):
+    """The tableau read from scipy's file is the imported module's, array for array; the kernel
+    loads without importing scipy.integrate (a second of imports); where scipy's file is not
+    found, the ordinary import gives the same tables."""
+    import subprocess
+    import sys
+
+    from scipy.integrate._ivp import dop853_coefficients as dop
+
+    from geardyn.kernel import dop853
+
+    names = ("N_STAGES", "A", "B", "C", "E3", "E5", "D", "INTERPOLATOR_POWER")
+    read = dop853.scipy_tables()
+    assert read is not dop and all(np.array_equal(getattr(read, n), getattr(dop, n)) for n in names)
+    monkeypatch.setattr(dop853.importlib.util, "find_spec", lambda name: None)
+    assert dop853.scipy_tables() is dop
+    code = ("import sys; from geardyn import models; models.get('gear6').kernel();"
+            "sys.exit('scipy.integrate' in sys.modules)")
+    assert subprocess.run([sys.executable, "-c", code], timeout=600).returncode == 0

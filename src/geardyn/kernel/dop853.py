@@ -9,12 +9,37 @@ tables are scipy's (`scipy.integrate._ivp.dop853_coefficients`), so the
 kernel and the reference `solve_ivp` run the same method.
 """
 
+import importlib.util
 import math
+from pathlib import Path
 
 import numpy as np
-from scipy.integrate._ivp import dop853_coefficients as _dop
 
 from geardyn.kernel._cache import jit_noalloc
+
+
+def scipy_tables():
+    """scipy's DOP853 coefficient module, read from its file where scipy keeps it.
+
+    Importing it as ``scipy.integrate._ivp.dop853_coefficients`` runs
+    ``scipy.integrate``'s ``__init__`` first, which imports the whole subpackage:
+    about a second before every command's first integration, for a file that
+    needs only numpy. Where the file is not there (another scipy layout) it is
+    imported the ordinary way.
+    """
+    spec = importlib.util.find_spec("scipy")
+    if spec is not None and spec.origin is not None:
+        path = Path(spec.origin).parent / "integrate" / "_ivp" / "dop853_coefficients.py"
+        if path.is_file():
+            tables = importlib.util.spec_from_file_location(f"{__name__}._scipy_tables", path)
+            module = importlib.util.module_from_spec(tables)
+            tables.loader.exec_module(module)
+            return module
+    from scipy.integrate._ivp import dop853_coefficients
+    return dop853_coefficients
+
+
+_dop = scipy_tables()
 
 NS = _dop.N_STAGES                      # 12 stages of the method
 A = np.ascontiguousarray(_dop.A, dtype=np.float64)   # (16, 16), last 3 rows: dense output
