@@ -82,6 +82,27 @@ def test_a_line_written_by_zarr_reads_back_as_computed(tmp_path):
     assert np.isnan(ds["dc1"].values[0, 0]).all() and (ds["label"].values[0, 0] == "").all()
 
 
+def test_the_closure_of_the_code_stamp_is_kept_under_the_sources_hash(tmp_path, monkeypatch):
+    """computing_modules keeps its closure in the cache directory under the hash of every source
+    file: found again as computed, made again when the file is cut short, and the hash moves
+    when a file's contents or name change."""
+    monkeypatch.setattr(mapstore, "CACHE_DIR", tmp_path)
+    fresh = mapstore._import_closure(Path(mapstore.__file__).resolve().parent.parent)
+    assert mapstore.computing_modules() == fresh
+    (kept,) = tmp_path.glob("computing-modules-*.json")
+    assert mapstore.computing_modules() == fresh        # read back
+    kept.write_text('["geardyn.analyses.mapline", ')   # cut short
+    assert mapstore.computing_modules() == fresh and kept.read_text().endswith("]")
+    src = tmp_path / "src"
+    src.mkdir()
+    (src / "a.py").write_text("import numpy\n")
+    before = mapstore.source_key(src)
+    (src / "a.py").write_text("import scipy\n")
+    changed = mapstore.source_key(src)
+    (src / "a.py").rename(src / "b.py")
+    assert len({before, changed, mapstore.source_key(src)}) == 3
+
+
 def test_the_code_stamp_covers_what_map_lines_run():
     """The stamp's modules are read from the import statements; a fresh process that ran a
     CPNF, a brute-force and a census line must have run no geardyn file outside them."""

@@ -15,6 +15,7 @@ import dataclasses
 import functools
 import hashlib
 import json
+import os
 import shutil
 from pathlib import Path
 
@@ -25,6 +26,7 @@ from geardyn.analyses.census_line import ATTRACTOR_FIELDS, POINT_FIELDS
 from geardyn.analyses.mapline import Axis, _exact
 from geardyn.analyses.sweep import FIELDS, VECTOR_FIELDS, MapOptions
 from geardyn.errors import GeardynError
+from geardyn.kernel._cache import CACHE_DIR
 from geardyn.status import flag_attrs
 from geardyn.store.schema import cf_attrs, long_name
 
@@ -37,13 +39,46 @@ _IMPACT_FLAGS = {"flag_values": np.array([-1, 0, 1, 2], dtype=np.int8),
 _LINE_MODULES = ("geardyn.analyses.mapline", "geardyn.analyses.census_line", "geardyn.kernel.template")
 
 
+def source_key(root: Path) -> str:
+    """A hash of every Python file under ``root`` (names and contents): what the closure of
+    `computing_modules` depends on."""
+    digest = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        digest.update(str(path.relative_to(root)).encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
 def computing_modules() -> tuple[str, ...]:
     """Every geardyn module that a map line can run: the import closure of `_LINE_MODULES`,
     read from the source (every ``import`` statement, inside functions too), with the
     packages each module's import runs (their ``__init__``) and the models the registry
     loads by name. tests/test_maps.py checks it against the files of ``sys.modules`` after map
-    lines ran in a fresh process."""
+    lines ran in a fresh process.
+
+    Parsing the sources costs every map command 0.2 to 0.3 s before its first line, so the
+    closure is kept in the kernels' cache directory under the hash of the sources
+    (`source_key`): found again until a file changes.
+    """
     root = Path(__file__).resolve().parent.parent
+    cached = None if CACHE_DIR is None else CACHE_DIR / f"computing-modules-{source_key(root)}.json"
+    if cached is not None:
+        try:
+            return tuple(json.loads(cached.read_text()))
+        except (OSError, ValueError):      # not there yet, or cut short: made again
+            pass
+    found = _import_closure(root)
+    if cached is not None:
+        try:        # whole or not at all: another process may read it meanwhile
+            part = cached.with_name(f"{cached.name}.{os.getpid()}")
+            part.write_text(json.dumps(found))
+            os.replace(part, cached)
+        except OSError:
+            pass
+    return found
+
+
+def _import_closure(root: Path) -> tuple[str, ...]:
 
     def path(name: str) -> Path | None:
         rel = Path(*name.split(".")[1:])
