@@ -28,7 +28,8 @@ The conditions (all zero exactly on the curve):
   v: D2P[v, e_k] = (M(x + eps v) - M(x - eps v)) e_k / (2 eps), and
   d(M v)/dlam = (S(x + eps v) - S(x - eps v)) / (2 eps) with the exact
   parameter column S = dP^n/dlam (symmetry of second derivatives). Two
-  shifted flows per parameter, no (n + 2)-fold differencing.
+  shifted flows, each with the monodromy and both parameter columns, no
+  (n + 2)-fold differencing.
 - NS: the same bordered determinant for C2(M) - I, the n (n - 1) / 2 square
   second compound (bialternate) matrix, whose eigenvalues are the products
   mu_i mu_j: it is singular when a pair has product 1, on a complex pair
