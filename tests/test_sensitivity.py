@@ -55,7 +55,7 @@ def test_two_sensitivity_columns_in_one_flow_are_the_single_flows_columns(name):
     assert flow(p, x, 2, max_events=50).crossings.total >= 2, name      # the flows cross surfaces
 
 
-@pytest.mark.parametrize("sensitivity", [("b", "b"), ("b", "omega", "b"), ("b", "k11")])
+@pytest.mark.parametrize("sensitivity", [("b", "b"), ("b", "omega", "b"), ("b", "k11"), ("omega",)])
 def test_a_pair_of_sensitivities_must_be_two_different_exact_ones(sensitivity):
     p, x = _on_the_attractor(models.get("gear6"))
     with pytest.raises(GeardynError, match="sensitivity must be one of"):

@@ -23,8 +23,8 @@ def scipy_tables():
 
     Importing it as ``scipy.integrate._ivp.dop853_coefficients`` runs
     ``scipy.integrate``'s ``__init__`` first, which imports the whole subpackage:
-    about a second before every command's first integration, for a file that
-    needs only numpy. Where the file is not there (another scipy layout) it is
+    0.5 to 1 s before every command's first integration, for a file that needs
+    only numpy. Where the file is not there (another scipy layout) it is
     imported the ordinary way.
     """
     spec = importlib.util.find_spec("scipy")

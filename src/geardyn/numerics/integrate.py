@@ -259,7 +259,8 @@ def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
     V0 = _identity(n) if monodromy else _NO_TIMES
     names = () if sensitivity is None else (sensitivity,) if isinstance(sensitivity, str) else tuple(sensitivity)
     bad = [name for name in names if name not in model.exact_sensitivity]
-    if bad or len(names) > 2 or len(set(names)) < len(names):
+    pair = sensitivity is not None and not isinstance(sensitivity, str)
+    if bad or (pair and (len(names) != 2 or names[0] == names[1])):
         raise GeardynError(f"sensitivity must be one of {model.exact_sensitivity} or two different "
                            f"ones, got {sensitivity!r}")
     # the last column is the last name's (dpar), the one before it the first's of two (dpar_before)
@@ -276,7 +277,7 @@ def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
     S = None
     if names and status.success:
         S = V_end[-n * len(names):].reshape(len(names), n).T.copy()
-        S = S[:, 0] if isinstance(sensitivity, str) else S
+        S = S if pair else S[:, 0]
     return Flow(status, MESSAGES[status], out.strobe, M, S, st, crossings,
                 t_out if t_eval is not None else None,
                 out.y_out if t_eval is not None else None, steps)
