@@ -229,14 +229,19 @@ def _polled(futures, finished):
     pool's manager thread then blocks on it for ever (so does the pool's shutdown).
     """
     for _ in range(len(futures)):
-        while True:
-            try:
-                future = finished.get(timeout=0.25)
-                break
-            except queue.Empty:
-                if _guard is not None:
-                    _guard.check()
+        future = next_finished(finished, _guard)
         yield futures[future], future.result()
+
+
+def next_finished(finished, guard=None):
+    """The next future from ``finished`` (a queue its done-callbacks put into), checking
+    ``guard`` (`SignalGuard.check`) every quarter of a second meanwhile."""
+    while True:
+        try:
+            return finished.get(timeout=0.25)
+        except queue.Empty:
+            if guard is not None:
+                guard.check()
 
 
 @contextlib.contextmanager

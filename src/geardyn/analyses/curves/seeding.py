@@ -175,7 +175,7 @@ def find_curves(params: GearParams, names: tuple[str, str], box, *, seeds: int =
 
 def _run(plan: Plan, tasks, curve_args, workers, progress, start_method) -> None:
     """Run the plan's tasks in this process (one worker) or on a pool, until every seed is decided."""
-    from geardyn.parallel.lines import SignalGuard, started, terminate
+    from geardyn.parallel.lines import SignalGuard, next_finished, started, terminate
 
     def report():
         plan.advance()
@@ -221,7 +221,7 @@ def _run(plan: Plan, tasks, curve_args, workers, progress, start_method) -> None
                         future.add_done_callback(finished.put)
                     if not running:     # cannot be: an undecided seed is running or can start
                         raise RuntimeError(f"curves: nothing to run at seed {plan.turn}")
-                    future = _next_done(finished, guard)
+                    future = next_finished(finished, guard)
                     task = running.pop(future)
                     exc = future.exception()
                     record(task, exc if exc is not None else future.result(), exc is not None)
@@ -236,13 +236,3 @@ def _task_call(task, tasks, curve_args, flat=False):
     fn, args = (_line_seeds, tasks[what]) if kind == DIAGRAM else \
         (_curve_task, (*curve_args[:2], what.seed, *curve_args[2:]))
     return (fn, *args) if flat else (fn, args)
-
-
-def _next_done(finished, guard):
-    """The next future to finish (from its done-callback); a signal whose exception was lost
-    stops the wait within a fraction of a second (`geardyn.parallel.lines._polled` does the same)."""
-    while True:
-        try:
-            return finished.get(timeout=0.25)
-        except queue.Empty:
-            guard.check()
