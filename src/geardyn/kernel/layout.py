@@ -46,9 +46,11 @@ NOT_FINITE = 3
 #: Integration settings (crossing the boundary as one float64 array, in this
 #: order). dpar >= 0: the last variational column is the sensitivity to p[dpar]; dpar_before
 #: >= 0 too: the column before it is the sensitivity to p[dpar_before] (two in one flow).
-Settings = namedtuple("Settings", "rtol atol h_max max_steps err_all want_stats dpar dpar_before")
+#: watch >= 0: a slot of the statistics (an extremum, ST_EXTREMA + ...) whose derivative along
+#: every variational column is wanted (`Outputs.stat_row`).
+Settings = namedtuple("Settings", "rtol atol h_max max_steps err_all want_stats dpar dpar_before watch")
 #: The arrays the kernel writes (see `geardyn.numerics.integrate` for their shapes).
-Outputs = namedtuple("Outputs", "strobe V_end growth stats y_out ev_t ev_info ev_x")
+Outputs = namedtuple("Outputs", "strobe V_end growth stats y_out ev_t ev_info ev_x stat_row")
 
 # Shooting outcomes (`geardyn.kernel.template.shoot`; their Status: geardyn.numerics.shooting).
 SH_OK = 0                # converged

@@ -315,8 +315,27 @@ def force_extremum(F, y, lo, hi, dlo, c0, s0, th, p, r, tol):
 
 
 @jit_noalloc
-def accumulate(stats, F, y, xe, t0, h, p, reg):
-    """Add the part [0, xe] of the step to the trajectory statistics."""
+def watched_component(p, watch):
+    """The state component whose extremum is stats[watch]; NONE when watch is no extremum."""
+    if watch < ST_EXTREMA:
+        return NONE
+    return surface(p, (watch - ST_EXTREMA) // 2)[0]
+
+
+@jit_noalloc
+def watched_row(Y, c, N, ncol, row):
+    """row[j] = component c of variational column j of Y."""
+    for j in range(ncol - 1):
+        row[j] = Y[N + N * j + c]
+
+
+@jit_noalloc
+def accumulate(stats, F, y, xe, t0, h, p, reg, watch):
+    """Add the part [0, xe] of the step to the trajectory statistics.
+
+    Returns the fraction of the step at which the extremum in stats[watch] last
+    moved within it (-1.0 when it did not, or watch < 0).
+    """
     dt = xe * h
     r = reg[CONTACT]
     stats[ST_TIME] += dt
@@ -340,20 +359,29 @@ def accumulate(stats, F, y, xe, t0, h, p, reg):
     # interpolant.
     tol = ROOT_TOL / abs(h)
     _, Q = sizes(p)
+    moved = -1.0
     for q in range(Q):
         c, rate, _ = surface(p, q)
         slot = ST_EXTREMA + 2 * q
+        watched = watch == slot or watch == slot + 1
+        last = stats[watch] if watched else 0.0
         x_prev = 0.0
         v_prev = dense(F, y, rate, 0.0)
         extreme(stats, slot, dense(F, y, c, 0.0))
+        if watched and stats[watch] != last:
+            moved, last = 0.0, stats[watch]
         for k in range(1, NSUB + 1):
             x = xe * k / NSUB
             v = dense(F, y, rate, x)
-            extreme(stats, slot, dense(F, y, c, x))
             if (v_prev > 0.0) != (v > 0.0):
                 sg = 1.0 if v_prev > 0.0 else -1.0
                 xm = illinois_rate_zero(F, y, rate, sg, x_prev, x, sg * v_prev, sg * v, tol)
                 extreme(stats, slot, dense(F, y, c, xm))
+                if watched and stats[watch] != last:
+                    moved, last = xm, stats[watch]
+            extreme(stats, slot, dense(F, y, c, x))
+            if watched and stats[watch] != last:
+                moved, last = x, stats[watch]
             x_prev, v_prev = x, v
     if r != 0:
         c0, s0 = phase(p[OMEGA] * t0)
@@ -369,6 +397,7 @@ def accumulate(stats, F, y, xe, t0, h, p, reg):
                 xm = force_extremum(F, y, x_prev, x, dfr_prev, c0, s0, th, p, r, tol)
                 extreme_force(stats, force_at(F, y, xm, c0, s0, th, p, r)[0])
             x_prev, dfr_prev = x, dfr
+    return moved
 
 
 @jit_noalloc
@@ -449,7 +478,7 @@ def close_period(iper, Y, ncol, p, reg, opts, K, out):
 
 @jit
 def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_out, ev_t, ev_info,
-              ev_x):
+              ev_x, stat_row):
     """Integrate nper forcing periods from the stroboscopic section tau = 0.
 
     Parameters
@@ -469,9 +498,15 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
         the last is the sensitivity to p[dpar_before]. err_all: control the error of the variational
         columns too.
     t_out : sorted times (from tau = 0) at which the state is written to y_out.
-    strobe ... ev_x : the arrays of `geardyn.kernel.layout.Outputs`; ev_*
+    strobe ... stat_row : the arrays of `geardyn.kernel.layout.Outputs`; ev_*
         receive the first ev_t.size crossings: time, (surface index, region
-        before, region after), state.
+        before, region after), state. With watch >= 0 (statistics and
+        variational columns wanted), stat_row[j] receives the derivative of
+        the extremum stats[watch] along variational column j: the row of the
+        extremal coordinate in the columns at the time the extremum is taken
+        (where its rate vanishes, so the time's own change does not count), by
+        a step from the step's start to that time; at the end of the flow the
+        columns as V_end gives them.
 
     Returns
     -------
@@ -479,8 +514,8 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
     strobe[k] is the state after k periods; V_end the final columns.
     """
     opts = Settings(settings[0], settings[1], settings[2], int(settings[3]), settings[4] != 0.0,
-                    settings[5] != 0.0, int(settings[6]), int(settings[7]))
-    out = Outputs(strobe, V_end, growth, stats, y_out, ev_t, ev_info, ev_x)
+                    settings[5] != 0.0, int(settings[6]), int(settings[7]), int(settings[8]))
+    out = Outputs(strobe, V_end, growth, stats, y_out, ev_t, ev_info, ev_x, stat_row)
     N, _ = sizes(p)
     ncol = 1 + V0.size // N
     n = N * ncol
@@ -495,6 +530,15 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
     ytmp = np.empty(n)
     ynew = np.empty(n)
     Fd = np.empty((NDENSE, N))
+    watch = opts.watch if opts.want_stats and ncol > 1 else -1
+    wc = watched_component(p, watch)
+    # the step to the extremum's time, in arrays of its own (K, ytmp, ynew hold the step's)
+    Kw = np.empty((NS + 4, n if watch >= 0 else 0))
+    yw = np.empty(n if watch >= 0 else 0)
+    ywnew = np.empty(n if watch >= 0 else 0)
+    row_at_end = False
+    row_last = False               # the row is the flow's end (V_end's, with its end-time term)
+    xw = -1.0
     evaluate(0.0, 0.0, Y, ncol, p, reg, dpar, dpar_before, K, ZERO)
     copy(out.strobe[0], Y)
     h_prop = T / 64.0
@@ -531,7 +575,17 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
             if q < 0:
                 xe = 1.0
             if opts.want_stats:
-                accumulate(out.stats, Fd, Y, xe, t, h, p, reg)
+                xw = accumulate(out.stats, Fd, Y, xe, t, h, p, reg, watch)
+                if xw == 0.0:
+                    watched_row(Y, wc, N, ncol, out.stat_row)
+                    row_at_end = False
+                elif xw > 0.0:
+                    row_at_end = xw == xe       # taken below, once the step is
+                    if not row_at_end:
+                        for i in range(n):
+                            Kw[0, i] = K[0, i]
+                        step(t, tg0, Y, xw * h, ncol, p, reg, dpar, dpar_before, Kw, yw, ywnew)
+                        watched_row(ywnew, wc, N, ncol, out.stat_row)
             while io < t_out.size and t_out[io] <= tg0 + t + xe * h:
                 x = (t_out[io] - tg0 - t) / h
                 for i in range(N):
@@ -550,6 +604,12 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
                 zero_switches = 0 if moved else zero_switches + 1
                 nev += 1
                 h_prop = h_next
+            if row_at_end:
+                watched_row(Y, wc, N, ncol, out.stat_row)
+                row_at_end = False
+                row_last = iper == nper - 1 and t >= T
+            elif xw >= 0.0:
+                row_last = False
             for i in range(N):
                 if not math.isfinite(Y[i]):
                     return NOT_FINITE, steps, nev
@@ -566,6 +626,9 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
         field(cs, sn, Y, ONE, p, reg, K, NS + 1)
         for i in range(N):
             out.V_end[o + i] -= K[NS + 1, i] * nper * T / p[OMEGA]
+    if row_last:
+        for j in range(ncol - 1):
+            out.stat_row[j] = out.V_end[N * j + wc]
     return OK, steps, nev
 
 
@@ -581,7 +644,7 @@ def residual(x, V0, p, nper, settings, strobe, V_end, F, stats):
     empty = np.empty(0)
     status, _, _ = integrate(x, V0, p, nper, settings, empty, strobe, V_end, empty, stats,
                              np.empty((0, N)), empty, np.empty((0, 3), dtype=np.int64),
-                             np.empty((0, N)))
+                             np.empty((0, N)), empty)
     if status != OK:
         return status, math.inf
     size = 0.0
@@ -769,7 +832,8 @@ def orbit(x0, p, nper, settings, tol, max_iter, backtracks, stats_settings, peri
         points = np.empty((d + 1, N))
         stats_reset(stats_out)
         status_s, _, _ = integrate(start, empty, p, d, stats_settings, empty, points, empty, empty,
-                                   stats_out, no_y, empty, np.empty((0, 3), dtype=np.int64), no_y)
+                                   stats_out, no_y, empty, np.empty((0, 3), dtype=np.int64), no_y,
+                                   empty)
     for k in range(d + 1):
         copy(orbit_out[k], points[k])
     return outcome, status, steps, res, d, outcome_d, status_d, steps_d, res_d, status_s
@@ -833,7 +897,7 @@ def search(x0, p, settings, transient, look, max_transient, max_period, candidat
     if not resume:
         strobe = np.empty((transient + 1, N))
         status, _, _ = integrate(x0, empty, p, transient, settings, empty, strobe, empty, empty,
-                                 empty, no_y, empty, no_info, no_y)
+                                 empty, no_y, empty, no_info, no_y, empty)
         if status != OK:
             return 0, status
         m = min(transient + 1, size)
@@ -857,7 +921,7 @@ def search(x0, p, settings, transient, look, max_transient, max_period, candidat
         step = min(look, max_transient - done)
         strobe = np.empty((step + 1, N))
         status, _, _ = integrate(tail[m - 1].copy(), empty, p, step, settings, empty, strobe,
-                                 empty, empty, empty, no_y, empty, no_info, no_y)
+                                 empty, empty, empty, no_y, empty, no_info, no_y, empty)
         if status != OK:
             return 0, status
         keep = min(m, size - step) if step < size else 0
@@ -922,7 +986,7 @@ def settle(y0, p, settings, probe, periods, confirm, cloud_confirm, points, star
         step = min(probe, periods - done)
         status, _, _ = integrate(y, empty, p, step, settings, empty, strobe, empty, empty, empty,
                                  np.empty((0, N)), empty, np.empty((0, 3), dtype=np.int64),
-                                 np.empty((0, N)))
+                                 np.empty((0, N)), empty)
         if status != OK:
             copy(y_out, y)
             return -1, status, done

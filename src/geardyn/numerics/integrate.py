@@ -101,6 +101,7 @@ class Flow:
     t: np.ndarray | None               # sample times (from the start)
     x: np.ndarray | None               # (len(t), n) samples
     steps: int
+    stat_gradient: np.ndarray | None = None   # d stats[slot] / d (x0, lambda...); None unless asked, success
 
     @property
     def success(self) -> bool:
@@ -161,11 +162,12 @@ def _no_outputs(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 
 @functools.lru_cache(maxsize=64)
-def _settings(tol: Tolerances, stats: bool, dpar: int, dpar_before: int = -1) -> np.ndarray:
+def _settings(tol: Tolerances, stats: bool, dpar: int, dpar_before: int = -1, watch: int = -1) -> np.ndarray:
     """The kernel's settings array (`geardyn.kernel.layout.Settings`), built once per combination."""
     return np.array(KL.Settings(rtol=tol.rtol, atol=tol.atol, h_max=tol.max_step,
                                 max_steps=tol.max_steps, err_all=tol.variational,
-                                want_stats=stats, dpar=dpar, dpar_before=dpar_before), dtype=np.float64)
+                                want_stats=stats, dpar=dpar, dpar_before=dpar_before, watch=watch),
+                    dtype=np.float64)
 
 
 @functools.cache
@@ -174,7 +176,8 @@ def _integrate(model):
     return model.kernel().integrate
 
 
-def _run(model, params, x0, periods, V0, stats, t_eval, max_events, tol, dpar=-1, dpar_before=-1):
+def _run(model, params, x0, periods, V0, stats, t_eval, max_events, tol, dpar=-1, dpar_before=-1,
+         watch=-1):
     if int(periods) != periods or periods < 0:
         raise GeardynError(f"periods must be a whole number >= 0, got {periods!r}")
     periods = int(periods)
@@ -192,10 +195,12 @@ def _run(model, params, x0, periods, V0, stats, t_eval, max_events, tol, dpar=-1
     # growth is written only for a single tangent vector (tangent_growth), stats only when asked
     growth = np.zeros(periods) if V0.size == n and dpar < 0 else _NO_TIMES
     st = _stats_start(len(model.surfaces)).copy() if stats else _NO_TIMES
+    row = np.full(V0.size // n, np.nan) if watch >= 0 else _NO_TIMES
     out = KL.Outputs(np.full((periods + 1, n), np.nan), np.empty(V0.size), growth, st, y_out,
-                     ev_t, ev_info, ev_x)
+                     ev_t, ev_info, ev_x, row)
     status, steps, nev = _integrate(model)(x0, V0, params.to_array(), periods,
-                                           _settings(tol, bool(stats), dpar, dpar_before), t_out, *out)
+                                           _settings(tol, bool(stats), dpar, dpar_before, watch), t_out,
+                                           *out)
     kept = min(nev, max_events)
     crossings = Crossings(ev_t[:kept], ev_info[:kept, 0], ev_info[:kept, 1],
                           ev_info[:kept, 2], ev_x[:kept], nev) if max_events else None
@@ -204,7 +209,7 @@ def _run(model, params, x0, periods, V0, stats, t_eval, max_events, tol, dpar=-1
 
 def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
          sensitivity: str | tuple[str, str] | None = None, stats: bool = False, t_eval=None,
-         max_events: int = 0, tol: Tolerances = DEFAULT_TOL) -> Flow:
+         max_events: int = 0, stat_gradient: int | None = None, tol: Tolerances = DEFAULT_TOL) -> Flow:
     """Integrate ``periods`` forcing periods from state ``x0`` at tau = 0.
 
     Every crossing of a switching surface is located and the step retaken up to
@@ -236,6 +241,14 @@ def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
         Sorted times in [0, periods T] at which to sample the state.
     max_events : int
         Keep up to this many located crossings.
+    stat_gradient : int, optional
+        A slot of the statistics holding an extremum of a switching coordinate
+        (`geardyn.kernel.layout.extremum_slot`), with ``stats``, ``monodromy`` and
+        any ``sensitivity``: ``Flow.stat_gradient`` is then its exact derivative
+        with respect to x0 and the sensitivity parameters, [d/dx0 (n), d/dlambda
+        (one or two)]. It is the extremal coordinate's row of the variational
+        columns at the extremum's time (its rate vanishes there, so the moving
+        time adds nothing), or at the end of the flow when the extremum is there.
     tol : Tolerances
         Integration tolerances.
 
@@ -269,8 +282,16 @@ def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
     dpar_before = slots[0] if len(slots) == 2 else -1
     if names:
         V0 = np.concatenate([V0, np.zeros(n * len(names))])
+    watch = -1
+    if stat_gradient is not None:
+        extrema = range(KL.ST_EXTREMA, KL.stats_size(len(model.surfaces)))
+        if not (stats and monodromy) or stat_gradient not in extrema:
+            raise GeardynError(f"stat_gradient must be a slot of an extremum, {extrema.start} to "
+                               f"{extrema.stop - 1}, with stats=True and monodromy=True; got "
+                               f"{stat_gradient!r} (stats={stats}, monodromy={monodromy})")
+        watch = int(stat_gradient)
     status, out, st, crossings, t_out, steps = _run(
-        model, params, x0, periods, V0, stats, t_eval, max_events, tol, dpar, dpar_before)
+        model, params, x0, periods, V0, stats, t_eval, max_events, tol, dpar, dpar_before, watch)
     status = from_kernel(status)
     V_end = out.V_end
     M = V_end[:n * n].reshape(n, n).T.copy() if monodromy and status.success else None
@@ -280,7 +301,8 @@ def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
         S = S if pair else S[:, 0]
     return Flow(status, MESSAGES[status], out.strobe, M, S, st, crossings,
                 t_out if t_eval is not None else None,
-                out.y_out if t_eval is not None else None, steps)
+                out.y_out if t_eval is not None else None, steps,
+                out.stat_row.copy() if watch >= 0 and status.success else None)
 
 
 def tangent_growth(params: GearParams, x0, v0, periods: int, tol: Tolerances = DEFAULT_TOL,

@@ -40,8 +40,12 @@ The conditions (all zero exactly on the curve):
 - grazing: an extremum of a switching component (from the model's surfaces
   table, `geardyn.analyses.bifurcations.grazing_table`: x5, x1, x3 for gear6, x for
   sdof) over the orbit, which the kernel locates exactly where its rate
-  vanishes, minus or plus the clearance. Gradient by forward differences of
-  that exact quantity along the n + 2 coordinates.
+  vanishes, minus or plus the clearance. Its gradient is exact and comes with
+  it from the one flow of the orbit: at the extremum's time the rate
+  vanishes, so the extremum moves as the coordinate does at that fixed time,
+  i.e. by its row of the variational columns there (`flow`'s
+  ``stat_gradient``), plus the clearance's own term. Forward differences
+  along the n + 2 coordinates where a parameter has no exact column.
 
 Along a curve the codimension-two points are detected as sign changes of
 monitor functions between accepted points and located by Brent's method on

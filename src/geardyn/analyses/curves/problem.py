@@ -134,7 +134,7 @@ class CurveProblem:
         p = self.at(z)
         if p is None:
             return None
-        if all(name in models.of(p).exact_sensitivity for name in self.names):
+        if self._exact(z):
             # both exact columns ride on one flow with the monodromy (not one flow each)
             fl = flow(p, z[:-2], self.period, monodromy=True, sensitivity=self.names, tol=self.tol)
             return (fl.end - z[:-2], fl.monodromy, fl.sensitivity) if fl.success else None
@@ -182,11 +182,14 @@ class CurveProblem:
     def evaluate(self, z, lazy: bool = False) -> CurveEval | None:
         """F, DF at z; None when an integration fails or z is outside the parameter domain.
 
-        ``lazy``: dg/dz (most of the cost: 4 to 9 more flows) is computed only when
+        ``lazy``: dg/dz (most of the cost: 2 to 9 more flows; none for a grazing
+        condition in parameters with exact columns) is computed only when
         asked for (`CurveEval.complete`, `CurveEval.jacobian`), the same numbers then;
         a Newton iteration that stops at this point without a step never needs it.
         """
         z = np.asarray(z, dtype=float)
+        if self.kind == "grazing" and self._exact(z):
+            return self._grazing_exact(z)
         base = self._orbit(z)
         if base is None:
             return None
@@ -205,6 +208,26 @@ class CurveProblem:
         if lazy:
             return ev
         return ev if ev.complete() else None
+
+    def _exact(self, z) -> bool:
+        """Whether both parameters have the kernel's exact sensitivity columns at z."""
+        p = self.at(z)
+        return p is not None and all(name in models.of(p).exact_sensitivity for name in self.names)
+
+    def _grazing_exact(self, z) -> CurveEval | None:
+        """A grazing evaluation from one flow: the orbit, both parameter columns, the extremum
+        and its exact gradient (`flow`'s ``stat_gradient``), in place of a flow for the
+        extremum and n + 2 more for its difference quotients."""
+        p = self.at(z)
+        fl = flow(p, z[:-2], self.period, monodromy=True, sensitivity=self.names, stats=True,
+                  stat_gradient=self.slot, tol=self.tol)
+        if not fl.success:
+            return None
+        grad = fl.stat_gradient.copy()
+        if self.clearance in self.names:      # g = extremum + sign * clearance
+            grad[-2 + self.names.index(self.clearance)] += self.sign
+        g = float(fl.stats[self.slot] + self.sign * getattr(p, self.clearance))
+        return CurveEval(z, fl.end - z[:-2], fl.monodromy, fl.sensitivity, g, grad)
 
     def _ns_condition(self, z) -> float | None:
         M = self._monodromy(z)
