@@ -90,3 +90,29 @@ def test_a_grazing_curve_takes_the_exact_gradient_of_its_condition():
     forward = problem._difference(z, ev.g, problem.grazing_value)
     assert np.allclose(ev.grad, forward, rtol=1e-4, atol=1e-4), np.abs(ev.grad - forward).max()
     assert abs(ev.g - problem.grazing_value(z)) < 1e-9
+
+
+#: A point of the period-2 NS curve of the default plane (Omega, b, section state).
+NS_POINT = (1.349688320926549, 0.14068852857519576,
+            [-0.11559344724011891, -0.07643329450442338, 0.11559344724011889, 0.07643329450442338,
+             0.30907466508986065, 0.20542765337044233])
+
+
+def test_the_ns_gradient_along_two_directions_is_the_difference_quotient():
+    """On an NS curve the matrix of the NS gradient has rank 2, so two central differences of the
+    exact first derivatives (4 flows) give what forward differences of g along the n + 2
+    coordinates (n + 2 flows) give, to the forward differences' own error."""
+    from geardyn.analyses.curves.conditions import _antisymmetric
+
+    omega, b, x = NS_POINT
+    problem = CurveProblem(GearParams(), ("omega", "b"), 2, "NS")
+    z = np.concatenate([x, [omega, b]])
+    G, M, _ = problem._orbit(z)
+    g, v, w = problem.condition(M)
+    assert abs(g) < 1e-10 and np.max(np.abs(G)) < 1e-9
+    sigma = np.linalg.svd(_antisymmetric(w, 6) @ M @ _antisymmetric(v, 6), compute_uv=False)
+    assert sigma[1] > 1e-2 * sigma[0] and sigma[2] < 1e-10 * sigma[0]
+    exact = problem._ns_gradient(z, g, M, v, w)
+    forward = problem._difference(z, g, problem._ns_condition)
+    assert np.allclose(exact, forward, rtol=1e-4, atol=1e-4 * np.abs(forward).max()), np.abs(exact - forward).max()
+    assert np.abs(forward).max() > 1.0

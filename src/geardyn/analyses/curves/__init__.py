@@ -33,8 +33,14 @@ The conditions (all zero exactly on the curve):
 - NS: the same bordered determinant for C2(M) - I, the n (n - 1) / 2 square
   second compound (bialternate) matrix, whose eigenvalues are the products
   mu_i mu_j: it is singular when a pair has product 1, on a complex pair
-  that is a point of the unit circle. Gradient by forward differences of g
-  along the n + 2 coordinates (each a flow with the exact monodromy). A
+  that is a point of the unit circle. Its gradient is dg = <dM, C> with
+  C = W M V, W and V the vectors w and v as antisymmetric matrices (2-forms;
+  the derivative of the second compound, written out). On the curve v is the
+  wedge of the critical pair's eigenvector, so C has rank 2, and
+  <D2P[., e_k], C> = sum_r sigma_r u_r^T D2P[s_r, e_k] over its singular
+  triples: two central differences of the exact first derivatives along
+  s_1 and s_2, four flows (forward differences of g along the n + 2
+  coordinates where more than three singular values count). A
   2-state model has none: C2(M) = det M = exp(trace n T) is the same for
   every orbit (Liouville), below 1 with damping, so the NS problem is refused.
 - grazing: an extremum of a switching component (from the model's surfaces

@@ -39,6 +39,16 @@ def _pairs(n: int) -> np.ndarray:
     return np.array([(i, j) for i in range(n) for j in range(i + 1, n)], dtype=int).reshape(-1, 2)
 
 
+def _antisymmetric(vec: np.ndarray, n: int) -> np.ndarray:
+    """The antisymmetric n x n matrix whose (i, j), i < j, entries are ``vec`` in `_pairs` order
+    (a vector of the second compound's space as a 2-form)."""
+    out = np.zeros((n, n))
+    pairs = _pairs(n)
+    out[pairs[:, 0], pairs[:, 1]] = vec
+    out[pairs[:, 1], pairs[:, 0]] = -vec
+    return out
+
+
 def _unit(size: int, k: int) -> np.ndarray:
     e = np.zeros(size)
     e[k] = 1.0

@@ -14,10 +14,17 @@ from geardyn.errors import GeardynError
 from geardyn.numerics.integrate import DEFAULT_TOL, Tolerances, flow
 from geardyn.numerics.newton import NewtonSettings, newton
 from geardyn.models.params import GearParams
-from geardyn.analyses.curves.conditions import _condition_matrix, _grazing_slot, _unit, bordered, critical_borders
+from geardyn.analyses.curves.conditions import (_antisymmetric, _condition_matrix, _grazing_slot, _unit, bordered,
+                                                critical_borders)
 
 
 KINDS = ("PD", "SN", "NS", "grazing")
+#: The NS gradient's matrix C = W M V has rank 2 on the curve (V is the wedge of the critical
+#: pair's eigenvector); singular values below NS_RANK_TOL of the largest are dropped (8e-6 at a
+#: corrector's point 1e-3 off an NS curve of the default plane), and with more than
+#: NS_DIRECTIONS left the two flows per direction would cost more than forward differences.
+NS_RANK_TOL = 1e-4
+NS_DIRECTIONS = 3
 
 
 @dataclass(frozen=True, slots=True)
@@ -202,7 +209,7 @@ class CurveProblem:
         else:
             g, v, w = self.condition(M)
             if self.kind == "NS":
-                ev = CurveEval(z, G, M, S, g, None, v, w, pending=lambda: self._difference(z, g, self._ns_condition))
+                ev = CurveEval(z, G, M, S, g, None, v, w, pending=lambda: self._ns_gradient(z, g, M, v, w))
             else:
                 ev = CurveEval(z, G, M, S, g, None, v, w, pending=lambda: self._bordered_gradient(z, v, w))
         if lazy:
@@ -235,6 +242,12 @@ class CurveProblem:
 
     def _bordered_gradient(self, z, v, w):
         """-w^T dA/dz v from exact first derivatives at x +- eps v (see the module docstring)."""
+        along = self._along(z, v)
+        return None if along is None else -np.concatenate([w @ along[0], w @ along[1]])
+
+    def _along(self, z, v):
+        """(dM, dS) along v: column k of dM is D2P[v, e_k], dS = d(M v)/dlam, by central differences
+        of the exact monodromy and parameter columns at x +- eps v; None when a flow fails."""
         eps = self._steps(z, v)
         shifted = []
         for sgn in (1.0, -1.0):
@@ -244,9 +257,25 @@ class CurveProblem:
             if out is None:
                 return None
             shifted.append(out)
-        dM = (shifted[0][1] - shifted[1][1]) / (2 * eps)       # column k: D2P[v, e_k]
-        dS = (shifted[0][2] - shifted[1][2]) / (2 * eps)       # d(M v)/dlam_j
-        return -np.concatenate([w @ dM, w @ dS])
+        return (shifted[0][1] - shifted[1][1]) / (2 * eps), (shifted[0][2] - shifted[1][2]) / (2 * eps)
+
+    def _ns_gradient(self, z, g, M, v, w):
+        """dg/dz for NS: -w^T dC2(M) v = <dM, C> with C = W M V (see the module docstring), along
+        the right singular vectors of C that carry it; forward differences of g when more than
+        NS_DIRECTIONS do (far from the curve)."""
+        n = len(M)
+        C = _antisymmetric(w, n) @ M @ _antisymmetric(v, n)
+        U, sigma, Vt = np.linalg.svd(C)
+        rank = int(np.sum(sigma > NS_RANK_TOL * sigma[0])) if sigma[0] > 0 else 0
+        if not 0 < rank <= NS_DIRECTIONS:
+            return self._difference(z, g, self._ns_condition)
+        grad = np.zeros(z.size)
+        for r in range(rank):
+            along = self._along(z, Vt[r])
+            if along is None:
+                return None
+            grad += sigma[r] * np.concatenate([U[:, r] @ along[0], U[:, r] @ along[1]])
+        return grad
 
     def _difference(self, z, value, fn):
         """Forward differences of the scalar fn (``value`` at z) along the n + 2 coordinates.
