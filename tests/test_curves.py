@@ -268,3 +268,20 @@ def test_curves_cli_json_two_workers_same_as_one(capsys, tmp_path):
     one = compute_curves(P, (1.52, 1.535), (0.06, 0.1), max_period=1, seeds=1, workers=1)
     for var in ("omega", "b", "state", "type", "period"):
         assert np.array_equal(one[var].values, two[var].values, equal_nan=var in ("omega", "b", "state"))
+
+
+def test_a_grazing_curve_ending_on_the_half_period_orbit_reports_its_pd_not_an_sn():
+    """The period-4 grazing curve x5min+b of the default plane ends at (1.50544, 0.09319), where
+    the period-4 orbit is born from the period-2 one at its PD: there its multiplier +1 is the
+    square of the period-2 orbit's -1, and its SN test vanishes. That point is the period-2
+    orbit's PD-grazing, and is reported as such (not as an SN-grazing of the period-4 orbit)."""
+    z = np.array([0.03316286800342628, -0.09084796174221643, -0.0331628680034257, 0.09084796174221714,
+                  0.0764330154456054, -0.07782662150239908, 1.5051452192139305, 0.09374589593934068])
+    problem = CurveProblem(P, ("omega", "b"), 4, "grazing", "x5min+b", options=CurveOptions(max_points=6))
+    curve = continue_curve(problem, z, ((1.0, 2.0), (0.0, 0.5)))
+    found = [(c.type, c.detail, c.z) for c in curve.codim2]
+    assert [t for t, _, _ in found] == ["PD-grazing"], found
+    _, detail, zc = found[0]
+    assert "PD of the period-2 orbit" in detail and np.allclose(zc[-2:], (1.50544, 0.09319), atol=1e-5)
+    half = flow(GearParams(omega=zc[-2], b=zc[-1]), zc[:-2], 4).strobe
+    assert np.max(np.abs(half[2] - half[0])) < 1e-2       # the period-4 orbit is the period-2 one twice

@@ -93,6 +93,21 @@ def _is_genuine(problem, name, cp_a, cp_b) -> bool:
     return True
 
 
+#: A period-n orbit whose section points n/2 apart meet to this (relative to 1 + max |x|) is
+#: the period-n/2 orbit traversed twice (at a codimension-two point it is within about the
+#: square root of the location's tolerance of it; an orbit of its own is far from it).
+DOUBLED_TOL = 1e-2
+
+
+def _doubled(cp: CurvePoint) -> bool:
+    """Whether the orbit of ``cp`` is a half-period orbit traversed twice (`DOUBLED_TOL`)."""
+    n = len(cp.section)
+    if n % 2:
+        return False
+    scale = 1.0 + float(np.max(np.abs(cp.section)))
+    return float(np.max(np.abs(cp.section[n // 2] - cp.section[0]))) <= DOUBLED_TOL * scale
+
+
 def _locate(problem: CurveProblem, fn, a: CurvePoint, b: CurvePoint) -> CurvePoint | None:
     """The zero of fn(point) between accepted points a and b (fn changes sign), by Brent on arclength."""
     za, zb = a.ev.z, b.ev.z
@@ -222,6 +237,10 @@ def _march(problem: CurveProblem, start: CurvePoint, direction: np.ndarray, box,
                 pts.append(loc)
                 return pts, f"{kind} resonance"
             detail = key.split(":")[1] if ":" in key else f"{problem.test} meets {name.split('-')[0]}"
+            if name == "SN-grazing" and problem.kind == "grazing" and _doubled(loc):
+                # born here from the half-period orbit, whose multiplier -1 is its +1 squared
+                name, detail = "PD-grazing", (f"{problem.test} meets PD of the period-"
+                                              f"{problem.period // 2} orbit (this orbit is it twice there)")
             curve.codim2.append(Codim2(name, loc.ev.z.copy(), detail))
         pp, pn = cur.t[-2:] / (np.linalg.norm(cur.t[-2:]) + 1e-300), new.t[-2:]
         if pp @ pn < 0:                      # the direction in the parameter plane reversed
