@@ -270,18 +270,30 @@ def test_curves_cli_json_two_workers_same_as_one(capsys, tmp_path):
         assert np.array_equal(one[var].values, two[var].values, equal_nan=var in ("omega", "b", "state"))
 
 
-def test_a_grazing_curve_ending_on_the_half_period_orbit_reports_its_pd_not_an_sn():
-    """The period-4 grazing curve x5min+b of the default plane ends at (1.50544, 0.09319), where
-    the period-4 orbit is born from the period-2 one at its PD: there its multiplier +1 is the
-    square of the period-2 orbit's -1, and its SN test vanishes. That point is the period-2
-    orbit's PD-grazing, and is reported as such (not as an SN-grazing of the period-4 orbit)."""
-    z = np.array([0.03316286800342628, -0.09084796174221643, -0.0331628680034257, 0.09084796174221714,
-                  0.0764330154456054, -0.07782662150239908, 1.5051452192139305, 0.09374589593934068])
-    problem = CurveProblem(P, ("omega", "b"), 4, "grazing", "x5min+b", options=CurveOptions(max_points=6))
-    curve = continue_curve(problem, z, ((1.0, 2.0), (0.0, 0.5)))
-    found = [(c.type, c.detail, c.z) for c in curve.codim2]
-    assert [t for t, _, _ in found] == ["PD-grazing"], found
-    _, detail, zc = found[0]
-    assert "PD of the period-2 orbit" in detail and np.allclose(zc[-2:], (1.50544, 0.09319), atol=1e-5)
-    half = flow(GearParams(omega=zc[-2], b=zc[-1]), zc[:-2], 4).strobe
-    assert np.max(np.abs(half[2] - half[0])) < 1e-2       # the period-4 orbit is the period-2 one twice
+#: Points of the default plane's P4 and P8 grazing curves x5min+b near their ends (x, Omega, b).
+P4_GRAZING = [0.03316286800342628, -0.09084796174221643, -0.0331628680034257, 0.09084796174221714,
+              0.0764330154456054, -0.07782662150239908, 1.5051452192139305, 0.09374589593934068]
+P8_GRAZING = [0.031255409308307, -0.12666977780267874, -0.031255409308306926, 0.12666977780267896,
+              0.20855392812779938, -0.1389768736208228, 1.4438164086923628, 0.17250891995092765]
+
+
+@pytest.mark.parametrize("period, z, kind", [(4, P4_GRAZING, "SN-grazing"), (8, P8_GRAZING, "PD-grazing")])
+def test_an_sn_test_on_a_grazing_curve_is_the_half_period_orbits_pd_only_where_that_orbit_has_minus_one(
+        period, z, kind):
+    """Both curves end at a point where the orbit's SN test vanishes. The P8 curve ends where it
+    leaves the P4 orbit at that orbit's PD (its +1 is the P4's -1 squared): a PD-grazing of the
+    P4 orbit. The P4 curve ends at a fold-grazing of its own, 7e-5 from the P2 orbit's
+    PD-grazing: an SN-grazing. Each is checked by fresh shots of both periods at the point."""
+    problem = CurveProblem(P, ("omega", "b"), period, "grazing", "x5min+b", options=CurveOptions(max_points=4))
+    curve = continue_curve(problem, np.array(z), ((1.0, 2.0), (0.0, 0.5)))
+    assert [c.type for c in curve.codim2] == [kind], [(c.type, c.detail) for c in curve.codim2]
+    zc = curve.codim2[0].z
+    p = GearParams(omega=zc[-2], b=zc[-1])
+    full, half = shoot(p, zc[:-2], period), shoot(p, zc[:-2], period // 2)
+    assert full.success and half.success
+    assert np.min(np.abs(full.floquet.multipliers - 1.0)) < 1e-6        # the SN test vanishes
+    to_minus_one = np.min(np.abs(half.floquet.multipliers + 1.0))
+    if kind == "PD-grazing":
+        assert to_minus_one < 1e-5 and "PD of the period-4 orbit" in curve.codim2[0].detail
+    else:
+        assert to_minus_one > 1e-2

@@ -68,14 +68,15 @@ def test_asking_for_the_gradient_changes_nothing_else():
     assert np.allclose(alone.stat_gradient, watched.stat_gradient[:6], rtol=1e-7, atol=1e-9)
 
 
-@pytest.mark.parametrize("kw, slot", [({"monodromy": True}, L.ST_EXTREMA),
-                                      ({"stats": True}, L.ST_EXTREMA),
-                                      ({"stats": True, "monodromy": True}, L.ST_FORCE_MAX),
-                                      ({"stats": True, "monodromy": True}, 99)])
-def test_a_gradient_needs_an_extremum_slot_the_statistics_and_the_monodromy(kw, slot):
+@pytest.mark.parametrize("kw, slot, periods", [({"monodromy": True}, L.ST_EXTREMA, 1),
+                                               ({"stats": True}, L.ST_EXTREMA, 1),
+                                               ({"stats": True, "monodromy": True}, L.ST_FORCE_MAX, 1),
+                                               ({"stats": True, "monodromy": True}, 99, 1),
+                                               ({"stats": True, "monodromy": True}, L.ST_EXTREMA, 0)])
+def test_a_gradient_needs_an_extremum_slot_the_statistics_the_monodromy_and_a_period(kw, slot, periods):
     p, x = _on_the_attractor(models.get("gear6"))
     with pytest.raises(GeardynError, match="stat_gradient must be a slot of an extremum"):
-        flow(p, x, 1, stat_gradient=slot, **kw)
+        flow(p, x, periods, stat_gradient=slot, **kw)
 
 
 def test_a_grazing_curve_takes_the_exact_gradient_of_its_condition():

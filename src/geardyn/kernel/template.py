@@ -371,7 +371,7 @@ def accumulate(stats, F, y, xe, t0, h, p, reg, watch):
         if watched and stats[watch] != last:
             moved, last = 0.0, stats[watch]
         for k in range(1, NSUB + 1):
-            x = xe * k / NSUB
+            x = xe if k == NSUB else xe * k / NSUB     # the last sample is xe itself (xw == xe)
             v = dense(F, y, rate, x)
             if (v_prev > 0.0) != (v > 0.0):
                 sg = 1.0 if v_prev > 0.0 else -1.0
@@ -530,7 +530,10 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
     ytmp = np.empty(n)
     ynew = np.empty(n)
     Fd = np.empty((NDENSE, N))
-    watch = opts.watch if opts.want_stats and ncol > 1 else -1
+    # a row needs variational columns that are derivatives (not the tangent vector renormalised
+    # every period) and somewhere to go
+    tangent = ncol == 2 and dpar < 0
+    watch = opts.watch if opts.want_stats and ncol > 1 and not tangent and stat_row.size >= ncol - 1 else -1
     wc = watched_component(p, watch)
     # the step to the extremum's time, in arrays of its own (K, ytmp, ynew hold the step's)
     Kw = np.empty((NS + 4, n if watch >= 0 else 0))

@@ -249,6 +249,10 @@ def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
         (one or two)]. It is the extremal coordinate's row of the variational
         columns at the extremum's time (its rate vanishes there, so the moving
         time adds nothing), or at the end of the flow when the extremum is there.
+        An extremum taken twice (a periodic orbit integrated over two of its
+        periods) has no derivative; the row is then that of the occurrence
+        that came out more extreme in the last bits, one of the one-sided
+        derivatives.
     tol : Tolerances
         Integration tolerances.
 
@@ -285,10 +289,11 @@ def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
     watch = -1
     if stat_gradient is not None:
         extrema = range(KL.ST_EXTREMA, KL.stats_size(len(model.surfaces)))
-        if not (stats and monodromy) or stat_gradient not in extrema:
+        if not (stats and monodromy and periods >= 1) or stat_gradient not in extrema:
             raise GeardynError(f"stat_gradient must be a slot of an extremum, {extrema.start} to "
-                               f"{extrema.stop - 1}, with stats=True and monodromy=True; got "
-                               f"{stat_gradient!r} (stats={stats}, monodromy={monodromy})")
+                               f"{extrema.stop - 1}, with stats=True, monodromy=True and periods >= 1; "
+                               f"got {stat_gradient!r} (stats={stats}, monodromy={monodromy}, "
+                               f"periods={periods!r})")
         watch = int(stat_gradient)
     status, out, st, crossings, t_out, steps = _run(
         model, params, x0, periods, V0, stats, t_eval, max_events, tol, dpar, dpar_before, watch)

@@ -61,10 +61,11 @@ the arclength (every trial point corrected back onto the curve):
   changes sign on a PD / SN / NS curve, or the PD / SN / NS test on a
   grazing curve. The curve goes on through them (the condition stays
   meaningful; only the region sequence of the orbit changes there). Where
-  the SN test of a period-2m orbit vanishes because the orbit is the
-  period-m one twice (it is born there from that orbit's PD, whose -1 is its
-  +1 squared), the point is the period-m orbit's PD-grazing and is recorded
-  as that.
+  the SN test of a period-2m orbit vanishes on a grazing curve because the
+  orbit is the period-m one twice (it is born there from that orbit's PD,
+  whose -1 is its +1 squared: Newton for period m from the point finds an
+  orbit with a multiplier within 1e-4 of -1), the point is the period-m
+  orbit's PD-grazing and is recorded as that.
 - "R1", "R2": 1:1 and 1:2 resonance on an NS curve (the critical pair
   meets the real axis at +1 or -1): the curve stops.
 - "cusp": a fold curve's direction in the parameter plane reverses; the

@@ -10,6 +10,7 @@ from scipy.optimize import brentq
 from geardyn.analyses.bifurcations import point
 from geardyn.errors import GeardynError
 from geardyn.numerics.newton import Linearization, NewtonSettings, newton
+from geardyn.numerics.shooting import shoot
 from geardyn.analyses.curves.conditions import _unit, critical_pair_discriminant, grazing_surface
 from geardyn.analyses.curves.problem import CurveEval, CurveProblem, correct, tangent
 
@@ -93,19 +94,22 @@ def _is_genuine(problem, name, cp_a, cp_b) -> bool:
     return True
 
 
-#: A period-n orbit whose section points n/2 apart meet to this (relative to 1 + max |x|) is
-#: the period-n/2 orbit traversed twice (at a codimension-two point it is within about the
-#: square root of the location's tolerance of it; an orbit of its own is far from it).
-DOUBLED_TOL = 1e-2
+#: A multiplier of the half-period orbit this close to -1 at a located SN-grazing point of a
+#: period-2m grazing curve makes the point that orbit's PD (`_half_period_pd`). At the P8
+#: curve's end (1.44382, 0.17214) it is 3e-7 off; the P4 curve's fold-grazing (1.50544,
+#: 0.09319), 7e-5 from the P2 orbit's PD-grazing, has the P2 multiplier -0.986 there.
+HALF_PD_TOL = 1e-4
 
 
-def _doubled(cp: CurvePoint) -> bool:
-    """Whether the orbit of ``cp`` is a half-period orbit traversed twice (`DOUBLED_TOL`)."""
-    n = len(cp.section)
+def _half_period_pd(problem: CurveProblem, cp: CurvePoint) -> bool:
+    """Whether the +1 of the period-2m orbit at ``cp`` is the square of the period-m orbit's -1:
+    the orbit is the period-m one twice there, born from its PD (Newton for period m from the
+    orbit's section point converges to an orbit with a multiplier within HALF_PD_TOL of -1)."""
+    n = problem.period
     if n % 2:
         return False
-    scale = 1.0 + float(np.max(np.abs(cp.section)))
-    return float(np.max(np.abs(cp.section[n // 2] - cp.section[0]))) <= DOUBLED_TOL * scale
+    shot = shoot(problem.at(cp.ev.z), cp.ev.z[:-2], n // 2, tol=problem.tol)
+    return shot.success and float(np.min(np.abs(shot.floquet.multipliers + 1.0))) <= HALF_PD_TOL
 
 
 def _locate(problem: CurveProblem, fn, a: CurvePoint, b: CurvePoint) -> CurvePoint | None:
@@ -237,10 +241,9 @@ def _march(problem: CurveProblem, start: CurvePoint, direction: np.ndarray, box,
                 pts.append(loc)
                 return pts, f"{kind} resonance"
             detail = key.split(":")[1] if ":" in key else f"{problem.test} meets {name.split('-')[0]}"
-            if name == "SN-grazing" and problem.kind == "grazing" and _doubled(loc):
+            if name == "SN-grazing" and problem.kind == "grazing" and _half_period_pd(problem, loc):
                 # born here from the half-period orbit, whose multiplier -1 is its +1 squared
-                name, detail = "PD-grazing", (f"{problem.test} meets PD of the period-"
-                                              f"{problem.period // 2} orbit (this orbit is it twice there)")
+                name, detail = "PD-grazing", f"{problem.test} meets PD of the period-{problem.period // 2} orbit"
             curve.codim2.append(Codim2(name, loc.ev.z.copy(), detail))
         pp, pn = cur.t[-2:] / (np.linalg.norm(cur.t[-2:]) + 1e-300), new.t[-2:]
         if pp @ pn < 0:                      # the direction in the parameter plane reversed
