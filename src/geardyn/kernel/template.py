@@ -317,7 +317,8 @@ def force_extremum(F, y, lo, hi, dlo, c0, s0, th, p, r, tol):
 @jit_noalloc
 def watched_component(p, watch):
     """The state component whose extremum is stats[watch]; NONE when watch is no extremum."""
-    if watch < ST_EXTREMA:
+    _, Q = sizes(p)
+    if watch < ST_EXTREMA or watch >= ST_EXTREMA + 2 * Q:
         return NONE
     return surface(p, (watch - ST_EXTREMA) // 2)[0]
 
@@ -535,6 +536,7 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
     tangent = ncol == 2 and dpar < 0
     watch = opts.watch if opts.want_stats and ncol > 1 and not tangent and stat_row.size >= ncol - 1 else -1
     wc = watched_component(p, watch)
+    watch = watch if wc >= 0 else -1
     # the step to the extremum's time, in arrays of its own (K, ytmp, ynew hold the step's)
     Kw = np.empty((NS + 4, n if watch >= 0 else 0))
     yw = np.empty(n if watch >= 0 else 0)
