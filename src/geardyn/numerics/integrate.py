@@ -261,7 +261,8 @@ def flow(params: GearParams, x0, periods: int = 1, *, monodromy: bool = False,
     Flow
         ``status`` and ``message``; ``strobe``, the (periods + 1, n) section
         points; ``monodromy`` and ``sensitivity`` (None unless asked for and
-        successful); ``stats``, ``crossings``, the samples ``t`` and ``x``.
+        successful); ``stats``, ``crossings``, the samples ``t`` and ``x``;
+        ``stat_gradient`` (None unless asked for and successful).
         A failed flow is a value, not an exception: check ``Flow.success``.
 
     Examples
