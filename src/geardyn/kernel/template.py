@@ -541,7 +541,6 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
     Kw = np.empty((NS + 4, n if watch >= 0 else 0))
     yw = np.empty(n if watch >= 0 else 0)
     ywnew = np.empty(n if watch >= 0 else 0)
-    row_at_end = False
     row_last = False               # the row is the flow's end (V_end's, with its end-time term)
     xw = -1.0
     evaluate(0.0, 0.0, Y, ncol, p, reg, dpar, dpar_before, K, ZERO)
@@ -583,14 +582,11 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
                 xw = accumulate(out.stats, Fd, Y, xe, t, h, p, reg, watch)
                 if xw == 0.0:
                     watched_row(Y, wc, N, ncol, out.stat_row)
-                    row_at_end = False
-                elif xw > 0.0:
-                    row_at_end = xw == xe       # taken below, once the step is
-                    if not row_at_end:
-                        for i in range(n):
-                            Kw[0, i] = K[0, i]
-                        step(t, tg0, Y, xw * h, ncol, p, reg, dpar, dpar_before, Kw, yw, ywnew)
-                        watched_row(ywnew, wc, N, ncol, out.stat_row)
+                elif 0.0 < xw < xe:             # (at xe: from the state after the step, below)
+                    for i in range(n):
+                        Kw[0, i] = K[0, i]
+                    step(t, tg0, Y, xw * h, ncol, p, reg, dpar, dpar_before, Kw, yw, ywnew)
+                    watched_row(ywnew, wc, N, ncol, out.stat_row)
             while io < t_out.size and t_out[io] <= tg0 + t + xe * h:
                 x = (t_out[io] - tg0 - t) / h
                 for i in range(N):
@@ -609,12 +605,11 @@ def integrate(y0, V0, p, nper, settings, t_out, strobe, V_end, growth, stats, y_
                 zero_switches = 0 if moved else zero_switches + 1
                 nev += 1
                 h_prop = h_next
-            if row_at_end:
-                watched_row(Y, wc, N, ncol, out.stat_row)
-                row_at_end = False
-                row_last = iper == nper - 1 and t >= T
-            elif xw >= 0.0:
-                row_last = False
+            if xw >= 0.0:               # the watched extremum moved in this step
+                at_end = xw == xe and xw > 0.0
+                if at_end:
+                    watched_row(Y, wc, N, ncol, out.stat_row)
+                row_last = at_end and iper == nper - 1 and t >= T
             for i in range(N):
                 if not math.isfinite(Y[i]):
                     return NOT_FINITE, steps, nev
