@@ -187,3 +187,8 @@ jit = njit(cache=CACHED, error_model="numpy", nogil=True)
 #: entry holds their code, and writing ~30 files of their own costs time on
 #: the first (cold) compile.
 jit_noalloc = njit(error_model="numpy", nogil=True, **noalloc_options())
+#: `jit_noalloc`, and inlined into its callers by numba (its IR, before LLVM): for the small
+#: functions a field calls at every stage of every step, where a call that LLVM does not
+#: inline keeps the caller's loop from being optimised across it (the excitation's harmonics
+#: cost a quarter of a step as a call). Inlining changes no operation: the same numbers.
+jit_inline = njit(inline="always", error_model="numpy", nogil=True, **noalloc_options())

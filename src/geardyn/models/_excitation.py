@@ -8,7 +8,7 @@ phi_j, alpha_j sin phi_j) * n_k, n_e, (fah_j cos psi_j, fah_j sin psi_j) * n_e.
 
 import numpy as np
 
-from geardyn.kernel._cache import jit_noalloc
+from geardyn.kernel._cache import jit_inline, jit_noalloc
 
 
 def pack(alpha, phi, fah, psi) -> np.ndarray:
@@ -26,7 +26,7 @@ def pack(alpha, phi, fah, psi) -> np.ndarray:
     return out
 
 
-@jit_noalloc
+@jit_inline
 def harmonics(cs, sn, om, p, base, rates):
     """k, F_e and, when ``rates``, k' and F_e' (else 0) at the forcing phase (cs, sn).
 
@@ -36,7 +36,9 @@ def harmonics(cs, sn, om, p, base, rates):
     folded into the packed amplitudes (alpha cos phi, alpha sin phi), so that
     cos(j Omega t + phi) = cos(j Omega t) cos phi - sin(j Omega t) sin phi.
     The field needs no rates: only the sensitivity source and the force
-    extrema ask for them.
+    extrema ask for them. One harmonic of each (the default) takes a path of its own,
+    the loop's first pass written out: the same operations in the same order, without
+    the loop's bookkeeping at every stage of every step.
     """
     nk = int(p[base])
     ie = base + 1 + 2 * nk
@@ -45,6 +47,15 @@ def harmonics(cs, sn, om, p, base, rates):
     dk = 0.0
     fe = 0.0
     dfe = 0.0
+    if nk == 1 and ne == 1:
+        ac, as_ = p[base + 1], p[base + 2]
+        ec, es = p[ie + 1], p[ie + 2]
+        k += ac * cs - as_ * sn
+        fe += om * om * (ec * cs - es * sn)
+        if rates:
+            dk -= om * (ac * sn + as_ * cs)
+            dfe -= om * om * om * (ec * sn + es * cs)
+        return k, dk, fe, dfe
     cj, sj = cs, sn
     for j in range(max(nk, ne)):
         w = (j + 1) * om
