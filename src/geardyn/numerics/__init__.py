@@ -1,4 +1,4 @@
-"""Numerics: the methods that turn a model into orbits (no I/O, no plotting).
+"""Numerics: the methods that turn a model into orbits, and its linear modes (no I/O, no plotting).
 
 ================ ============================================================
 ``integrate``    `flow`: periods of the model, monodromy, crossings, statistics
@@ -7,5 +7,6 @@
 ``floquet``      multipliers, stability, critical kind
 ``continuation`` pseudo-arclength continuation of period-n orbits
 ``metrics``      impact state, DC1, DC2, DLC, RMS from located crossings
+``modes``        undamped natural modes in contact, from the linear field
 ================ ============================================================
 """
