@@ -1,8 +1,10 @@
-"""The undamped natural modes in contact (`geardyn.numerics.modes`), checked against the equations
-of docs/model.md solved here without the model's field (a cubic's roots, a quadratic's), against a
-train's assembled K and M, and in the limits where the answer is known (sdof: exactly omega_n;
-stiff bearings: the mesh mode tends to omega_n)."""
+"""The undamped natural modes in contact (`geardyn.numerics.modes`) and what `geardyn convert` says
+of them, checked against the equations of docs/model.md solved here without the model's field (a
+cubic's roots, a quadratic's), against a train's assembled K and M, and in the limits where the
+answer is known (sdof: exactly omega_n; stiff bearings: the mesh mode tends to omega_n)."""
 
+import dataclasses
+import json
 import math
 from pathlib import Path
 
@@ -10,7 +12,9 @@ import numpy as np
 import pytest
 
 from geardyn import GearParams, SdofParams, ShaftParams, models
+from geardyn.cli import main
 from geardyn.numerics.modes import contact_modes
+from geardyn.physical.derived import derived
 from geardyn.physical.gearfile import read_pair
 
 EXAMPLES = Path(__file__).parents[1] / "examples"
@@ -71,6 +75,16 @@ def test_stiff_bearings_leave_the_mesh_mode_at_omega_n():
         shares.append(m.energy[2, mesh])
     assert gaps[0] > gaps[1] > gaps[2] and gaps[2] < 1e-6
     assert 0.98 < shares[0] < shares[1] < shares[2] and shares[2] > 1 - 1e-6
+    # the same in SI: bearings 500 times stiffer (1e12 N/m) put the mesh mode within 0.1 % of 2990 Hz
+    pair = read_pair(PAIR)
+    stiff = pair.replace(pinion=dataclasses.replace(pair.pinion, bearing_stiffness=1e12),
+                         gear=dataclasses.replace(pair.gear, bearing_stiffness=1e12))
+    d = derived(stiff)
+    cm = d["contact_modes"]
+    f_mesh = cm["frequency_hz"][cm["mesh_mode"] - 1]
+    assert d["natural_frequency_rigid_bearings_hz"] == pytest.approx(2990.18, abs=0.01)
+    assert f_mesh == pytest.approx(d["natural_frequency_rigid_bearings_hz"], rel=1e-3)
+    assert f_mesh != pytest.approx(d["natural_frequency_rigid_bearings_hz"], rel=1e-6)
 
 
 @pytest.mark.parametrize("alpha", [(), (0.2,), (0.3, 0.1, 0.05)])
@@ -121,3 +135,46 @@ def test_a_trains_modes_are_those_of_its_assembled_stiffness_and_mass(name):
     m = contact_modes(p)
     hz = m.frequencies * a.omega_n / a.section / (2 * math.pi)    # the kernel's time unit is N1 / w_n
     np.testing.assert_allclose(hz, T.natural_modes(a).frequencies, rtol=1e-10)
+
+
+def test_the_pair_and_the_pair_as_a_train_have_the_same_modes():
+    """Two assemblies of one pair (the 6-state model's field, the train's K and M): one set of modes."""
+    T, a, p = _train("pair_as_train.toml")
+    d = derived(read_pair(PAIR))["contact_modes"]
+    np.testing.assert_allclose(d["frequency_hz"], T.natural_modes(a).frequencies, rtol=1e-10)
+    np.testing.assert_allclose(d["frequency_hz"], (1223.45, 1925.99, 3711.65), atol=0.01)
+    np.testing.assert_allclose(d["strain_energy_share"]["mesh"], contact_modes(p).energy[0], rtol=1e-9)
+
+
+# -- geardyn convert ---------------------------------------------------------------------------
+def test_convert_names_the_rigid_bearing_frequency_and_lists_the_modes(capsys):
+    assert main(["convert", "--gear", str(PAIR), "--speed-rpm", "4000"]) == 0
+    text = capsys.readouterr().out
+    assert "resonance (Omega = 1)" not in text and "natural frequency " not in text
+    assert ("mesh mode, rigid bearings    2990.2 Hz = sqrt(k_m / m_e) / 2 pi (the frequency scale w_n; "
+            "ISO n_E1's assumption); Omega = 1 at 2990.2 rpm") in text
+    assert "ISO 6336-1 n_E1              2990.2 rpm   (ISO's resonance speed, rigid bearings as above)" in text
+    assert ("natural frequencies of the model's linear system in contact (mean mesh stiffness k_m, every "
+            "clearance closed, undamped)") in text
+    rows = [line.split() for line in text.splitlines() if line.startswith("         ")
+            and line.split()[0] in ("1", "2", "3")]
+    assert [r[:4] for r in rows] == [["1", "1223.45", "0.4092", "1223.45"], ["2", "1925.99", "0.6441", "1925.99"],
+                                     ["3", "3711.65", "1.2413", "3711.65"]]
+    assert text.count("<- the mesh mode") == 1 and "85.2 %   mesh x5 +1.000" in text
+    assert "omega_n / 2 pi               2990.18 Hz (the mesh mode if the bearings were rigid" in text
+
+
+def test_convert_json_has_the_modes_with_their_units(capsys):
+    assert main(["convert", "--gear", str(PAIR), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)["derived"]
+    assert "natural_frequency_hz" not in d and "resonance_speed_rpm" not in d
+    cm = d["contact_modes"]
+    assert set(cm) == {"system", "frequency_hz", "omega", "speed_rpm", "coordinates", "shapes",
+                       "strain_energy_share", "mesh_mode", "mesh"}
+    assert cm["mesh_mode"] == 3 and cm["mesh"] == "mesh"
+    assert cm["coordinates"] == ["bearing 1 x1", "bearing 2 x3", "mesh x5"]
+    # 60 teeth: the mesh frequency in Hz is the pinion speed in rpm
+    np.testing.assert_allclose(cm["speed_rpm"], cm["frequency_hz"], rtol=1e-14)
+    np.testing.assert_allclose(np.array(cm["omega"]) * d["natural_frequency_rigid_bearings_hz"],
+                               cm["frequency_hz"], rtol=1e-14)
+    assert d["omega_1_speed_rpm"] == pytest.approx(2990.18, abs=0.01)

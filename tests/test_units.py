@@ -235,7 +235,7 @@ def test_convert_json(capsys):
     assert out["scales"] == pytest.approx(pair.scales().as_dict(), rel=1e-15)
     assert set(out["scales"]) == {"omega_n", "length", "time", "force", "mesh_frequency_per_rpm"}
     assert main(["convert", "--gear", str(PAIR)]) == 0
-    assert "natural frequency" in capsys.readouterr().out
+    assert "mesh mode, rigid bearings" in capsys.readouterr().out
 
 
 def test_point_physical_key(capsys):

@@ -197,10 +197,10 @@ def test_convert_json_derived_values_by_hand(capsys, tmp_path):
     assert d["mesh_stiffness"]["per_width_n_per_mm_um"] == pytest.approx(
         d["geometry"]["c_gamma_alpha_n_per_mm_um"], rel=1e-14)
     wn = math.sqrt(pair.mesh.stiffness / me)
-    assert d["natural_frequency_hz"] == pytest.approx(wn / (2 * math.pi), rel=1e-14)
-    assert d["resonance_speed_rpm"] == pytest.approx(60 * wn / (2 * math.pi * 60), rel=1e-14)
+    assert d["natural_frequency_rigid_bearings_hz"] == pytest.approx(wn / (2 * math.pi), rel=1e-14)
+    assert d["omega_1_speed_rpm"] == pytest.approx(60 * wn / (2 * math.pi * 60), rel=1e-14)
     # ISO's n_E1 with m_red = m_e / b is the same speed when k_m is ISO's c_gamma b
-    assert d["iso_resonance_speed_rpm"] == pytest.approx(d["resonance_speed_rpm"], rel=1e-12)
+    assert d["iso_resonance_speed_rpm"] == pytest.approx(d["omega_1_speed_rpm"], rel=1e-12)
     assert d["at_speed"]["pitch_line_velocity_m_per_s"] == pytest.approx(0.06 * 4000 * 2 * math.pi / 60, rel=1e-14)
     assert d["at_speed"]["power_w"] == pytest.approx(400 * 4000 * 2 * math.pi / 60, rel=1e-14)
     assert d["geometry"]["contact_ratio"] == pytest.approx(ms.contact_ratio(pair.geometry), rel=1e-15)
@@ -215,7 +215,8 @@ def test_convert_json_derived_values_by_hand(capsys, tmp_path):
     assert main(["convert", "--gear", str(PAIR)]) == 0
     text = capsys.readouterr().out
     for words in ("contact ratio", "c_gamma_alpha", "N/(mm um)", "equivalent mass", "static deflection",
-                  "line load", "n_E1", "length scale"):
+                  "line load", "n_E1", "mesh mode, rigid bearings",
+                  "natural frequencies of the model's linear system in contact", "length scale"):
         assert words in text
 
 

@@ -32,7 +32,8 @@ def _cmd_convert(args) -> int:
     lines += [f"    {k:28s} {v:.9g}" for k, v in zip(
         ("omega_n (rad/s)", "length (m)", "time (s)", "force (N)", "mesh freq. (rad/s per rpm)"),
         scales.as_dict().values())]
-    lines.append(f"    natural frequency            {scales.omega_n / (2 * math.pi):.6g} Hz; Omega = 1 at "
+    lines.append(f"    omega_n / 2 pi               {scales.omega_n / (2 * math.pi):.6g} Hz (the mesh mode if the "
+                 f"bearings were rigid; the pair's modes are listed above); Omega = 1 at "
                  f"{scales.speed_rpm(1.0):.6g} rpm")
     lines += ["", "  dimensionless parameters" + ("" if speed is not None else
                                                    "   (no speed given: omega is the default)")]

@@ -5,11 +5,14 @@ gives the module and face width): the contact ratios and ISO 6336-1
 stiffnesses with their factors, the mesh stiffness in N/m and N/(mm um), its
 harmonics and the transmission error's (with where each came from), the
 bodies (masses and inertias, given or from blanks), the equivalent mass, the
-static mesh force, line load and deflection, the natural frequency and the
-resonance speeds (Omega = 1 and ISO's n_E1), the length scale and why, and,
-at a speed, the pitch-line velocity and Omega. Every value is computed from
-the pair, never from the length scale, so none changes with it except
-``length_scale_m`` and the dimensionless ones.
+static mesh force, line load and deflection, the mesh mode with rigid
+bearings sqrt(k_m / m_e) (the frequency scale, Omega = 1; ISO's n_E1 assumes
+it too), the natural frequencies of the model's linear system in contact
+(mean mesh stiffness, every clearance closed, undamped: the pair's own modes,
+with its bearings) and the speeds at which the mesh frequency meets them, the
+length scale and why, and, at a speed, the pitch-line velocity and Omega.
+Every value is computed from the pair, never from the length scale, so none
+changes with it except ``length_scale_m`` and the dimensionless ones.
 """
 
 from __future__ import annotations
@@ -61,14 +64,17 @@ def derived(pair: GearPair, speed_rpm: float | None = None) -> dict:
         out["tangential_force_n"] = ft
         out["line_load_n_per_mm"] = ft / g.face_width / 1e3
     out["static_deflection_m"] = fm / m.stiffness
-    out["natural_frequency_hz"] = sc.omega_n / (2 * math.pi)
-    out["resonance_speed_rpm"] = sc.speed_rpm(1.0)
+    # sqrt(k_m / m_e): the mesh mode with rigid bearings, the model's frequency scale (not, with
+    # compliant bearings, a natural frequency of the model: `contact_modes` below are)
+    out["natural_frequency_rigid_bearings_hz"] = sc.omega_n / (2 * math.pi)
+    out["omega_1_speed_rpm"] = sc.speed_rpm(1.0)
     if g is not None:
         # ISO 6336-1: n_E1 = 30000 / (pi z1) sqrt(c_gamma_alpha / m_red), m_red the reduced mass per unit
         # face width on the line of action (kg/mm); here m_red = m_e / b of the pair's bodies.
         c_gamma = ms.mesh_stiffness_per_width(g, how.get("line_load_n_per_m"))
         m_red = me / (g.face_width * 1e3)
         out["iso_resonance_speed_rpm"] = 30000.0 / (math.pi * pair.pinion.teeth) * math.sqrt(c_gamma / m_red)
+    out["contact_modes"] = _contact_modes(pair, speed_rpm)
     out["length_scale_m"] = sc.length
     out["length_scale_from"] = ("[scale] length" if how.get("length") == "scale.length"
                                 else "automatic: " + automatic_length(fm, m)[1]) if pair.derivation else "given"
@@ -81,6 +87,29 @@ def derived(pair: GearPair, speed_rpm: float | None = None) -> dict:
             at["iso_resonance_ratio"] = speed / out["iso_resonance_speed_rpm"]
         out["at_speed"] = at
     return out
+
+
+def _contact_modes(pair: GearPair, speed_rpm: float | None) -> dict:
+    """The undamped natural modes of the pair's model in contact (`geardyn.numerics.modes`), in SI:
+    each frequency, the pinion speed at which the mesh frequency (order 1) meets it, the share of
+    its strain energy in each spring, its shape."""
+    from geardyn import models
+    from geardyn.numerics.modes import contact_modes
+
+    params = pair.params(speed_rpm)   # the speed convert checked; the modes depend on none
+    model, sc = models.of(params), pair.scales()
+    modes = contact_modes(params)
+    omega = [float(w) for w in modes.frequencies]        # time unit 1 / omega_n: the Omega of order 1
+    return {"system": "linear, in contact: mean mesh stiffness k_m, every clearance closed, undamped",
+            "frequency_hz": [sc.mesh_frequency_hz(w) for w in omega],
+            "omega": omega,
+            "speed_rpm": [sc.speed_rpm(w) for w in omega],
+            "coordinates": list(modes.coordinate_words(model)),
+            "shapes": modes.shapes.T.tolist(),
+            "strain_energy_share": {name: [None if math.isnan(v) else float(v) for v in row]
+                                    for name, row in zip(modes.surfaces, modes.energy)},
+            "mesh_mode": modes.dominated_by(model.contact) + 1,
+            "mesh": modes.surfaces[model.contact]}
 
 
 def _default_count(g) -> int | None:
@@ -150,10 +179,13 @@ def derived_lines(d: dict) -> list[str]:
         load += f"; F_t {d['tangential_force_n']:.5g} N, line load {d['line_load_n_per_mm']:.4g} N/mm"
     lines.append(load)
     lines.append(f"    static deflection F_m / k_m  {d['static_deflection_m'] * um:.4g} um")
-    lines.append(f"    natural frequency            {d['natural_frequency_hz']:.5g} Hz; resonance (Omega = 1) at "
-                 f"{d['resonance_speed_rpm']:.5g} rpm")
+    lines.append(f"    mesh mode, rigid bearings    {d['natural_frequency_rigid_bearings_hz']:.5g} Hz = "
+                 f"sqrt(k_m / m_e) / 2 pi (the frequency scale w_n; ISO n_E1's assumption); Omega = 1 at "
+                 f"{d['omega_1_speed_rpm']:.5g} rpm")
     if "iso_resonance_speed_rpm" in d:
-        lines.append(f"    ISO 6336-1 n_E1              {d['iso_resonance_speed_rpm']:.5g} rpm")
+        lines.append(f"    ISO 6336-1 n_E1              {d['iso_resonance_speed_rpm']:.5g} rpm   "
+                     "(ISO's resonance speed, rigid bearings as above)")
+    lines += modes_lines(d["contact_modes"])
     lines.append(f"    length scale L               {d['length_scale_m'] * um:.4g} um   ({d['length_scale_from']})")
     if "at_speed" in d:
         a = d["at_speed"]
@@ -161,4 +193,22 @@ def derived_lines(d: dict) -> list[str]:
              f"n / n_E1 {a['iso_resonance_ratio']:.4g}" if "pitch_line_velocity_m_per_s" in a else "")
         lines.append(f"    at {a['speed_rpm']:.6g} rpm               Omega {a['omega']:.5g}, mesh frequency "
                      f"{a['mesh_frequency_hz']:.5g} Hz, power {a['power_w'] / 1e3:.4g} kW{v}")
+    return lines
+
+
+def modes_lines(m: dict) -> list[str]:
+    """The natural modes in contact (`_contact_modes`) as text: one line a mode."""
+    mesh = m["strain_energy_share"][m["mesh"]]
+    lines = [f"    natural frequencies of the model's linear system in contact ({m['system'].split(': ', 1)[1]})",
+             "      mode   frequency (Hz)    Omega   pinion rpm, order 1   mesh energy   "
+             "largest motions (shape normalised to 1)"]
+    for k, (f, w, rpm, share, shape) in enumerate(zip(m["frequency_hz"], m["omega"], m["speed_rpm"], mesh,
+                                                      m["shapes"])):
+        top = sorted(range(len(shape)), key=lambda i: -abs(shape[i]))[:3]
+        words = ", ".join(f"{m['coordinates'][i]} {shape[i]:+.3f}" for i in top if abs(shape[i]) > 1e-3)
+        energy = "n/a" if share is None else f"{100 * share:.1f} %"
+        note = "   <- the mesh mode" if k + 1 == m["mesh_mode"] else ""
+        lines.append(f"      {k + 1:4d}   {f:14.6g}   {w:6.4f}   {rpm:19.6g}   {energy:>11s}   {words}{note}")
+    lines.append("      (pinion rpm, order 1: where the mesh frequency meets the mode; mesh energy: the mode's "
+                 "share of strain energy in the mesh spring)")
     return lines
