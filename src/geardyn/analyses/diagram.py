@@ -13,7 +13,7 @@ point, up or down, an independent check on the continuation.
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -240,8 +240,6 @@ def continue_orbits(params: GearParams, name: str, lo: float, hi: float, *,
         problem, ev, t0, parent, switched = queue.popleft()
         branch, found = _continue_branch(problem, ev, t0, len(diagram.branches), parent, lo, hi,
                                          options, switched, progress)
-        diagram.branches.append(branch)
-        diagram.bifurcations += found
         if switched and branch.end.startswith("merges"):
             lam_end = branch.points[-1].lam
             near = [sw for sw in switches
@@ -252,6 +250,12 @@ def continue_orbits(params: GearParams, name: str, lo: float, hi: float, *,
                 pd = min(near, key=lambda sw: abs(sw["value"] - lam_end))["bif"]
                 branch.end = (f"merges into the period-{pd.period} branch at its PD, "
                               f"{name} = {pd.value:.8g}")
+        same = next((a for a in diagram.branches if same_branch(a, branch)), None)
+        if same is None:
+            diagram.branches.append(branch)
+            diagram.bifurcations += found
+        else:   # found twice (e.g. from both of its PDs): listed once, the more complete of the two
+            found = _keep_one(diagram, same, branch, found)
         for bif in found:
             if bif.type == "PD" and 2 * problem.period <= max_period and not any(
                     sw["period"] == problem.period and abs(sw["value"] - bif.value) < 1e-6
@@ -273,6 +277,63 @@ def continue_orbits(params: GearParams, name: str, lo: float, hi: float, *,
         from geardyn.analyses.train import branch_meshes
         diagram.meshes = branch_meshes(diagram)
     return diagram
+
+
+#: Fraction of a branch's orbits that must lie on another branch for the two to be one branch.
+SAME_FRACTION = 0.9
+
+
+def same_branch(a: Branch, b: Branch) -> bool:
+    """Whether ``b`` is ``a`` again: the same period and the same orbits at common parameter values.
+
+    Each orbit of ``b`` whose parameter lies in ``a``'s range is compared with the polyline of
+    ``a``'s orbits in (parameter, section points) space, its section points taken in every cyclic
+    order (a period-n orbit may be entered at any of its n section points): it lies on ``a`` when
+    its distance to a segment is within 1e-3 plus a fifth of that segment's length (the chord
+    error of the continuation steps). ``b`` is ``a`` when at least `SAME_FRACTION` of at least
+    three such orbits lie on ``a``; two branches that only cross share one orbit, not most.
+    """
+    if a.period != b.period or len(a.points) < 2 or len(b.points) < 3:
+        return False
+    lam_a = a.column("values")
+    lo, hi = lam_a.min(), lam_a.max()
+    n = a.period
+    pa = np.array([np.concatenate(([p.lam], p.section.ravel())) for p in a.points])
+    seg0, seg = pa[:-1], np.diff(pa, axis=0)
+    length = np.linalg.norm(seg, axis=1)
+    common = [p for p in b.points if lo <= p.lam <= hi]
+    if len(common) < 3:
+        return False
+    hits = 0
+    for p in common:
+        best = np.inf
+        for k in range(n):
+            q = np.concatenate(([p.lam], np.roll(p.section, k, axis=0).ravel()))
+            s = np.clip(np.einsum("ij,ij->i", q - seg0, seg) / np.maximum(length ** 2, 1e-300), 0.0, 1.0)
+            dist = np.linalg.norm(seg0 + s[:, None] * seg - q, axis=1) - 0.2 * length
+            best = min(best, float(dist.min()))
+        hits += best <= 1e-3
+    return hits >= SAME_FRACTION * len(common)
+
+
+def _keep_one(diagram: Diagram, old: Branch, new: Branch, found: list) -> list:
+    """List ``old`` and its repeat ``new`` once, at ``old``'s index; returns the bifurcations kept new.
+
+    The repeat replaces the first one when it is more complete: it merges back where the first was
+    lost or left the range, or (both ending alike) it spans more of the parameter. Its
+    bifurcations then replace the first one's, with the first one's index.
+    """
+    def score(br):
+        lam = br.column("values")
+        return (br.end.startswith("merges"), lam.max() - lam.min())
+    if score(new) <= score(old):
+        return []
+    i = diagram.branches.index(old)
+    new.index, new.parent = old.index, old.parent if old.parent is not None else new.parent
+    diagram.branches[i] = new
+    found = [replace(f, branch=old.index) for f in found]
+    diagram.bifurcations = [f for f in diagram.bifurcations if f.branch != old.index] + found
+    return found
 
 
 def _reached(item, switches) -> bool:
