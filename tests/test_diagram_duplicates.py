@@ -42,3 +42,23 @@ def test_p4_bubble_found_from_both_pds_is_listed_once():
     assert kinds == sorted(set(kinds))                  # each of its SN/PD points once
     assert all(f.branch == p4[0].index for f in d.bifurcations if f.period == 4)
 
+
+def test_gear_diagram_prints_the_brute_force_changes_in_rpm():
+    import tomllib
+    from pathlib import Path
+
+    from geardyn.analyses.diagram import Diagram, Sweep
+    from geardyn.cli.diagram import _sweeps_rpm
+    from geardyn.physical.gearfile import pair_from_mapping
+
+    toml = Path(__file__).resolve().parents[1] / "examples" / "pair.toml"
+    pair = pair_from_mapping(tomllib.loads(toml.read_text()), toml.parent)
+    rpm = pair.scales().speed_rpm
+    values = np.array([1.0, 1.2, 1.4])
+    nan = np.full(3, np.nan)
+    sweep = Sweep("omega", "up", values, np.full((3, 4), np.nan), np.array([1, 2, 2]), np.zeros(3, int),
+                  nan, nan, nan, nan)
+    d = Diagram(GearParams(), "omega", 1.0, 1.4, sweeps=[sweep])
+    text = _sweeps_rpm(SimpleNamespace(gear_pair=pair), d)
+    assert f"brute force up: period changes 1->2 at {rpm(1.1):.1f} rpm" in text
+    assert _sweeps_rpm(SimpleNamespace(gear_pair=None), d) == ""        # without --gear: Omega only

@@ -83,7 +83,7 @@ def _cmd_diagram(args) -> int:
         phys = physical.diagram_physical(args, d)      # None without --gear
         print(json.dumps(diagram_record(d) | ({"physical": phys} if phys else {})))
     else:
-        print(diagram_table(d) + physical.diagram_physical_table(args, d))
+        print(diagram_table(d) + physical.diagram_physical_table(args, d) + _sweeps_rpm(args, d))
     print(written(path, replaces) + (f"; branches saved to {args.out}" if args.out else ""),
           file=sys.stderr if args.json else sys.stdout)
     return 0
@@ -122,3 +122,16 @@ def diagram_table(d) -> str:
         lines.append(f"  brute force {s.direction}: period changes {ch}")
     return "\n".join(lines)
 
+
+
+def _sweeps_rpm(args, d) -> str:
+    """The brute-force period changes in rpm, under the bifurcations in rpm ("" unless --gear along Omega)."""
+    pair = getattr(args, "gear_pair", None)
+    if pair is None or d.parameter != "omega" or not d.sweeps:
+        return ""
+    rpm = pair.scales().speed_rpm
+    lines = [""]
+    for s in d.sweeps:
+        ch = ", ".join(f"{a}->{b} at {rpm(v):.1f} rpm" for v, a, b in s.period_changes()) or "none"
+        lines.append(f"  brute force {s.direction}: period changes {ch}")
+    return "\n".join(lines)
