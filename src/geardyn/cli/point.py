@@ -57,8 +57,10 @@ def _cmd_point(args) -> int:
     else:
         att = find_attractor(params, guess, options=options)
     if args.plot:
-        from geardyn.plots.point import point_figure
-        point_figure(params, att, args.plot)
+        from geardyn.plots.point import PointUnits, point_figure
+        pair = getattr(args, "gear_pair", None)       # with --gear: ms, µm, N, rpm
+        point_figure(params, att, args.plot,
+                     units=None if pair is None else PointUnits.of(pair.scales(), params))
     phys = physical.point_physical(args, params, att)    # None without --gear
     if args.json:
         print(json.dumps(point_record(params, att) | ({"physical": phys} if phys else {})))

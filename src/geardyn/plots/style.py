@@ -60,11 +60,15 @@ def contact_names(model) -> tuple[str, str]:
     return math_name(model.state_names[surf.component]), math_name(model.state_names[surf.rate])
 
 
-def shade_backlash(ax, b, horizontal=True):
-    """The bands |x| < b (teeth apart) and x < -b (back-side contact) of the contact x."""
+def shade_backlash(ax, b, horizontal=True, far=None):
+    """The bands |x| < b (teeth apart) and x < -b (back-side contact) of the contact x.
+
+    The back-side band reaches down to ``far`` (default -10, below any dimensionless
+    contact drawn; in µm give a value below the axis limit).
+    """
     span = ax.axhspan if horizontal else ax.axvspan
     span(-b, b, color=APART, alpha=0.6, lw=0)
-    span(-10.0, -b, color=BACK, alpha=0.5, lw=0)
+    span(-10.0 if far is None else far, -b, color=BACK, alpha=0.5, lw=0)
 
 
 #: Axis labels of the parameter planes (maps and curves); other parameters keep their names.
