@@ -17,10 +17,9 @@ def campbell_figure(a, modes, speed, harmonics, hits, path):
     per_rpm = [a.mesh_frequency_per_rpm * float(r) / (2 * math.pi) for r in a.ratios]
     top = max(harmonics * per_rpm[0] * hi, float(modes.frequencies.min())) * 1.05
     fig, ax = plt.subplots(figsize=(8, 5.5), layout="constrained")
-    for k, f in enumerate(modes.frequencies):
-        if f <= top:
-            ax.axhline(f, color="0.6", lw=0.8, zorder=1)
-            ax.text(hi * 1.025, f, f"{k + 1}", va="center", fontsize=7, color="0.35")
+    shown = [(k, float(f)) for k, f in enumerate(modes.frequencies) if f <= top]
+    for _, f in shown:
+        ax.axhline(f, color="0.6", lw=0.8, zorder=1)
     styles = ("-", "--", ":", "-.")
     colours = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown")
     for m, mesh in enumerate(a.train.meshes):
@@ -38,4 +37,26 @@ def campbell_figure(a, modes, speed, harmonics, hits, path):
     ax.set_title("Campbell diagram: natural frequencies (mean mesh stiffness, numbered) and mesh orders",
                  fontsize=10)
     ax.legend(fontsize=8, loc="upper left")
+    _mode_labels(fig, ax, shown, top)
     return save(fig, path)
+
+
+def _mode_labels(fig, ax, shown, top, fontsize=7):
+    """The mode numbers right of the axes, spread apart where modes lie close (a leader to each line)."""
+    if not shown:
+        return
+    fig.canvas.draw()                           # the axes' final height, for the gap in Hz
+    height = ax.get_window_extent().height * 72.0 / fig.dpi      # points
+    gap = 1.25 * fontsize * top / max(height, 1.0)
+    ys = [f for _, f in shown]
+    for i in range(1, len(ys)):                 # upwards: each at least one gap above the last
+        ys[i] = max(ys[i], ys[i - 1] + gap)
+    if ys[-1] > top:                            # then down from the top where that ran out
+        ys[-1] = top
+        for i in range(len(ys) - 2, -1, -1):
+            ys[i] = min(ys[i], ys[i + 1] - gap)
+    trans = ax.get_yaxis_transform()            # x in axes fraction, y in Hz
+    for (k, f), y in zip(shown, ys):
+        ax.annotate(f"{k + 1}", (1.0, f), xytext=(1.03, y), xycoords=trans, textcoords=trans,
+                    va="center", ha="left", fontsize=fontsize, color="0.35", annotation_clip=False,
+                    arrowprops={"arrowstyle": "-", "color": "0.6", "lw": 0.5, "shrinkA": 0, "shrinkB": 1})
