@@ -13,10 +13,20 @@ def add_pair_options(cmd) -> None:
 
 
 def backlash_length(text: str | None, option: str = "--backlash") -> float | None:
-    """A half backlash with its unit, in metres; a bare number is refused (its unit would be a guess)."""
+    """A half backlash with its unit, in metres; a bare number is refused (its unit would be a guess).
+
+    One value only: kv, margin, runup and report's rated point each run at one half backlash, so a
+    range (``0:60um:5``, which pint would read as 0 um) or a list (``1,5um``, read as 15 um) is
+    refused, naming the option; a map over backlashes is ``geardyn map --backlash``.
+    """
     if text is None:
         return None
     from geardyn.physical.units import si
+
+    if ":" in text or "," in text:
+        raise GeardynError(f"{option} = {text!r}: expected one half backlash with its unit (e.g. 10um); "
+                           "this command runs at one backlash (a range START:STOPunit:COUNT is for "
+                           "geardyn map --backlash)")
 
     try:
         float(text)
