@@ -129,7 +129,7 @@ def test_kv_json_against_point(capsys, tmp_path):
     assert main(["kv", "--gear", PAIR, "--speed-rpm", "2400:2700:2", "--json", "--plot", str(plot)]) == 0
     out = capsys.readouterr()
     rec = json.loads(out.out)
-    for key in ("speed_rpm", "kv_up", "kv_down", "kv_iso", "resonance_rpm", "n_e1_rpm"):
+    for key in ("speed_rpm", "kv_up", "kv_down", "kv_iso", "omega_1_speed_rpm", "n_e1_rpm"):
         assert key in rec
     assert "kv_worst" not in rec and plot.exists()
     assert main(["point", "--gear", PAIR, "--speed-rpm", "2700", "--json"]) == 0
@@ -139,7 +139,7 @@ def test_kv_json_against_point(capsys, tmp_path):
     n = np.array(rec["speed_rpm"]) / rec["n_e1_rpm"]
     pair, tables = read_pair_tables(PAIR)
     assert rec["kv_iso"] == pytest.approx(iso_inputs(pair, tables).kv(n).tolist(), rel=1e-12)
-    assert math.isclose(rec["resonance_rpm"], 2990.18, rel_tol=1e-5)
+    assert math.isclose(rec["omega_1_speed_rpm"], 2990.18, rel_tol=1e-5)
 
 
 def test_kv_census_takes_the_worst_coexisting_attractor(capsys):

@@ -53,7 +53,10 @@ def kv_table(rec: dict) -> str:
     q = iso["quality"]
     lines = [f"geardyn kv   half backlash {rec['backlash_um']:.4g} um, static mesh force "
              f"{rec['static_mesh_force_n']:,.0f} N",
-             f"  resonance (Omega = 1) {rec['resonance_rpm']:,.0f} rpm; ISO 6336-1 n_E1 {rec['n_e1_rpm']:,.0f} rpm"
+             f"  mesh mode on its bearings {rec['mesh_mode_hz']:,.0f} Hz, met by the mesh frequency at "
+             f"{rec['mesh_mode_speed_rpm']:,.0f} rpm; with rigid bearings sqrt(k_m/m_e) "
+             f"{rec['mesh_mode_rigid_bearings_hz']:,.0f} Hz (Omega = 1 at {rec['omega_1_speed_rpm']:,.0f} rpm)",
+             f"  ISO 6336-1 n_E1 {rec['n_e1_rpm']:,.0f} rpm (ISO's resonance speed, rigid bearings)"
              f" (c' {iso['c_single_n_per_mm_um']:.4g}, c_gamma {iso['c_gamma_n_per_mm_um']:.4g} N/(mm um), "
              f"eps_gamma {iso['eps_gamma']:.4g}, line load {iso['line_load_n_per_mm']:.4g} N/mm, N_S {iso['n_s']:.3g})",
              f"  quality: f_pb {q['base_pitch_deviation_um']:.3g} um, f_falpha {q['profile_deviation_um']:.3g} um "

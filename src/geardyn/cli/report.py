@@ -168,9 +168,14 @@ def _page(args, pair, tables, kv, margins, map_text, store, work, argv) -> str:
               ("quality", f"f_pb {q['base_pitch_deviation_um']:.3g} um, f_falpha {q['profile_deviation_um']:.3g} um "
                           f"({q['source']}), C_a {q['tip_relief_um']:.3g} um, K_A {q['application_factor']:g}")]
     derived = [("equivalent mass m_e", f"{pair.equivalent_mass:.5g} kg"),
-               ("natural frequency", f"{sc.omega_n / (2 * math.pi):,.5g} Hz"),
-               ("resonance speed (Omega = 1)", f"{kv['resonance_rpm']:,.5g} rpm"),
-               ("ISO 6336-1 resonance speed n_E1", f"{kv['n_e1_rpm']:,.5g} rpm"),
+               ("mesh mode on its bearings (the pair's modes: geardyn convert)",
+                f"{kv['mesh_mode_hz']:,.5g} Hz, met by the mesh frequency at {kv['mesh_mode_speed_rpm']:,.5g} rpm"),
+               ("natural modes in contact", ", ".join(
+                   f"{f:,.5g} Hz" + (" (mesh mode)" if k + 1 == kv["modes"]["mesh_mode"] else "")
+                   for k, f in enumerate(kv["modes"]["frequency_hz"]))),
+               ("mesh mode with rigid bearings sqrt(k_m / m_e) (the frequency scale)",
+                f"{kv['mesh_mode_rigid_bearings_hz']:,.5g} Hz, Omega = 1 at {kv['omega_1_speed_rpm']:,.5g} rpm"),
+               ("ISO 6336-1 resonance speed n_E1 (rigid bearings)", f"{kv['n_e1_rpm']:,.5g} rpm"),
                ("static mesh force F_m = T1 / r_b1", f"{pair.static_force:,.5g} N"),
                ("static deflection F_m / k_m", f"{pair.static_force / pair.mesh.stiffness * UM:.4g} um"),
                ("ISO line load K_A F_t / b", f"{iso['line_load_n_per_mm']:.4g} N/mm"),

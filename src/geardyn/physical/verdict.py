@@ -47,13 +47,36 @@ def kv_comparison(pair, tables: dict, speeds_rpm, *, census: int = 0,
            "label_up": sw.label_up.tolist(), "label_down": sw.label_down.tolist(),
            "kv_iso": iso.kv(ratio).tolist(), "iso_curve": _iso_curve(iso, speeds),
            "iso_range": [iso.range_of(n) for n in ratio],
-           "resonance_rpm": scales.speed_rpm(1.0), "n_e1_rpm": iso.n_e1, "iso": iso.as_dict(),
+           "n_e1_rpm": iso.n_e1, "iso": iso.as_dict(),
            "backlash_um": pair.mesh.backlash * UM, "static_mesh_force_n": pair.static_force}
+    out.update(mesh_modes(pair, scales))
     if census:
         out["kv_worst"] = _list(sw.kv_worst)
         out["attractors"] = sw.attractors.tolist()
         out["census_samples"] = census
     return out
+
+
+def mesh_modes(pair, scales=None) -> dict:
+    """The pair's frequency scale and its natural modes, in the words of ``geardyn convert``.
+
+    sqrt(k_m / m_e) is the mesh mode with rigid bearings: the model's frequency scale (Omega = 1)
+    and the assumption of ISO's n_E1, not a natural frequency of a pair on compliant bearings.
+    The pair's own modes are those of `geardyn.numerics.modes.contact_modes` (linear, in
+    contact, undamped); the mesh mode is the one with the largest share of strain energy in the
+    mesh spring, met by the mesh frequency (order 1) at ``mesh_mode_speed_rpm``.
+    """
+    from geardyn.physical.derived import _contact_modes
+
+    sc = scales or pair.scales()
+    modes = _contact_modes(pair, None)
+    k = modes["mesh_mode"] - 1
+    return {"mesh_mode_rigid_bearings_hz": sc.omega_n / (2 * math.pi),
+            "omega_1_speed_rpm": sc.speed_rpm(1.0),
+            "mesh_mode_hz": modes["frequency_hz"][k], "mesh_mode_speed_rpm": modes["speed_rpm"][k],
+            "modes": {"frequency_hz": modes["frequency_hz"], "speed_rpm": modes["speed_rpm"],
+                      "mesh_energy_share": modes["strain_energy_share"][modes["mesh"]],
+                      "mesh_mode": modes["mesh_mode"], "system": modes["system"]}}
 
 
 def _iso_curve(iso, speeds) -> dict:
@@ -274,7 +297,9 @@ def verdict_sentences(kv: dict, margins: dict) -> list[str]:
         out.append(f"The largest simulated K_v over {_fmt_rpm(kv['speed_rpm'][0])} to {_fmt_rpm(kv['speed_rpm'][-1])} "
                    f"is {v:.2f} at {_fmt_rpm(r)}, where ISO 6336-1 method B gives {iso:.2f} "
                    f"({'the simulation exceeds it' if v > iso else 'the standard covers it'}); "
-                   f"ISO's resonance speed n_E1 is {_fmt_rpm(kv['n_e1_rpm'])}.")
+                   f"ISO's resonance speed n_E1 is {_fmt_rpm(kv['n_e1_rpm'])} (ISO assumes rigid bearings)"
+                   + (f"; on its bearings the pair's mesh mode, {kv['mesh_mode_hz']:,.0f} Hz, is met by the "
+                      f"mesh frequency at {_fmt_rpm(kv['mesh_mode_speed_rpm'])}." if "mesh_mode_hz" in kv else "."))
     up, down = kv["kv_up"], kv["kv_down"]
     jumps = [r for r, a, b in zip(kv["speed_rpm"], up, down) if a is not None and b is not None
              and abs(a - b) > 0.02 * max(a, b)]
