@@ -111,11 +111,20 @@ def _region(value: float, level: float, clearance: float, rising: bool) -> int:
     return 0 if rising else -1
 
 
+#: Mesh cycles integrated by one call of the integrator at most: `run_up` reports its progress (and
+#: a long run its time left) after each piece, not only at the contact changes.
+PIECE_CYCLES = 20
+
+
 def run_up(params, ramp: Ramp, x0=None, *, samples_per_cycle: int = 32, rtol: float = 1e-10,
            atol: float = 1e-12, progress=None) -> RunUp:
     """Integrate the model of ``params`` along ``ramp`` from ``x0`` (default: the attractor at
     Omega_0, at mesh phase 0) and sample it ``samples_per_cycle`` times per mesh cycle of the
-    fastest speed."""
+    fastest speed.
+
+    ``progress(fraction)`` is called with the fraction of the ramp's time done after each piece
+    of at most `PIECE_CYCLES` mesh cycles (a run without contact changes would otherwise be one
+    call of the integrator, silent to its end)."""
     if int(samples_per_cycle) != samples_per_cycle or samples_per_cycle < 4:
         raise GeardynError(f"samples_per_cycle must be a whole number >= 4, got {samples_per_cycle!r}")
     model = models.of(params)
@@ -147,6 +156,7 @@ def run_up(params, ramp: Ramp, x0=None, *, samples_per_cycle: int = 32, rtol: fl
         return dy
 
     dt = 2.0 * np.pi / (max(ramp.omega0, ramp.omega1) * samples_per_cycle)
+    piece = PIECE_CYCLES * 2.0 * np.pi / max(ramp.omega0, ramp.omega1)
     t_all = np.arange(0.0, ramp.duration + 0.5 * dt, dt)
     t_all = t_all[t_all <= ramp.duration]
     reg = np.array(regions(start, x), dtype=np.int64)
@@ -162,13 +172,16 @@ def run_up(params, ramp: Ramp, x0=None, *, samples_per_cycle: int = 32, rtol: fl
                 ev.direction = skip.get((q, level), 0)
                 levels.append((q, s, level))
                 funcs.append(ev)
-        want = t_all[(t_all >= tau) & (t_all <= ramp.duration)]
-        sol = solve_ivp(field, (tau, ramp.duration), x, method="DOP853", rtol=rtol, atol=atol,
-                        events=funcs, t_eval=want, args=(reg.copy(),))
+        end = min(ramp.duration, tau + piece)
+        want = t_all[(t_all >= tau) & (t_all <= end)]
+        extra = want.size == 0 or want[-1] < end       # the piece's end state, not a sample
+        sol = solve_ivp(field, (tau, end), x, method="DOP853", rtol=rtol, atol=atol,
+                        events=funcs, t_eval=np.r_[want, end] if extra else want, args=(reg.copy(),))
         if sol.status < 0:
             raise ConvergenceError(f"run-up integration failed at tau = {tau:.6g}: {sol.message}")
-        out_t.append(sol.t)
-        out_x.append(sol.y.T)
+        cut = -1 if extra and sol.status == 0 else None
+        out_t.append(sol.t[:cut])
+        out_x.append(sol.y.T[:cut])
         skip = {}
         if sol.status == 1:
             hit = [k for k, te in enumerate(sol.t_events) if te.size]
@@ -179,6 +192,8 @@ def run_up(params, ramp: Ramp, x0=None, *, samples_per_cycle: int = 32, rtol: fl
             reg[q] = _region(x[s.component], level, clear[q], rising)
             skip[(q, level)] = -1 if rising else 1
             events += 1
+        elif end < ramp.duration:
+            tau, x = end, sol.y[:, -1].copy()
         else:
             tau = ramp.duration
         if progress is not None:

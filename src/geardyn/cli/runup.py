@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import math
 
-from geardyn.cli.common import parse_range, written
+from geardyn.cli.common import written
 from geardyn.cli.verdict_options import add_pair_options, read_pair_and_backlash
 from geardyn.errors import GeardynError
 from geardyn.store.outputs import figure_file, output_file
@@ -25,20 +26,23 @@ def add_parser(sub) -> None:
 
 
 def _speeds(text: str) -> tuple[float, float]:
+    """START:STOP, two different finite speeds in rpm in either order (START > STOP: a run-down)."""
+    want = ("expected START:STOP, two different speeds in rpm (START < STOP a run-up, START > STOP "
+            f"a run-down), got {text!r}")
     parts = text.split(":")
-    if len(parts) == 2:
-        try:
-            a, b = float(parts[0]), float(parts[1])
-        except ValueError:
-            a = b = float("nan")
-        if a > b:                     # a run-down: parse_range checks the ascending pair
-            hi, lo = parse_range("speed-rpm", f"{b}:{a}")
-            return lo, hi
-    return parse_range("speed-rpm", text)
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        a, b = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise GeardynError(f"--speed-rpm: {want}") from None
+    if not (math.isfinite(a) and math.isfinite(b)) or a == b:
+        raise GeardynError(f"--speed-rpm: {want}")
+    return a, b
 
 
 def _cmd_runup(args) -> int:
-    from geardyn.parallel.executors import ProgressBar
+    from geardyn.parallel.executors import Progress
     from geardyn.physical.verdict import physical_runup
     from geardyn.plots.runup import runup_figure
     from geardyn.store.runup import save_runup
@@ -54,10 +58,21 @@ def _cmd_runup(args) -> int:
         output_file("--out", args.out, overwrite=args.overwrite, suffixes=(".nc",))
     replaces = figure_file("--plot", args.plot)
     pair, _ = read_pair_and_backlash(args)
-    with ProgressBar(total=1000, desc="run-up", disable=None, leave=False) as bar:
-        def progress(frac):
-            bar.update(int(1000 * frac) - bar.n)
+    bars = {}
+
+    def progress(stage, done, total):
+        if stage not in bars:
+            for bar in bars.values():
+                bar.__exit__(None, None, None)
+            bars[stage] = Progress(total=total, unit="mesh cycle" if stage == "run-up" else "sweep",
+                                   desc=f"runup: {stage}")
+        bars[stage].update(done - bars[stage].done)
+
+    try:
         rec = physical_runup(pair, rpm0, rpm1, args.rate, steady=args.steady, progress=progress)
+    finally:
+        for bar in bars.values():
+            bar.__exit__(None, None, None)
     path = runup_figure(rec, args.plot)
     if args.out:
         save_runup(rec, args.out)

@@ -189,7 +189,8 @@ def physical_runup(pair, rpm0: float, rpm1: float, rate_rpm_s: float, *, samples
 
     The ramp in rpm/s becomes dOmega/dtau = rate (mesh rad/s per rpm) / w_n^2. ``steady`` > 0
     adds the steady sweeps up and down at that many speeds (mesh-order amplitudes of their
-    attractors) for comparison.
+    attractors) for comparison. ``progress(stage, done, total)``: "run-up" in mesh cycles (the
+    work is about proportional to them), then "steady sweeps" in sweeps.
     """
     from geardyn.analyses.orders import order_track
     from geardyn.analyses.runup import Ramp, run_up, steady_order_amplitudes
@@ -206,7 +207,10 @@ def physical_runup(pair, rpm0: float, rpm1: float, rate_rpm_s: float, *, samples
     if cycles > 2e5:
         raise ParameterError(f"--rate {rate_rpm_s:g} rpm/s: the run takes {cycles:,.0f} mesh cycles "
                              "(more than 200,000); raise the rate or shorten the speed range")
-    ru = run_up(params, ramp, samples_per_cycle=samples_per_cycle, progress=progress)
+    total = max(1, math.ceil(cycles))
+    ramp_progress = None if progress is None else (
+        lambda frac: progress("run-up", min(total, int(ramp.phase(frac * ramp.duration) / (2 * math.pi))), total))
+    ru = run_up(params, ramp, samples_per_cycle=samples_per_cycle, progress=ramp_progress)
     L, F = sc.length, sc.force
     x5 = ru.x[:, ru.contact]
     out = {"time_s": ru.tau * sc.time, "speed_rpm": np.array([sc.speed_rpm(w) for w in ru.omega]),
@@ -222,10 +226,12 @@ def physical_runup(pair, rpm0: float, rpm1: float, rate_rpm_s: float, *, samples
         grid = np.linspace(min(rpm0, rpm1), max(rpm0, rpm1), steady)
         line = [pair.params(float(s)) for s in grid]
         sweeps = {}
-        for name, order in (("up", slice(None)), ("down", slice(None, None, -1))):
+        for k, (name, order) in enumerate((("up", slice(None)), ("down", slice(None, None, -1)))):
             res = cpnf_line(line[order])
             amp = steady_order_amplitudes(line[order], res["state"], res["period"], (1.0,))[:, 0]
             sweeps[name] = {"amplitude_m": (amp * L)[order], "label": res["label"][order].tolist()}
+            if progress is not None:
+                progress("steady sweeps", k + 1, 2)
         out["steady"] = {"speed_rpm": grid, **sweeps}
     return out
 
