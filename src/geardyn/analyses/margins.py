@@ -50,6 +50,7 @@ class Boundary:
     bifurcation: Bifurcation | None
     beyond: Attractor | None
     message: str = ""
+    reason: str = ""             # why the search stopped without a boundary (the continuation's words)
 
     @property
     def value(self) -> float | None:
@@ -95,8 +96,9 @@ def nearest_boundary(params, attractor: Attractor, name: str, direction: int, li
         try:
             step = next(gen)
         except StopIteration as stop:
-            return Boundary(kind="", bifurcation=None, beyond=None, **empty,
-                            message=f"no boundary up to {name} = {limit:.6g} ({stop.value})")
+            word = "up to" if direction > 0 else "down to"
+            return Boundary(kind="", bifurcation=None, beyond=None, **empty, reason=str(stop.value),
+                            message=f"no boundary {word} {name} = {limit:.6g} ({stop.value})")
         pt = point(problem, step.ev)
         if progress is not None:
             progress(pt.lam)

@@ -156,6 +156,17 @@ def physical_margins(pair, speed_rpm: float, *, search: float = 0.5, census: int
     return out
 
 
+def _physical_words(text: str, parameter: str, sc) -> str:
+    """The continuation's stop reason with its parameter values in rpm or um ("at b = 2.7e-06" ->
+    "at 9.55e-05 um"); a value it cannot read is left as it is."""
+    import re
+
+    def value(m):
+        v = float(m.group(1))
+        return (f"{sc.speed_rpm(v):,.1f} rpm" if parameter == "omega" else f"{v * sc.length * UM:.3g} um")
+    return re.sub(rf"\b{re.escape(parameter)} = ([-+0-9.eE]+)", value, text)
+
+
 def _boundary_record(name, bd, rated_rpm, b0, sc, static_force) -> dict:
     L = sc.length
     rec = {"direction": name, "kind": bd.kind or None, "speed_rpm": None, "backlash_um": None,
@@ -164,7 +175,10 @@ def _boundary_record(name, bd, rated_rpm, b0, sc, static_force) -> dict:
         limit = (f"{sc.speed_rpm(bd.limit):,.0f} rpm" if bd.parameter == "omega"
                  else f"{bd.limit * L * UM:.3g} um")
         word = "up to" if bd.direction > 0 else "down to"
-        return rec | {"message": f"none found {word} {limit}", "reason": bd.message}
+        if not bd.reason:                   # the search did not start (no branch to continue)
+            return rec | {"message": f"none found {word} {limit}", "reason": bd.message}
+        reason = _physical_words(bd.reason, bd.parameter, sc)
+        return rec | {"message": f"none found {word} {limit}", "reason": f"no boundary {word} {limit} ({reason})"}
     bif = bd.bifurcation
     if bd.parameter == "omega":
         rpm = sc.speed_rpm(bif.value)
