@@ -38,3 +38,10 @@ def test_runup_speed_message_says_what_it_accepts(text, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and f"got {text!r}" in err
     assert "START < STOP a run-up, START > STOP a run-down" in err
+
+
+@pytest.mark.parametrize("rate, words", [(50000.0, "50,000"), (1000.0, "1,000"), (123456.7, "123,457"),
+                                         (12.5, "12.5"), (0.5, "0.5")])
+def test_rate_words(rate, words):
+    from geardyn.plots.runup import rate_words
+    assert rate_words(rate) == words

@@ -44,7 +44,7 @@ def _speeds(text: str) -> tuple[float, float]:
 def _cmd_runup(args) -> int:
     from geardyn.parallel.executors import Progress
     from geardyn.physical.verdict import physical_runup
-    from geardyn.plots.runup import runup_figure
+    from geardyn.plots.runup import rate_words, runup_figure
     from geardyn.store.runup import save_runup
 
     rpm0, rpm1 = _speeds(args.speed_rpm)
@@ -77,7 +77,7 @@ def _cmd_runup(args) -> int:
     if args.out:
         save_runup(rec, args.out)
     duration = rec["time_s"][-1]
-    print(f"geardyn runup   {rpm0:,.0f} -> {rpm1:,.0f} rpm at {args.rate:g} rpm/s: {duration:.4g} s, "
+    print(f"geardyn runup   {rpm0:,.0f} -> {rpm1:,.0f} rpm at {rate_words(args.rate)} rpm/s: {duration:.4g} s, "
           f"{rec['mesh_cycles']:,.0f} mesh cycles, {rec['events']} contact changes; peak mesh force "
           f"{rec['mesh_force_n'].max() / 1e3:.4g} kN (static {rec['static_mesh_force_n'] / 1e3:.4g} kN)")
     print(written(path, replaces) + (f"; run saved to {args.out}" if args.out else ""))
