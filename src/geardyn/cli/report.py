@@ -51,14 +51,15 @@ def add_parser(sub) -> None:
 class _Steps:
     """Runs the parts as geardyn commands, keeping their output; reuses a part whose command is unchanged."""
 
-    def __init__(self, work: Path, total: int):
-        self.work, self.total, self.done = work, total, 0
+    def __init__(self, work: Path, total: int, stamp: str = ""):
+        self.work, self.total, self.done, self.stamp = work, total, 0, stamp
 
     def run(self, name: str, argv: list[str], outputs=(), always: bool = False) -> str:
         self.done += 1
         line = "geardyn " + shlex.join(argv)
+        key = line + self.stamp     # the command and the gear file's content: an edited file is recomputed
         cmd, out = self.work / f"{name}.cmd", self.work / f"{name}.out"
-        if (not always and cmd.exists() and cmd.read_text() == line and out.exists()
+        if (not always and cmd.exists() and cmd.read_text() == key and out.exists()
                 and all(Path(o).exists() for o in outputs)):
             print(f"[{self.done}/{self.total}] {name}: unchanged, read back from {self.work}/", file=sys.stderr)
             return out.read_text()
@@ -71,7 +72,7 @@ class _Steps:
         if status != 0:
             raise GeardynError(f"report: the {name} part failed (exit status {status}): {line}")
         out.write_text(buf.getvalue())
-        cmd.write_text(line)
+        cmd.write_text(key)
         return buf.getvalue()
 
 
@@ -111,12 +112,14 @@ def _cmd_report(args) -> int:
     b_text = f"{rated_b * UM:.10g}um"
     work = out.with_name(out.name + ".files")
     work.mkdir(parents=True, exist_ok=True)
-    steps = _Steps(work, 3 + bool(args.runup_rate) + bool(args.curves))
+    if out.exists():         # --overwrite (output_file checked it): no stale page if a part fails
+        out.unlink()
+    steps = _Steps(work, 3 + bool(args.runup_rate) + bool(args.curves), _stamp(args.gear))
     gear = ["--gear", args.gear]
     store = str(work / "map.zarr")
     map_argv = ["map", *gear, "--speed-rpm", args.speed_rpm, "--backlash", args.backlash, "--out", store,
                 "--resume-or-start", "--no-plot"] + (["--workers", str(args.workers)] if args.workers else [])
-    map_text = steps.run("map", map_argv, always=True)       # the map store resumes by itself
+    map_text = _run_map(steps, map_argv, store, args.overwrite)
     curves_argv = None
     if args.curves:                  # over the map's own (Omega, b) box
         from geardyn.store.mapstore import load_map
@@ -145,6 +148,33 @@ def _cmd_report(args) -> int:
     out.write_text(page, encoding="utf-8")
     print(f"report written to {out} ({len(page) / 1e6:.2f} MB, self-contained; work files in {work}/)")
     return 0
+
+
+def _stamp(gear: str) -> str:
+    """The gear file's content as a line of a part's key: a part is read back only for the same file."""
+    import hashlib
+
+    return "\n# --gear sha256 " + hashlib.sha256(Path(gear).read_bytes()).hexdigest()
+
+
+def _run_map(steps: _Steps, argv: list[str], store: str, overwrite: bool) -> str:
+    """The map part: its store resumes by itself; a store of the work folder computed with other
+    settings (the pair file edited, other axes) is recomputed with --overwrite, else refused with
+    what to do."""
+    try:
+        return steps.run("map", argv, always=True)
+    except GeardynError as exc:
+        if not (str(exc).startswith("--resume:") and Path(store).exists()):
+            raise
+        if not overwrite:
+            raise GeardynError(f"report: the work folder's map {store!r} was computed with other settings "
+                               f"({str(exc).split(': ', 2)[-1]}); add --overwrite to recompute the report's "
+                               "work files, or give another --out") from None
+    print(f"report: the work folder's map {store!r} was computed with other settings: recomputing it "
+          "(--overwrite)", file=sys.stderr)
+    steps.done -= 1
+    fresh = [a for a in argv if a != "--resume-or-start"] + ["--overwrite"]
+    return steps.run("map", fresh, always=True)
 
 
 def _page(args, pair, tables, kv, margins, map_text, store, work, argv) -> str:

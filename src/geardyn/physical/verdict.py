@@ -270,6 +270,42 @@ def separation_ranges(kv: dict) -> list[tuple[float, float, int]]:
     return out
 
 
+#: Two periodic orbits of the same label at a speed are different motions when their K_v differ
+#: by more than this fraction of the larger.
+KV_APART = 0.02
+
+
+def different_motions(kv: dict) -> tuple[list[float], list[float]]:
+    """The grid speeds where the sweeps up and down end on different motions, and those where both
+    end on the same label of a motion that is not periodic (CH, QP, ?).
+
+    Different: the I/P labels differ (impact state or period), or both are periodic of one period
+    and their K_v differ by more than `KV_APART` (two orbits of one period coexist). A chaotic
+    motion's K_v is the peak over a finite sample of it and differs between two samples of one
+    attractor, so two such motions of one label are not called different (nor the same: labels
+    cannot tell)."""
+    jumps, same = [], []
+    for r, lu, ld, a, b in zip(kv["speed_rpm"], kv["label_up"], kv["label_down"], kv["kv_up"], kv["kv_down"]):
+        if not lu or not ld:           # no motion found on a sweep: nothing to compare
+            continue
+        if lu != ld:
+            jumps.append(r)
+        elif not lu.split("/")[-1].isdigit():
+            same.append(r)
+        elif a is not None and b is not None and abs(a - b) > KV_APART * max(a, b):
+            jumps.append(r)
+    return jumps, same
+
+
+def _rpm_list(speeds: list[float]) -> str:
+    """6,000 rpm; 6,000 and 9,000 rpm; 6,000, 9,000 and 11,400 rpm (a long list elided in its middle)."""
+    words = [f"{v:,.0f}" for v in speeds]
+    if len(words) > 8:
+        words = words[:3] + ["...", words[-1]]
+        return ", ".join(words) + " rpm"
+    return (words[0] if len(words) == 1 else ", ".join(words[:-1]) + " and " + words[-1]) + " rpm"
+
+
 def verdict_sentences(kv: dict, margins: dict) -> list[str]:
     """The verdict in plain sentences, every number read from the kv and margin records."""
     out = []
@@ -277,8 +313,8 @@ def verdict_sentences(kv: dict, margins: dict) -> list[str]:
     rpm0, b0 = rated["speed_rpm"], rated["backlash_um"]
     runs = separation_ranges(kv)
     if runs:
-        parts = [f"between {_fmt_rpm(a)} and {_fmt_rpm(b)}" + (" (with back-flank contact)" if imp == 2 else "")
-                 for a, b, imp in runs]
+        parts = [(f"at {_fmt_rpm(a)}" if a == b else f"between {_fmt_rpm(a)} and {_fmt_rpm(b)}")
+                 + (" (with back-flank contact)" if imp == 2 else "") for a, b, imp in runs]
         out.append(f"Sweeping the speed up at {kv['backlash_um']:.3g} um half backlash, the teeth separate "
                    + "; ".join(parts) + f" (on the grid of {len(kv['speed_rpm'])} speeds).")
     else:
@@ -320,13 +356,16 @@ def verdict_sentences(kv: dict, margins: dict) -> list[str]:
                    f"ISO's resonance speed n_E1 is {_fmt_rpm(kv['n_e1_rpm'])} (ISO assumes rigid bearings)"
                    + (f"; on its bearings the pair's mesh mode, {kv['mesh_mode_hz']:,.0f} Hz, is met by the "
                       f"mesh frequency at {_fmt_rpm(kv['mesh_mode_speed_rpm'])}." if "mesh_mode_hz" in kv else "."))
-    up, down = kv["kv_up"], kv["kv_down"]
-    jumps = [r for r, a, b in zip(kv["speed_rpm"], up, down) if a is not None and b is not None
-             and abs(a - b) > 0.02 * max(a, b)]
+    jumps, same = different_motions(kv)
     if jumps:
-        out.append(f"Sweeping up and down give different motions at {len(jumps)} of the speeds "
-                   f"({_fmt_rpm(jumps[0])} to {_fmt_rpm(jumps[-1])}): two attractors coexist there, and "
-                   "which one the pair runs on depends on how it got there.")
+        out.append(f"Sweeping up and down end on different motions at {len(jumps)} of the "
+                   f"{len(kv['speed_rpm'])} speeds, {_rpm_list(jumps)} (a different impact state or period, "
+                   f"or periodic orbits of one period with K_v more than {100 * KV_APART:.0f} % apart): two "
+                   "attractors coexist there, and which one the pair runs on depends on how it got there.")
+    if same:
+        out.append(f"At {_rpm_list(same)} both sweeps end on a motion of the same label that is not periodic "
+                   "(chaotic, quasi-periodic or unresolved); its K_v is a sample of the motion, so the "
+                   "sweeps are not counted as different there, nor shown to be the same attractor.")
     atts = margins["attractors"]
     if len(atts) > 1:
         desc = ", ".join(f"{a['motion']} ({a['label']}, K_v {a['kv']:.2f}, basin {100 * a['basin']:.0f} %)"
