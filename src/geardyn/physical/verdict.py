@@ -47,13 +47,36 @@ def kv_comparison(pair, tables: dict, speeds_rpm, *, census: int = 0,
            "label_up": sw.label_up.tolist(), "label_down": sw.label_down.tolist(),
            "kv_iso": iso.kv(ratio).tolist(), "iso_curve": _iso_curve(iso, speeds),
            "iso_range": [iso.range_of(n) for n in ratio],
-           "resonance_rpm": scales.speed_rpm(1.0), "n_e1_rpm": iso.n_e1, "iso": iso.as_dict(),
+           "n_e1_rpm": iso.n_e1, "iso": iso.as_dict(),
            "backlash_um": pair.mesh.backlash * UM, "static_mesh_force_n": pair.static_force}
+    out.update(mesh_modes(pair, scales))
     if census:
         out["kv_worst"] = _list(sw.kv_worst)
         out["attractors"] = sw.attractors.tolist()
         out["census_samples"] = census
     return out
+
+
+def mesh_modes(pair, scales=None) -> dict:
+    """The pair's frequency scale and its natural modes, in the words of ``geardyn convert``.
+
+    sqrt(k_m / m_e) is the mesh mode with rigid bearings: the model's frequency scale (Omega = 1)
+    and the assumption of ISO's n_E1, not a natural frequency of a pair on compliant bearings.
+    The pair's own modes are those of `geardyn.numerics.modes.contact_modes` (linear, in
+    contact, undamped); the mesh mode is the one with the largest share of strain energy in the
+    mesh spring, met by the mesh frequency (order 1) at ``mesh_mode_speed_rpm``.
+    """
+    from geardyn.physical.derived import _contact_modes
+
+    sc = scales or pair.scales()
+    modes = _contact_modes(pair, None)
+    k = modes["mesh_mode"] - 1
+    return {"mesh_mode_rigid_bearings_hz": sc.omega_n / (2 * math.pi),
+            "omega_1_speed_rpm": sc.speed_rpm(1.0),
+            "mesh_mode_hz": modes["frequency_hz"][k], "mesh_mode_speed_rpm": modes["speed_rpm"][k],
+            "modes": {"frequency_hz": modes["frequency_hz"], "speed_rpm": modes["speed_rpm"],
+                      "mesh_energy_share": modes["strain_energy_share"][modes["mesh"]],
+                      "mesh_mode": modes["mesh_mode"], "system": modes["system"]}}
 
 
 def _iso_curve(iso, speeds) -> dict:
@@ -133,6 +156,17 @@ def physical_margins(pair, speed_rpm: float, *, search: float = 0.5, census: int
     return out
 
 
+def _physical_words(text: str, parameter: str, sc) -> str:
+    """The continuation's stop reason with its parameter values in rpm or um ("at b = 2.7e-06" ->
+    "at 9.55e-05 um"); a value it cannot read is left as it is."""
+    import re
+
+    def value(m):
+        v = float(m.group(1))
+        return (f"{sc.speed_rpm(v):,.1f} rpm" if parameter == "omega" else f"{v * sc.length * UM:.3g} um")
+    return re.sub(rf"\b{re.escape(parameter)} = ([-+0-9.eE]+)", value, text)
+
+
 def _boundary_record(name, bd, rated_rpm, b0, sc, static_force) -> dict:
     L = sc.length
     rec = {"direction": name, "kind": bd.kind or None, "speed_rpm": None, "backlash_um": None,
@@ -141,7 +175,10 @@ def _boundary_record(name, bd, rated_rpm, b0, sc, static_force) -> dict:
         limit = (f"{sc.speed_rpm(bd.limit):,.0f} rpm" if bd.parameter == "omega"
                  else f"{bd.limit * L * UM:.3g} um")
         word = "up to" if bd.direction > 0 else "down to"
-        return rec | {"message": f"none found {word} {limit}", "reason": bd.message}
+        if not bd.reason:                   # the search did not start (no branch to continue)
+            return rec | {"message": f"none found {word} {limit}", "reason": bd.message}
+        reason = _physical_words(bd.reason, bd.parameter, sc)
+        return rec | {"message": f"none found {word} {limit}", "reason": f"no boundary {word} {limit} ({reason})"}
     bif = bd.bifurcation
     if bd.parameter == "omega":
         rpm = sc.speed_rpm(bif.value)
@@ -166,7 +203,8 @@ def physical_runup(pair, rpm0: float, rpm1: float, rate_rpm_s: float, *, samples
 
     The ramp in rpm/s becomes dOmega/dtau = rate (mesh rad/s per rpm) / w_n^2. ``steady`` > 0
     adds the steady sweeps up and down at that many speeds (mesh-order amplitudes of their
-    attractors) for comparison.
+    attractors) for comparison. ``progress(stage, done, total)``: "run-up" in mesh cycles (the
+    work is about proportional to them), then "steady sweeps" in sweeps.
     """
     from geardyn.analyses.orders import order_track
     from geardyn.analyses.runup import Ramp, run_up, steady_order_amplitudes
@@ -183,7 +221,10 @@ def physical_runup(pair, rpm0: float, rpm1: float, rate_rpm_s: float, *, samples
     if cycles > 2e5:
         raise ParameterError(f"--rate {rate_rpm_s:g} rpm/s: the run takes {cycles:,.0f} mesh cycles "
                              "(more than 200,000); raise the rate or shorten the speed range")
-    ru = run_up(params, ramp, samples_per_cycle=samples_per_cycle, progress=progress)
+    total = max(1, math.ceil(cycles))
+    ramp_progress = None if progress is None else (
+        lambda frac: progress("run-up", min(total, int(ramp.phase(frac * ramp.duration) / (2 * math.pi))), total))
+    ru = run_up(params, ramp, samples_per_cycle=samples_per_cycle, progress=ramp_progress)
     L, F = sc.length, sc.force
     x5 = ru.x[:, ru.contact]
     out = {"time_s": ru.tau * sc.time, "speed_rpm": np.array([sc.speed_rpm(w) for w in ru.omega]),
@@ -199,10 +240,12 @@ def physical_runup(pair, rpm0: float, rpm1: float, rate_rpm_s: float, *, samples
         grid = np.linspace(min(rpm0, rpm1), max(rpm0, rpm1), steady)
         line = [pair.params(float(s)) for s in grid]
         sweeps = {}
-        for name, order in (("up", slice(None)), ("down", slice(None, None, -1))):
+        for k, (name, order) in enumerate((("up", slice(None)), ("down", slice(None, None, -1)))):
             res = cpnf_line(line[order])
             amp = steady_order_amplitudes(line[order], res["state"], res["period"], (1.0,))[:, 0]
             sweeps[name] = {"amplitude_m": (amp * L)[order], "label": res["label"][order].tolist()}
+            if progress is not None:
+                progress("steady sweeps", k + 1, 2)
         out["steady"] = {"speed_rpm": grid, **sweeps}
     return out
 
@@ -227,6 +270,42 @@ def separation_ranges(kv: dict) -> list[tuple[float, float, int]]:
     return out
 
 
+#: Two periodic orbits of the same label at a speed are different motions when their K_v differ
+#: by more than this fraction of the larger.
+KV_APART = 0.02
+
+
+def different_motions(kv: dict) -> tuple[list[float], list[float]]:
+    """The grid speeds where the sweeps up and down end on different motions, and those where both
+    end on the same label of a motion that is not periodic (CH, QP, ?).
+
+    Different: the I/P labels differ (impact state or period), or both are periodic of one period
+    and their K_v differ by more than `KV_APART` (two orbits of one period coexist). A chaotic
+    motion's K_v is the peak over a finite sample of it and differs between two samples of one
+    attractor, so two such motions of one label are not called different (nor the same: labels
+    cannot tell)."""
+    jumps, same = [], []
+    for r, lu, ld, a, b in zip(kv["speed_rpm"], kv["label_up"], kv["label_down"], kv["kv_up"], kv["kv_down"]):
+        if not lu or not ld:           # no motion found on a sweep: nothing to compare
+            continue
+        if lu != ld:
+            jumps.append(r)
+        elif not lu.split("/")[-1].isdigit():
+            same.append(r)
+        elif a is not None and b is not None and abs(a - b) > KV_APART * max(a, b):
+            jumps.append(r)
+    return jumps, same
+
+
+def _rpm_list(speeds: list[float]) -> str:
+    """6,000 rpm; 6,000 and 9,000 rpm; 6,000, 9,000 and 11,400 rpm (a long list elided in its middle)."""
+    words = [f"{v:,.0f}" for v in speeds]
+    if len(words) > 8:
+        words = words[:3] + ["...", words[-1]]
+        return ", ".join(words) + " rpm"
+    return (words[0] if len(words) == 1 else ", ".join(words[:-1]) + " and " + words[-1]) + " rpm"
+
+
 def verdict_sentences(kv: dict, margins: dict) -> list[str]:
     """The verdict in plain sentences, every number read from the kv and margin records."""
     out = []
@@ -234,8 +313,8 @@ def verdict_sentences(kv: dict, margins: dict) -> list[str]:
     rpm0, b0 = rated["speed_rpm"], rated["backlash_um"]
     runs = separation_ranges(kv)
     if runs:
-        parts = [f"between {_fmt_rpm(a)} and {_fmt_rpm(b)}" + (" (with back-flank contact)" if imp == 2 else "")
-                 for a, b, imp in runs]
+        parts = [(f"at {_fmt_rpm(a)}" if a == b else f"between {_fmt_rpm(a)} and {_fmt_rpm(b)}")
+                 + (" (with back-flank contact)" if imp == 2 else "") for a, b, imp in runs]
         out.append(f"Sweeping the speed up at {kv['backlash_um']:.3g} um half backlash, the teeth separate "
                    + "; ".join(parts) + f" (on the grid of {len(kv['speed_rpm'])} speeds).")
     else:
@@ -274,14 +353,19 @@ def verdict_sentences(kv: dict, margins: dict) -> list[str]:
         out.append(f"The largest simulated K_v over {_fmt_rpm(kv['speed_rpm'][0])} to {_fmt_rpm(kv['speed_rpm'][-1])} "
                    f"is {v:.2f} at {_fmt_rpm(r)}, where ISO 6336-1 method B gives {iso:.2f} "
                    f"({'the simulation exceeds it' if v > iso else 'the standard covers it'}); "
-                   f"ISO's resonance speed n_E1 is {_fmt_rpm(kv['n_e1_rpm'])}.")
-    up, down = kv["kv_up"], kv["kv_down"]
-    jumps = [r for r, a, b in zip(kv["speed_rpm"], up, down) if a is not None and b is not None
-             and abs(a - b) > 0.02 * max(a, b)]
+                   f"ISO's resonance speed n_E1 is {_fmt_rpm(kv['n_e1_rpm'])} (ISO assumes rigid bearings)"
+                   + (f"; on its bearings the pair's mesh mode, {kv['mesh_mode_hz']:,.0f} Hz, is met by the "
+                      f"mesh frequency at {_fmt_rpm(kv['mesh_mode_speed_rpm'])}." if "mesh_mode_hz" in kv else "."))
+    jumps, same = different_motions(kv)
     if jumps:
-        out.append(f"Sweeping up and down give different motions at {len(jumps)} of the speeds "
-                   f"({_fmt_rpm(jumps[0])} to {_fmt_rpm(jumps[-1])}): two attractors coexist there, and "
-                   "which one the pair runs on depends on how it got there.")
+        out.append(f"Sweeping up and down end on different motions at {len(jumps)} of the "
+                   f"{len(kv['speed_rpm'])} speeds, {_rpm_list(jumps)} (a different impact state or period, "
+                   f"or periodic orbits of one period with K_v more than {100 * KV_APART:.0f} % apart): two "
+                   "attractors coexist there, and which one the pair runs on depends on how it got there.")
+    if same:
+        out.append(f"At {_rpm_list(same)} both sweeps end on a motion of the same label that is not periodic "
+                   "(chaotic, quasi-periodic or unresolved); its K_v is a sample of the motion, so the "
+                   "sweeps are not counted as different there, nor shown to be the same attractor.")
     atts = margins["attractors"]
     if len(atts) > 1:
         desc = ", ".join(f"{a['motion']} ({a['label']}, K_v {a['kv']:.2f}, basin {100 * a['basin']:.0f} %)"
