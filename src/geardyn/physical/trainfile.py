@@ -162,6 +162,21 @@ def mesh_stiffness(table: dict, key: str, z1: int, z2: int, alpha: float, pinion
     return meshstiffness.mesh_stiffness(g, line_load)
 
 
+def default_length(mesh: TrainMesh, static_force: float | None) -> float:
+    """L without [scale] length: the static mesh deflection F_m / k_m of stage 1 (the first mesh).
+
+    The pair file's rule (`geardyn.physical.gearpair.automatic_length`): F_m is the input torque
+    carried to the mesh's pinion, over its base radius. Refused, saying what to give, when the
+    input torque does not reach stage 1 through the file's shafts and meshes.
+    """
+    if static_force is None or static_force <= 0:
+        raise ParameterError(
+            f"scale.length is missing and cannot be defaulted: the input torque does not reach stage 1 "
+            f"(meshes.{mesh.name}) through the shafts and meshes, so its static deflection F_m / k_m is "
+            "unknown; give [scale] length = a few static mesh deflections, e.g. '35 um'")
+    return static_force / mesh.stiffness
+
+
 def _read(where: str, table, keys: dict) -> dict:
     if not isinstance(table, dict):
         raise ParameterError(f"{where} must be a table, got {table!r}")
@@ -288,6 +303,7 @@ def train_from_mapping(data: dict) -> Train:
                     turn[y] = turn[x] * teeth[x] / teeth[y]
     # -- meshes
     meshes = []
+    static_force = {}       # F_m = T / r_b of each mesh's pinion (None: no torque path from the input)
     for name, t, alpha in meshes_pre:
         where = f"meshes.{name}"
         for g in t["gears"]:
@@ -314,6 +330,8 @@ def train_from_mapping(data: dict) -> Train:
         stiffness = mesh_stiffness(t, where, small.teeth, large.teeth, alpha,
                                    load["torque"] / turns if turns else None)
         ra, rb = geometry.base_radius(t["module"], ga.teeth, alpha), geometry.base_radius(t["module"], gb.teeth, alpha)
+        static_force[name] = (load["torque"] / turns / geometry.base_radius(t["module"], small.teeth, alpha)
+                              if turns else None)
         me = 1.0 / (ra ** 2 / ga.inertia + rb ** 2 / gb.inertia)
         variation = t.get("stiffness_variation", ())
         error = t.get("error_amplitude", ())
@@ -400,9 +418,8 @@ def train_from_mapping(data: dict) -> Train:
                                  "but no bearing holds it (add a [bearings.NAME] with body = "
                                  f"{b.name!r})")
     length = plain["scale"].get("length")
-    if length is None:
-        raise ParameterError("scale.length is missing (the length unit of the dimensionless model, e.g. "
-                             "'35 um': a few static mesh deflections)")
+    if length is None:      # the pair file's rule: the static mesh deflection F_m / k_m, of stage 1
+        length = default_length(meshes[0], static_force[meshes[0].name])
     check_value("scale.length", length, positive=True)
     return Train(tuple(bodies), tuple(shafts), tuple(bearings), tuple(meshes), load["input"],
                  load["output"], load["torque"], length, load.get("speed"))
