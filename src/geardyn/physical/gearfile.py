@@ -55,10 +55,13 @@ DEFAULT_PRESSURE_ANGLE = math.radians(20.0)
 def read_tables(data: dict, base_dir: Path | None = None) -> dict[str, dict]:
     """Every value of the file in SI units, by table and key (lists for the harmonic keys)."""
     for table, value in data.items():
+        if not isinstance(value, dict):      # a top-level key = value, not a [table]
+            where = f"[{table}] must be a table" if table in TABLES else f"unknown top-level key {table}"
+            raise ParameterError(f"{where} (= {value!r}): a gear-pair file has only the tables "
+                                 f"{', '.join(f'[{t}]' for t in TABLES)} at its top level, no keys; "
+                                 "each key belongs in one of them")
         if table not in TABLES:
-            raise ParameterError(f"unknown table [{table}] (known: {', '.join(TABLES)})")
-        if not isinstance(value, dict):
-            raise ParameterError(f"{table} must be a table [{table}], got {value!r}")
+            raise ParameterError(f"unknown table [{table}] (known: {', '.join(f'[{t}]' for t in TABLES)})")
     out: dict[str, dict] = {}
     for table, keys in TABLES.items():
         given = data.get(table, {})
@@ -79,6 +82,11 @@ def _value(key: str, value, kind: str, base_dir: Path | None = None):
         if not isinstance(value, str) or not value:
             raise ParameterError(f"{key} = {value!r}: expected a file name (relative to the gear-pair file)")
         return Path(base_dir or ".") / value
+    if kind == "speed" and isinstance(value, (int, float)) and not isinstance(value, bool):
+        # A plain number is rad/s, which no one means (9000 would be 85944 rpm) and which no
+        # range can tell from rpm (a factor 9.55): a speed must carry its unit.
+        raise ParameterError(f"{key} = {value!r}: a speed needs its unit, e.g. '{value!r} rpm' (a plain "
+                             f"number would be {value!r} rad/s = {float(value) / plausible.RPM:.6g} rpm)")
     if kind == "count":
         if isinstance(value, bool) or not isinstance(value, int):
             raise ParameterError(f"{key} = {value!r}: expected a whole number")
@@ -110,6 +118,8 @@ def pair_from_mapping(data: dict, base_dir: Path | None = None) -> GearPair:
     if geom is not None and torque > 0:      # F_t / b at the reference circle, for ISO's light-load factor
         line_load = torque / (geom.reference_diameter(1) / 2.0) / geom.face_width
     stiffness, stiffness_from = _mesh_stiffness(mesh, geom, line_load, torque)
+    for name, b in bodies.items():
+        _check_gyration(name, b, t[name], geom, mesh, alpha)
     me = 1.0 / sum(b["base_radius"] ** 2 / b["inertia"] for b in bodies.values())
     wn = math.sqrt(stiffness / me)
     gears = {}
@@ -133,6 +143,20 @@ def pair_from_mapping(data: dict, base_dir: Path | None = None) -> GearPair:
     return GearPair(pinion=gears["pinion"], gear=gears["gear"], mesh=m, torque=torque,
                     speed=t["load"].get("speed"), length=t["scale"].get("length"), geometry=geom,
                     derivation=derivation)
+
+
+def _check_gyration(name: str, body: dict, given: dict, geom: MeshGeometry | None, mesh: dict,
+                    alpha: float) -> None:
+    """sqrt(I / m) against the wheel's tip radius (`plausible.check_gyration`)."""
+    i = 1 if name == "pinion" else 2
+    if geom is not None:
+        tip, tip_from = geom.tip_diameter(i) / 2.0, "d_a / 2"
+    else:       # a 20-degree standard tooth: r_a = r_b / cos(20 deg) + m, m = 2 r_b / (z cos 20 deg)
+        z = body["teeth"]
+        tip = body["base_radius"] / math.cos(math.radians(20.0)) * (1.0 + 2.0 / z)
+        tip_from = "estimated from the base radius"
+    plausible.check_gyration(name, body["mass"], body["inertia"], tip, tip_from,
+                             body["from"]["mass"], body["from"]["inertia"])
 
 
 def _geometry(t: dict, alpha: float) -> MeshGeometry | None:

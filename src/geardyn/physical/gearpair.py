@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 from geardyn.errors import ParameterError
 from geardyn.models.params import GearParams
+from geardyn.physical import plausible
 
 #: Dimensionless values beyond these are refused as a units slip (docs/physical.md).
 OMEGA_MAX = 10.0
@@ -191,6 +192,28 @@ class GearPair:
             object.__setattr__(self, "length", automatic_length(self.static_force, self.mesh)[0])
         check_value("scale.length", self.length, positive=True)
 
+    def _refuse_implausible(self, speed_key: str, speed: float | None) -> None:
+        """Refuse a load the teeth cannot carry and a speed no gear runs at (`geardyn.physical.plausible`).
+
+        Only for a pair of real teeth: one read from a file (``derivation``) or with a ``geometry``;
+        a pair built by hand may be in any system of units. The module is the geometry's, else
+        estimated from the pinion's base radius and teeth.
+        """
+        g = self.geometry
+        if g is not None:
+            module, module_from = g.module, "mesh.module"
+            width, r1, where = g.face_width, g.reference_diameter(1) / 2.0, "reference radius d1 / 2"
+        elif self.derivation is not None:
+            module = plausible.estimated_module(self.pinion.base_radius, self.pinion.teeth)
+            module_from, width = "estimated as 2 r_b1 / (z1 cos 20 deg)", None
+            r1, where = self.pinion.base_radius, "base radius r_b1"
+        else:
+            return
+        plausible.check_load(self.torque, self.static_force, self.mesh.stiffness, module, face_width=width,
+                             reference_radius=None if width is None else r1, module_from=module_from)
+        if speed is not None:
+            plausible.check_pitch_line_velocity(speed_key, speed, r1, where)
+
     # -- derived quantities -----------------------------------------------------
     @property
     def equivalent_mass(self) -> float:
@@ -232,7 +255,10 @@ class GearPair:
         """The dimensionless parameters at ``speed_rpm`` (default: ``speed``; else base's omega).
 
         Absurd values (Omega outside (0, 10), a length over 100 L, a force
-        over 100 k_m L) are refused naming the physical input.
+        over 100 k_m L) are refused naming the physical input; so are, for a
+        pair read from a file, a static deflection over 0.1 module, a nominal
+        root stress F_t / (b m_n) over 1000 N/mm^2 and a pitch-line velocity
+        over 200 m/s (`geardyn.physical.plausible`).
         """
         p, g, m, L = self.pinion, self.gear, self.mesh, self.length
         wn, me = self.omega_n, self.equivalent_mass
@@ -254,6 +280,7 @@ class GearPair:
         elif self.speed is not None:
             values["omega"] = self.scales().omega(self.speed / RPM)
         _refuse_absurd(values, speed_key, self.scales())
+        self._refuse_implausible(speed_key, speed_rpm * RPM if speed_rpm is not None else self.speed)
         return (base or GearParams()).replace(**values)
 
     def with_params(self, params: GearParams, omega_n: float | None = None) -> GearPair:

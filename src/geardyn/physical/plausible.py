@@ -104,3 +104,86 @@ def _si_unit(quantity: str) -> str:
              "stiffness_per_width": "stiffness_per_width", "bearing_stiffness": "stiffness",
              "torque": "torque", "bearing_preload": "force", "speed": "speed"}
     return KINDS[kinds.get(quantity, "length")][2]
+
+
+# -- bounds on combinations of values: what a gear of this size can carry, weigh and run at ----------
+
+#: The static mesh deflection F_m / k_m of a running pair is a few micrometres (7 um for the
+#: example's 2 mm module): far below the tooth height 2.25 m_n. Over this fraction of the module
+#: the teeth would be bent past their height (a torque or stiffness in the wrong unit).
+MAX_DEFLECTION_PER_MODULE = 0.1
+#: The nominal root stress F_t / (b m_n) (the bending stress without ISO's form factors, which
+#: multiply it by 4 to 5): steel teeth break far below 1000 N/mm^2 of it (ISO 6336-5's best
+#: case-hardened steels allow about 500 N/mm^2 of the full stress). Over this the pair does
+#: not run; as a line load F_t / b it is 1000 N/mm per mm of module.
+MAX_NOMINAL_ROOT_STRESS = 1000e6
+#: sqrt(I / m) over the tip radius: about 0.35 for a solid disc, up to 0.7 for a thin rim; a
+#: shaft and hubs bring it down, a flywheel or coupling turning with the wheel up.
+GYRATION_RANGE = (0.05, 3.0)
+#: Pitch-line velocity (m/s) above which no spur gear runs (turbo gears reach about 150 m/s).
+MAX_PITCH_LINE_VELOCITY = 200.0
+_COS20 = math.cos(math.radians(20.0))
+
+
+def estimated_module(base_radius: float, teeth: int) -> float:
+    """m = 2 r_b / (z cos 20 deg): the module of a 20-degree gear of this base radius (no module given)."""
+    return 2.0 * base_radius / (teeth * _COS20)
+
+
+def check_load(torque: float, static_force: float, stiffness: float, module: float, *,
+               face_width: float | None = None, reference_radius: float | None = None,
+               module_from: str = "mesh.module", torque_key: str = "load.torque") -> None:
+    """Refuse a load no gear of this module (and face width) can carry, naming the torque.
+
+    Two bounds: the static deflection F_m / k_m over `MAX_DEFLECTION_PER_MODULE` m_n, and,
+    with the face width, the nominal root stress F_t / (b m_n) over `MAX_NOMINAL_ROOT_STRESS`
+    (F_t = T1 / (d1 / 2)).
+    """
+    if torque == 0:
+        return
+    given = f"{torque:.6g} N m"
+    slip = " (a torque in N mm written as N m, or a plain number meant in N mm? or a mesh stiffness too low)"
+    deflection = abs(static_force) / stiffness
+    bound = MAX_DEFLECTION_PER_MODULE * module
+    if deflection > bound:
+        raise ParameterError(
+            f"{torque_key} = {given}: gives a static mesh deflection F_m / k_m = {deflection * 1e6:.4g} um "
+            f"(F_m = {abs(static_force):.4g} N, k_m = {stiffness:.4g} N/m), over {MAX_DEFLECTION_PER_MODULE:g} "
+            f"x the module {module * 1e3:.4g} mm ({module_from}) = {bound * 1e6:.4g} um; the teeth are "
+            f"2.25 modules high{slip}")
+    if face_width is not None and reference_radius is not None:
+        line_load = abs(torque) / reference_radius / face_width
+        limit = MAX_NOMINAL_ROOT_STRESS * module
+        if line_load > limit:
+            raise ParameterError(
+                f"{torque_key} = {given}: gives a line load F_t / b = {line_load * 1e-3:.4g} N/mm (nominal root "
+                f"stress F_t / (b m_n) = {line_load / module * 1e-6:.4g} N/mm^2), over the "
+                f"{limit * 1e-3:.4g} N/mm ({MAX_NOMINAL_ROOT_STRESS * 1e-6:g} N/mm^2 x m_n {module * 1e3:.4g} mm) "
+                f"that steel teeth can carry{slip}")
+
+
+def check_gyration(name: str, mass: float, inertia: float, tip_radius: float, tip_from: str,
+                   mass_from: str = "", inertia_from: str = "") -> None:
+    """Refuse a mass and inertia whose radius of gyration sqrt(I / m) does not fit the wheel."""
+    lo, hi = GYRATION_RANGE
+    radius = math.sqrt(inertia / mass)
+    ratio = radius / tip_radius
+    if not lo <= ratio <= hi:
+        m_from = "" if mass_from in ("", f"{name}.mass") else f" ({mass_from})"
+        i_from = "" if inertia_from in ("", f"{name}.inertia") else f" ({inertia_from})"
+        raise ParameterError(
+            f"{name}.mass = {mass:.6g} kg{m_from} and {name}.inertia = {inertia:.6g} kg m^2{i_from}: "
+            f"radius of gyration sqrt(I / m) = {radius * 1e3:.4g} mm is {ratio:.3g} x the tip "
+            f"radius {tip_radius * 1e3:.4g} mm ({tip_from}), outside {lo:g} .. {hi:g} x of a wheel with its "
+            "shaft and hubs (a unit slip in one of them? g for kg, kg mm^2 for kg m^2)")
+
+
+def check_pitch_line_velocity(key: str, speed: float, radius: float, radius_from: str, typed=None) -> None:
+    """Refuse a pinion speed (rad/s) whose pitch-line velocity omega r exceeds `MAX_PITCH_LINE_VELOCITY`."""
+    v = abs(speed) * radius
+    if v > MAX_PITCH_LINE_VELOCITY:
+        given = f"{typed!r} ({speed / RPM:.6g} rpm)" if typed is not None else f"{speed / RPM:.6g} rpm"
+        raise ParameterError(
+            f"{key} = {given}: gives a pitch-line velocity {v:.4g} m/s (at the {radius_from} = "
+            f"{radius * 1e3:.4g} mm), over the {MAX_PITCH_LINE_VELOCITY:g} m/s that any spur gear runs at "
+            "(a speed in the wrong unit?)")
