@@ -102,6 +102,11 @@ def prepare_map(args) -> None:
         if name not in known:
             raise GeardynError(f"{origin[key]}: {name!r} is not a scalar parameter of the model "
                                f"(one of {', '.join(known + sorted(PHYSICAL))})")
+        if name not in axes and getattr(args, name, None) is not None:   # typed too: one would be dropped
+            typed, _, value = specs[key].partition("=")
+            axis = origin[key] if origin[key] != f"--{key}" else f"--{key} {typed.strip()}"
+            raise GeardynError(f"{axis} and --{name} both set {name} (the {key} axis), {value!r} and "
+                               f"{getattr(args, name)!r}; give one")
         setattr(args, name, grid)
         axes.append(name)
     if axes[0] == axes[1]:
