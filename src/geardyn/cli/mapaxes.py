@@ -162,7 +162,7 @@ def _to_dimensionless(where: str, name: str, grid: str, pair) -> str:
     """A physical START:STOP[unit]:COUNT (or one VALUE[unit]) as the grid of its parameter.
 
     The rule of every physical value typed (docs/physical.md): a length or a
-    torque carries its unit (the unit of STOP is START's too); a plain number
+    torque carries its unit (on START or STOP: the unit of one end is the other's too); a plain number
     is refused asking for one, since only the speed's name says its unit
     (rpm). Each value passes the plausibility checks of the file
     (`geardyn.physical.plausible`) and the absurd-value checks of the
@@ -176,17 +176,23 @@ def _to_dimensionless(where: str, name: str, grid: str, pair) -> str:
         n = None
     else:
         lo, hi, n = _grid(where, grid)
+        if n < 2:
+            raise GeardynError(f"{_option(where)}: COUNT must be >= 2, got {n} in {grid!r}"
+                               + (" (one value without COUNT makes a one-line map)" if name != "speed_rpm" else ""))
     quantity, kind = PHYSICAL[name][3:5]
     if kind is not None:
-        if not _unit(hi):
+        unit = _unit(hi) or _unit(lo)              # the unit of either end is the other's too
+        if not unit:
             example = f"{lo}:{hi}um:{n}" if n is not None else f"{hi}um"
             if kind == "torque":
                 example = f"{lo}:{hi}Nm:{n}" if n is not None else f"{hi}Nm"
             raise GeardynError(f"{_option(where)}: {grid!r} has no unit; a {name.replace('_', ' ')} needs one "
                                f"(e.g. {example}); geardyn reads no plain number as metres or newton metres")
-        values = [si(where, v if _unit(v) else f"{v} {_unit(hi)}", kind) for v in (lo, hi)]
+        values = [si(where, v if _unit(v) else f"{v} {unit}", kind) for v in (lo, hi)]
     else:                                        # the speed: rpm, by its name
         values = [_number(where, lo), _number(where, hi)]
+    if n is not None and not values[0] < values[1]:   # the user's values, before any conversion
+        raise GeardynError(f"{_option(where)}: need START < STOP, got {grid!r}")
     from geardyn.physical.plausible import RPM, check
     for v, typed in zip(values, (lo, hi)):
         check(_option(where), v * RPM if quantity == "speed" else v, quantity,
