@@ -105,6 +105,10 @@ def figure_settings(args, stored: dict | None) -> dict:
     format, else figures/ and png. Sets ``args.figures`` (None: no figures) and ``args.format``;
     returns what the store records ({"dir": absolute path or "", "format"})."""
     if getattr(args, "no_plot", False):
+        typed = [f"{o} {v}" for o, v in (("--figures", args.figures), ("--format", args.format)) if v is not None]
+        if typed:       # the parser's defaults are None here: these were typed
+            raise GeardynError(f"--no-plot and {' and '.join(typed)} contradict each other: --no-plot draws "
+                               "no figure; leave out one")
         args.figures = None
     elif args.figures is None:
         args.figures = (stored["dir"] or None) if stored else "figures"
