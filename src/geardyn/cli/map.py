@@ -139,10 +139,29 @@ def map_settings(args) -> dict:
                 "options": dataclasses.replace(stored["options"], **options)}
     from geardyn import models
     names = models.get(args.model).default_axes      # Omega and the contact clearance
+    if getattr(args, "gear_pair", None) is not None:
+        _refuse_default_axes(args, axes, names)
     defaults = {"method": MAP_DEFAULTS["method"], "sweep": MAP_DEFAULTS["sweep"],
                 **{key: Axis(name, *parse_range(name, MAP_DEFAULTS[key], count=True))
                    for key, name in zip(("omega", "b"), names)}}
     return {**defaults, **typed, "params": params, "options": MapOptions(**options)}
+
+
+def _refuse_default_axes(args, axes: dict, names) -> None:
+    """A --gear map takes no dimensionless default grid: Omega 1..2 and b 0..0.5 are no speeds or
+    backlashes of this pair (b 0..0.5 is 0..0.5 L, whatever the file's backlash)."""
+    pair = args.gear_pair
+    if "omega" not in axes and names[0] == "omega":
+        raise GeardynError(f"map --gear {args.gear}: give the speed grid, --speed-rpm START:STOP:COUNT (e.g. "
+                           "--speed-rpm 2400:6000:145), or another x axis with --x NAME=START:STOP:COUNT; "
+                           "a --gear map takes no dimensionless default grid")
+    if "b" not in axes and names[1] == "b":
+        um = pair.mesh.backlash * 1e6
+        raise GeardynError(f"map --gear {args.gear}: give the half backlash grid with a unit, --backlash "
+                           f"START:STOP:COUNT (e.g. --backlash 0:{2 * um:.4g}um:21, up to twice the file's "
+                           f"{um:.4g} um), or one value (--backlash {um:.4g}um: the file's, a one-line map), or "
+                           "another y axis with --y NAME=START:STOP:COUNT; a --gear map takes no "
+                           "dimensionless default grid")
 
 
 def map_figure_names(sweep: str, fmt: str, census: bool = False, gear: bool = False,
