@@ -62,15 +62,18 @@ def add_map_options(cmd):
 def _cmd_map(args) -> int:
     from geardyn.batch.maps import compute_map
 
-    mapaxes.prepare_map(args)      # --x/--y (physical ones too) into the options of the two axes
     store_mode(args)
+    mapaxes.prepare_map(args)      # --x/--y (physical ones too) into the options of the two axes
     settings = map_settings(args)
     settings["figures"] = figure_settings(args, settings.get("figures"))
+    pair = getattr(args, "gear_pair", None)     # --gear's, or the one a resumed store records
+    if pair is not None:           # recorded as the store is begun: --resume alone keeps its units
+        settings["figures"].update(mapaxes.pair_record(pair, args.gear_file))
     curves = load_curves_file(args.curves)   # a bad file is refused before the map is computed
     if args.figures:
         figure_dir("--figures", args.figures, map_figure_names(settings["sweep"], args.format,
                                                                 settings["options"].census > 0,
-                                                                getattr(args, "gear", None) is not None))
+                                                                pair is not None))
     # a map that is only stored needs no Dataset: no xarray (nor pandas, pint, Dask) is imported
     dataset = bool(args.figures) or getattr(args, "gear_pair", None) is not None or args.out is None
     ds = compute_map(**settings, store=args.out, resume=args.resume, overwrite=args.overwrite,

@@ -81,10 +81,7 @@ def prepare_map(args) -> None:
             if specs[key] is not None:
                 raise GeardynError(f"{option} and --{key} both set the {key} axis; give one")
             specs[key], origin[key] = f"{name}={value}", option
-    pair = None
-    if getattr(args, "gear", None) is not None:
-        from geardyn.physical.gearfile import read_pair
-        pair = args.gear_pair = read_pair(args.gear)
+    pair = gear_pair(args)
     args.speed_rpm = None             # a grid here, never the speed of one point
     axes = []
     from geardyn import models
@@ -115,6 +112,62 @@ def prepare_map(args) -> None:
         if name not in axes and default is not None and getattr(args, name, None) == default:
             setattr(args, name, None)
     args.map_axes = tuple(axes)
+
+
+def gear_pair(args):
+    """The pair of a map (None: a dimensionless map): --gear FILE's, or on --resume the one the store
+    records (attribute ``gear``, written when the store is begun), so that ``--resume --out STORE``
+    finishes a --gear map in its units. --gear typed with --resume must be the store's pair.
+    Sets ``args.gear_pair`` and ``args.gear_file`` (the file the pair was read from)."""
+    recorded, file = recorded_pair(args.out) if getattr(args, "resume", False) else (None, None)
+    if getattr(args, "gear", None) is None:
+        args.gear_pair, args.gear_file = recorded, file
+        return recorded
+    from geardyn.physical.gearfile import read_pair
+    pair = read_pair(args.gear)
+    if recorded is not None and pair.as_dict() != recorded.as_dict():
+        old, new = _flat(recorded.as_dict()), _flat(pair.as_dict())
+        diff = sorted(k for k in old if old[k] != new.get(k))
+        raise GeardynError(f"--gear {args.gear}: not the pair {args.out!r} was begun with ({file}); they "
+                           f"differ in {', '.join(diff)}; leave out --gear to finish it with its own pair")
+    args.gear_pair, args.gear_file = pair, str(args.gear)
+    return pair
+
+
+def _flat(d: dict) -> dict:
+    """{"pinion.mass": ..., "torque": ...} of `GearPair.as_dict`."""
+    return {f"{k}.{q}" if isinstance(v, dict) else k: w for k, v in d.items()
+            for q, w in (v.items() if isinstance(v, dict) else [(None, v)])}
+
+
+def pair_record(pair, file) -> dict:
+    """The attributes by which a map store knows its pair: ``gear`` (every SI value,
+    `GearPair.as_dict`) and ``gear_file``."""
+    return {"gear": json.dumps(pair.as_dict(), sort_keys=True), "gear_file": str(file)}
+
+
+def recorded_pair(store):
+    """(pair, file) of the store's ``gear`` attribute ((None, None) without one): the pair rebuilt
+    from its SI values, the same scales to the bit (its tooth geometry is not recorded; no
+    conversion of a map uses it)."""
+    from pathlib import Path
+
+    attrs_file = Path(store) / ".zattrs"
+    try:
+        attrs = json.loads(attrs_file.read_text())
+    except (OSError, ValueError):
+        return None, None            # not a store: refused where it is opened
+    if "gear" not in attrs:
+        return None, None
+    from geardyn.physical.gearpair import Gear, GearPair, Mesh
+    try:
+        d = json.loads(attrs["gear"])
+        pair = GearPair(pinion=Gear(name="pinion", **d["pinion"]), gear=Gear(name="gear", **d["gear"]),
+                        mesh=Mesh(**d["mesh"]), torque=d["torque"], speed=d["speed"], length=d["length"])
+    except (ValueError, TypeError, KeyError) as exc:
+        raise GeardynError(f"--resume: {str(store)!r} records an unreadable gear pair ({exc}); finish it "
+                           "with --gear FILE, the file it was begun with") from None
+    return pair, attrs.get("gear_file", "")
 
 
 def scalar_parameters(args) -> list[str]:
@@ -284,8 +337,9 @@ def annotate_map(ds, args, store=None):
     factors = _factors(pair)
     dims = [d for d in ds["impact"].dims[1:] if d in _COORD]
     coords = {_COORD[d][0]: (d, ds[d].values * factors[d]) for d in dims}
-    attrs = {"gear": json.dumps(pair.as_dict(), sort_keys=True), "scales": json.dumps(pair.scales().as_dict()),
-             "physical_axes": json.dumps({d: list(_COORD[d]) for d in dims}), "gear_file": str(args.gear)}
+    file = getattr(args, "gear_file", None) or args.gear
+    attrs = {**pair_record(pair, file), "scales": json.dumps(pair.scales().as_dict()),
+             "physical_axes": json.dumps({d: list(_COORD[d]) for d in dims})}
     ds = ds.assign_coords(coords)
     from geardyn.physical.results import COORD_NAMES, gear_map_variables
     for d in dims:

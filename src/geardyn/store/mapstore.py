@@ -134,7 +134,13 @@ def store_attrs(params, omega, b, method, sweep, options, figures: dict | None =
 
 
 def _figure_attrs(figures: dict | None) -> dict:
-    return {} if figures is None else {"figures": str(figures["dir"]), "figure_format": figures["format"]}
+    """How the map is drawn: its figure folder and format, and for a ``--gear`` map the pair
+    (``gear``, ``gear_file``: `geardyn.cli.mapaxes.pair_record`), which sets the figures' units and
+    lets ``--resume`` alone finish the map in them."""
+    if figures is None:
+        return {}
+    return {"figures": str(figures["dir"]), "figure_format": figures["format"],
+            **{k: figures[k] for k in ("gear", "gear_file") if k in figures}}
 
 
 def store_variables(omega, b, sweeps, attrs) -> tuple[dict, dict]:
