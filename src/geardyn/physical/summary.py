@@ -50,13 +50,31 @@ def _fmt(v: float, unit: str = "", digits: int = 4) -> str:
     return f"{text} {unit}".strip()
 
 
+#: Significant digits of a grid value, at least: 6 (12075 rpm, never 12070, for a stored 12074.9999).
+GRID_DIGITS = 6
+
+
+def grid_digits(values) -> int:
+    """Significant digits that write every value of a grid as that value: 6, more when the grid's
+    step is finer than the 4th digit of its largest value (neighbours never print alike)."""
+    v = np.abs(np.asarray(values, dtype=float))
+    steps = np.abs(np.diff(np.asarray(values, dtype=float)))
+    steps = steps[steps > 0]
+    if not steps.size or not v.max() > 0:
+        return GRID_DIGITS
+    return max(GRID_DIGITS, int(np.ceil(np.log10(v.max() / steps.min()))) + 3)
+
+
 def _span(values, a, b, unit) -> str:
-    return _fmt(values[a], unit) if a == b else f"{_fmt(values[a])} .. {_fmt(values[b], unit)}"
+    """Grid values a .. b, each written as the grid's value (`grid_digits`)."""
+    d = grid_digits(values)
+    return _fmt(values[a], unit, d) if a == b else f"{_fmt(values[a], digits=d)} .. {_fmt(values[b], unit, d)}"
 
 
 def summarise(ds, sweep: int = 0) -> list[str]:
     """The summary lines of one sweep of a map Dataset (dims sweep, y, x)."""
     (_, xn, xv, xu), (_, yn, yv, yu) = axes(ds)
+    xd, yd = grid_digits(xv), grid_digits(yv)
     impact = ds["impact"].values[sweep]            # (y, x)
     dlc = ds["dlc"].values[sweep]
     force = ds["mesh_force_max"].values[sweep] if "mesh_force_max" in ds else None   # N, a --gear store
@@ -81,7 +99,8 @@ def summarise(ds, sweep: int = 0) -> list[str]:
                 at = (values[a + j], ovalues[i]) if along_x else (ovalues[i], values[a + j])   # (x, y)
                 kn = "" if force is None else f" = {_fmt(force_t[:, a:b + 1][i, j] / 1e3, 'kN', 3)}"
                 parts.append(f"{_span(values, a, b, unit)} ({other} {_span(ovalues, rows[0], rows[-1], ounit)}; "
-                             f"worst DLC {_fmt(worst[i, j], digits=3)}{kn} at {_fmt(at[0], xu)}, {_fmt(at[1], yu)})")
+                             f"worst DLC {_fmt(worst[i, j], digits=3)}{kn} at {_fmt(at[0], xu, xd)}, "
+                             f"{_fmt(at[1], yu, yd)})")
             if parts:
                 lines.append(f"    {words}: " + "; ".join(parts))
     for level in DLC_LEVELS:
@@ -97,7 +116,9 @@ def summarise(ds, sweep: int = 0) -> list[str]:
 
 
 def physical_lines(ds) -> list[str]:
-    """A --gear store's static load, peak force and resonance speed (none for a dimensionless store)."""
+    """A --gear store's static load and peak force, then the speed of Omega = 1 (sqrt(k_m / m_e), the
+    mesh mode with rigid bearings: the frequency scale, not the pair's resonance) and the pair's mesh
+    mode on its bearings (`mesh_mode`); none for a dimensionless store."""
     if "mesh_force_max" not in ds or "scales" not in ds.attrs:
         return []
     scales = json.loads(ds.attrs["scales"])
@@ -111,7 +132,36 @@ def physical_lines(ds) -> list[str]:
     force = np.where(done & (ds["impact"].values >= 0), ds["mesh_force_max"].values, np.nan)
     rpm = scales["omega_n"] / scales["mesh_frequency_per_rpm"]
     peak = f"; peak dynamic mesh force {_fmt(np.nanmax(force) / 1e3, 'kN')}" if np.isfinite(force).any() else ""
-    return [f"  {static}{peak}; resonance (Omega = 1) at {_fmt(rpm, 'rpm', 5)}"]
+    hz = scales["omega_n"] / (2 * np.pi)
+    lines = [f"  {static}{peak}",
+             f"  Omega = 1 at {_fmt(rpm, 'rpm', 5)}: sqrt(k_m / m_e) / 2 pi = {_fmt(hz, 'Hz', 5)}, the mesh mode "
+             "with rigid bearings (the frequency scale, not the pair's resonance)"]
+    mode = mesh_mode(ds)
+    if mode is not None:
+        w, k, n = mode
+        lines.append(f"  the pair's mesh mode on its bearings: {_fmt(w * hz, 'Hz', 5)} (Omega {_fmt(w, digits=4)}, "
+                     f"mode {k} of {n} in contact), met by the mesh frequency at {_fmt(w * rpm, 'rpm', 5)}")
+    return lines
+
+
+def mesh_mode(ds) -> tuple[float, int, int] | None:
+    """(Omega, number, count) of the natural mode in contact that the mesh spring dominates
+    (`geardyn.numerics.modes.contact_modes`, as ``geardyn convert`` marks it), of the model the
+    store's parameters give; None when the store does not record them. The modes depend on no map
+    axis (Omega, b or fm: the linear system in contact, mean stiffness), so the grid's first values
+    fill the axes in."""
+    from geardyn import models
+
+    name = ds.attrs.get("model")
+    if "params" not in ds.attrs or name not in models.NAMES:
+        return None
+    from geardyn.numerics.modes import contact_modes
+
+    params = models.get(name).params_class.from_mapping(json.loads(ds.attrs["params"]))
+    params = params.replace(**{d: float(ds[d].values[0]) for d in ds["impact"].dims[1:]})
+    modes = contact_modes(params)
+    k = modes.dominated_by(models.of(params).contact)
+    return float(modes.frequencies[k]), k + 1, len(modes.frequencies)
 
 
 def summary_text(ds, store: str, meshes: dict | None = None) -> str:
@@ -130,5 +180,5 @@ def summary_text(ds, store: str, meshes: dict | None = None) -> str:
             out += summarise(view, k)
     missing = int((~ds["done"].values).sum()) if "done" in ds else 0
     if missing:
-        out.append(f"  ({missing} lines not computed yet: finish them with geardyn map --resume)")
+        out.append(f"  ({missing} lines not computed yet: finish them with geardyn map --resume --out {store})")
     return "\n".join(out)
