@@ -62,15 +62,18 @@ def add_map_options(cmd):
 def _cmd_map(args) -> int:
     from geardyn.batch.maps import compute_map
 
-    mapaxes.prepare_map(args)      # --x/--y (physical ones too) into the options of the two axes
     store_mode(args)
+    mapaxes.prepare_map(args)      # --x/--y (physical ones too) into the options of the two axes
     settings = map_settings(args)
     settings["figures"] = figure_settings(args, settings.get("figures"))
+    pair = getattr(args, "gear_pair", None)     # --gear's, or the one a resumed store records
+    if pair is not None:           # recorded as the store is begun: --resume alone keeps its units
+        settings["figures"].update(mapaxes.pair_record(pair, args.gear_file))
     curves = load_curves_file(args.curves)   # a bad file is refused before the map is computed
     if args.figures:
         figure_dir("--figures", args.figures, map_figure_names(settings["sweep"], args.format,
                                                                 settings["options"].census > 0,
-                                                                getattr(args, "gear", None) is not None))
+                                                                pair is not None))
     # a map that is only stored needs no Dataset: no xarray (nor pandas, pint, Dask) is imported
     dataset = bool(args.figures) or getattr(args, "gear_pair", None) is not None or args.out is None
     ds = compute_map(**settings, store=args.out, resume=args.resume, overwrite=args.overwrite,
@@ -105,6 +108,10 @@ def figure_settings(args, stored: dict | None) -> dict:
     format, else figures/ and png. Sets ``args.figures`` (None: no figures) and ``args.format``;
     returns what the store records ({"dir": absolute path or "", "format"})."""
     if getattr(args, "no_plot", False):
+        typed = [f"{o} {v}" for o, v in (("--figures", args.figures), ("--format", args.format)) if v is not None]
+        if typed:       # the parser's defaults are None here: these were typed
+            raise GeardynError(f"--no-plot and {' and '.join(typed)} contradict each other: --no-plot draws "
+                               "no figure; leave out one")
         args.figures = None
     elif args.figures is None:
         args.figures = (stored["dir"] or None) if stored else "figures"
@@ -135,10 +142,29 @@ def map_settings(args) -> dict:
                 "options": dataclasses.replace(stored["options"], **options)}
     from geardyn import models
     names = models.get(args.model).default_axes      # Omega and the contact clearance
+    if getattr(args, "gear_pair", None) is not None:
+        _refuse_default_axes(args, axes, names)
     defaults = {"method": MAP_DEFAULTS["method"], "sweep": MAP_DEFAULTS["sweep"],
                 **{key: Axis(name, *parse_range(name, MAP_DEFAULTS[key], count=True))
                    for key, name in zip(("omega", "b"), names)}}
     return {**defaults, **typed, "params": params, "options": MapOptions(**options)}
+
+
+def _refuse_default_axes(args, axes: dict, names) -> None:
+    """A --gear map takes no dimensionless default grid: Omega 1..2 and b 0..0.5 are no speeds or
+    backlashes of this pair (b 0..0.5 is 0..0.5 L, whatever the file's backlash)."""
+    pair = args.gear_pair
+    if "omega" not in axes and names[0] == "omega":
+        raise GeardynError(f"map --gear {args.gear}: give the speed grid, --speed-rpm START:STOP:COUNT (e.g. "
+                           "--speed-rpm 2400:6000:145), or another x axis with --x NAME=START:STOP:COUNT; "
+                           "a --gear map takes no dimensionless default grid")
+    if "b" not in axes and names[1] == "b":
+        um = pair.mesh.backlash * 1e6
+        raise GeardynError(f"map --gear {args.gear}: give the half backlash grid with a unit, --backlash "
+                           f"START:STOP:COUNT (e.g. --backlash 0:{2 * um:.4g}um:21, up to twice the file's "
+                           f"{um:.4g} um), or one value (--backlash {um:.4g}um: the file's, a one-line map), or "
+                           "another y axis with --y NAME=START:STOP:COUNT; a --gear map takes no "
+                           "dimensionless default grid")
 
 
 def map_figure_names(sweep: str, fmt: str, census: bool = False, gear: bool = False,

@@ -81,10 +81,7 @@ def prepare_map(args) -> None:
             if specs[key] is not None:
                 raise GeardynError(f"{option} and --{key} both set the {key} axis; give one")
             specs[key], origin[key] = f"{name}={value}", option
-    pair = None
-    if getattr(args, "gear", None) is not None:
-        from geardyn.physical.gearfile import read_pair
-        pair = args.gear_pair = read_pair(args.gear)
+    pair = gear_pair(args)
     args.speed_rpm = None             # a grid here, never the speed of one point
     axes = []
     from geardyn import models
@@ -102,6 +99,11 @@ def prepare_map(args) -> None:
         if name not in known:
             raise GeardynError(f"{origin[key]}: {name!r} is not a scalar parameter of the model "
                                f"(one of {', '.join(known + sorted(PHYSICAL))})")
+        if name not in axes and getattr(args, name, None) is not None:   # typed too: one would be dropped
+            typed, _, value = specs[key].partition("=")
+            axis = origin[key] if origin[key] != f"--{key}" else f"--{key} {typed.strip()}"
+            raise GeardynError(f"{axis} and --{name} both set {name} (the {key} axis), {value!r} and "
+                               f"{getattr(args, name)!r}; give one")
         setattr(args, name, grid)
         axes.append(name)
     if axes[0] == axes[1]:
@@ -110,6 +112,62 @@ def prepare_map(args) -> None:
         if name not in axes and default is not None and getattr(args, name, None) == default:
             setattr(args, name, None)
     args.map_axes = tuple(axes)
+
+
+def gear_pair(args):
+    """The pair of a map (None: a dimensionless map): --gear FILE's, or on --resume the one the store
+    records (attribute ``gear``, written when the store is begun), so that ``--resume --out STORE``
+    finishes a --gear map in its units. --gear typed with --resume must be the store's pair.
+    Sets ``args.gear_pair`` and ``args.gear_file`` (the file the pair was read from)."""
+    recorded, file = recorded_pair(args.out) if getattr(args, "resume", False) else (None, None)
+    if getattr(args, "gear", None) is None:
+        args.gear_pair, args.gear_file = recorded, file
+        return recorded
+    from geardyn.physical.gearfile import read_pair
+    pair = read_pair(args.gear)
+    if recorded is not None and pair.as_dict() != recorded.as_dict():
+        old, new = _flat(recorded.as_dict()), _flat(pair.as_dict())
+        diff = sorted(k for k in old if old[k] != new.get(k))
+        raise GeardynError(f"--gear {args.gear}: not the pair {args.out!r} was begun with ({file}); they "
+                           f"differ in {', '.join(diff)}; leave out --gear to finish it with its own pair")
+    args.gear_pair, args.gear_file = pair, str(args.gear)
+    return pair
+
+
+def _flat(d: dict) -> dict:
+    """{"pinion.mass": ..., "torque": ...} of `GearPair.as_dict`."""
+    return {f"{k}.{q}" if isinstance(v, dict) else k: w for k, v in d.items()
+            for q, w in (v.items() if isinstance(v, dict) else [(None, v)])}
+
+
+def pair_record(pair, file) -> dict:
+    """The attributes by which a map store knows its pair: ``gear`` (every SI value,
+    `GearPair.as_dict`) and ``gear_file``."""
+    return {"gear": json.dumps(pair.as_dict(), sort_keys=True), "gear_file": str(file)}
+
+
+def recorded_pair(store):
+    """(pair, file) of the store's ``gear`` attribute ((None, None) without one): the pair rebuilt
+    from its SI values, the same scales to the bit (its tooth geometry is not recorded; no
+    conversion of a map uses it)."""
+    from pathlib import Path
+
+    attrs_file = Path(store) / ".zattrs"
+    try:
+        attrs = json.loads(attrs_file.read_text())
+    except (OSError, ValueError):
+        return None, None            # not a store: refused where it is opened
+    if "gear" not in attrs:
+        return None, None
+    from geardyn.physical.gearpair import Gear, GearPair, Mesh
+    try:
+        d = json.loads(attrs["gear"])
+        pair = GearPair(pinion=Gear(name="pinion", **d["pinion"]), gear=Gear(name="gear", **d["gear"]),
+                        mesh=Mesh(**d["mesh"]), torque=d["torque"], speed=d["speed"], length=d["length"])
+    except (ValueError, TypeError, KeyError) as exc:
+        raise GeardynError(f"--resume: {str(store)!r} records an unreadable gear pair ({exc}); finish it "
+                           "with --gear FILE, the file it was begun with") from None
+    return pair, attrs.get("gear_file", "")
 
 
 def scalar_parameters(args) -> list[str]:
@@ -157,7 +215,7 @@ def _to_dimensionless(where: str, name: str, grid: str, pair) -> str:
     """A physical START:STOP[unit]:COUNT (or one VALUE[unit]) as the grid of its parameter.
 
     The rule of every physical value typed (docs/physical.md): a length or a
-    torque carries its unit (the unit of STOP is START's too); a plain number
+    torque carries its unit (on START or STOP: the unit of one end is the other's too); a plain number
     is refused asking for one, since only the speed's name says its unit
     (rpm). Each value passes the plausibility checks of the file
     (`geardyn.physical.plausible`) and the absurd-value checks of the
@@ -171,17 +229,23 @@ def _to_dimensionless(where: str, name: str, grid: str, pair) -> str:
         n = None
     else:
         lo, hi, n = _grid(where, grid)
+        if n < 2:
+            raise GeardynError(f"{_option(where)}: COUNT must be >= 2, got {n} in {grid!r}"
+                               + (" (one value without COUNT makes a one-line map)" if name != "speed_rpm" else ""))
     quantity, kind = PHYSICAL[name][3:5]
     if kind is not None:
-        if not _unit(hi):
+        unit = _unit(hi) or _unit(lo)              # the unit of either end is the other's too
+        if not unit:
             example = f"{lo}:{hi}um:{n}" if n is not None else f"{hi}um"
             if kind == "torque":
                 example = f"{lo}:{hi}Nm:{n}" if n is not None else f"{hi}Nm"
             raise GeardynError(f"{_option(where)}: {grid!r} has no unit; a {name.replace('_', ' ')} needs one "
                                f"(e.g. {example}); geardyn reads no plain number as metres or newton metres")
-        values = [si(where, v if _unit(v) else f"{v} {_unit(hi)}", kind) for v in (lo, hi)]
+        values = [si(where, v if _unit(v) else f"{v} {unit}", kind) for v in (lo, hi)]
     else:                                        # the speed: rpm, by its name
         values = [_number(where, lo), _number(where, hi)]
+    if n is not None and not values[0] < values[1]:   # the user's values, before any conversion
+        raise GeardynError(f"{_option(where)}: need START < STOP, got {grid!r}")
     from geardyn.physical.plausible import RPM, check
     for v, typed in zip(values, (lo, hi)):
         check(_option(where), v * RPM if quantity == "speed" else v, quantity,
@@ -273,8 +337,9 @@ def annotate_map(ds, args, store=None):
     factors = _factors(pair)
     dims = [d for d in ds["impact"].dims[1:] if d in _COORD]
     coords = {_COORD[d][0]: (d, ds[d].values * factors[d]) for d in dims}
-    attrs = {"gear": json.dumps(pair.as_dict(), sort_keys=True), "scales": json.dumps(pair.scales().as_dict()),
-             "physical_axes": json.dumps({d: list(_COORD[d]) for d in dims}), "gear_file": str(args.gear)}
+    file = getattr(args, "gear_file", None) or args.gear
+    attrs = {**pair_record(pair, file), "scales": json.dumps(pair.scales().as_dict()),
+             "physical_axes": json.dumps({d: list(_COORD[d]) for d in dims})}
     ds = ds.assign_coords(coords)
     from geardyn.physical.results import COORD_NAMES, gear_map_variables
     for d in dims:
