@@ -94,7 +94,10 @@ def test_summary_in_kilonewtons_and_rpm(si_map):
     force = si_map["mesh_force_max"].values.ravel()
     assert f"static mesh force {static / 1e3:.4g} kN" in text
     assert f"peak dynamic mesh force {force.max() / 1e3:.4g} kN" in text
-    assert f"resonance (Omega = 1) at {pair.scales().speed_rpm(1.0):.5g} rpm" in text   # one format: no 2,990
+    # Omega = 1 named for what it is (one format: no 2,990), and the pair's mesh mode on its bearings
+    assert f"Omega = 1 at {pair.scales().speed_rpm(1.0):.5g} rpm: sqrt(k_m / m_e)" in text
+    assert "mesh mode with rigid bearings" in text and "resonance (Omega = 1)" not in text
+    assert "the pair's mesh mode on its bearings: 3711.7 Hz" in text
     # each worst DLC is given in kN too: DLC x F_m
     dlc = si_map["dlc"].values.ravel()
     for k in range(3):
