@@ -139,6 +139,10 @@ def test_unit_forms(text, kind, want):
     ("2e8 N", "stiffness", "expected a stiffness"),
     ("inf mm", "length", "must be finite"),
     (True, "length", "expected a length"),
+    # pint would read these as 15 um, 0 um and 600 um
+    ("1,5 um", "length", "write the decimal point as '.'"),
+    ("0:60um:5", "length", "not a range START:STOP"),
+    ("10:60um", "length", "not a range START:STOP"),
 ])
 def test_wrong_values_are_refused_naming_the_key(text, kind, message):
     with pytest.raises(ParameterError, match=message.replace("(", r"\(")) as err:

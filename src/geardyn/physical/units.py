@@ -76,6 +76,14 @@ def si(key: str, value, kind: str) -> float:
 
 
 def _parse(key, text, dimension, words, unit, kind) -> float:
+    # pint evaluates what it is given: "1,5 um" would be 15 um (the comma joins digits) and
+    # "0:60um:5" 0 um, "10:60um" 600 um (the colon is slicing); one value is expected here
+    if "," in text:
+        raise ParameterError(f"{key} = {text!r}: write the decimal point as '.' (a comma is not read "
+                             f"as one); expected one value of {words} with its unit")
+    if ":" in text:
+        raise ParameterError(f"{key} = {text!r}: expected one value of {words} with its unit, "
+                             "not a range START:STOP")
     import pint
     ureg = registry()
     try:
