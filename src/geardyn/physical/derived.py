@@ -74,7 +74,7 @@ def derived(pair: GearPair, speed_rpm: float | None = None) -> dict:
         c_gamma = ms.mesh_stiffness_per_width(g, how.get("line_load_n_per_m"))
         m_red = me / (g.face_width * 1e3)
         out["iso_resonance_speed_rpm"] = 30000.0 / (math.pi * pair.pinion.teeth) * math.sqrt(c_gamma / m_red)
-    out["contact_modes"] = _contact_modes(pair, speed_rpm)
+    out["contact_modes"] = pair_modes(pair, speed_rpm)
     out["length_scale_m"] = sc.length
     out["length_scale_from"] = ("[scale] length" if how.get("length") == "scale.length"
                                 else "automatic: " + automatic_length(fm, m)[1]) if pair.derivation else "given"
@@ -89,7 +89,7 @@ def derived(pair: GearPair, speed_rpm: float | None = None) -> dict:
     return out
 
 
-def _contact_modes(pair: GearPair, speed_rpm: float | None) -> dict:
+def pair_modes(pair: GearPair, speed_rpm: float | None) -> dict:
     """The undamped natural modes of the pair's model in contact (`geardyn.numerics.modes`), in SI:
     each frequency, the pinion speed at which the mesh frequency (order 1) meets it, the share of
     its strain energy in each spring, its shape."""
@@ -197,7 +197,7 @@ def derived_lines(d: dict) -> list[str]:
 
 
 def modes_lines(m: dict) -> list[str]:
-    """The natural modes in contact (`_contact_modes`) as text: one line a mode."""
+    """The natural modes in contact (`pair_modes`) as text: one line a mode."""
     mesh = m["strain_energy_share"][m["mesh"]]
     lines = [f"    natural frequencies of the model's linear system in contact ({m['system'].split(': ', 1)[1]})",
              "      mode   frequency (Hz)    Omega   pinion rpm, order 1   mesh energy   "

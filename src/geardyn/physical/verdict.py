@@ -66,10 +66,10 @@ def mesh_modes(pair, scales=None) -> dict:
     contact, undamped); the mesh mode is the one with the largest share of strain energy in the
     mesh spring, met by the mesh frequency (order 1) at ``mesh_mode_speed_rpm``.
     """
-    from geardyn.physical.derived import _contact_modes
+    from geardyn.physical.derived import pair_modes
 
     sc = scales or pair.scales()
-    modes = _contact_modes(pair, None)
+    modes = pair_modes(pair, None)
     k = modes["mesh_mode"] - 1
     return {"mesh_mode_rigid_bearings_hz": sc.omega_n / (2 * math.pi),
             "omega_1_speed_rpm": sc.speed_rpm(1.0),
