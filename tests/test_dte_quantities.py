@@ -38,9 +38,9 @@ def test_the_store_and_point_agree_on_what_each_dte_quantity_is(capsys):
     L = pair.scales().length
     q = results.dte_quantities(out["rms"], ph["dte_mean_m"] / L, out["contact_min"], out["contact_max"],
                                L, ph["half_backlash_m"])
-    # point's RMS about the mean is results' dte_rms (the store's); its dte_rms_m is dte_rms_total
-    assert ph["dte_rms_about_mean_m"] == pytest.approx(q["dte_rms"], rel=1e-12)
-    assert ph["dte_rms_m"] == pytest.approx(q["dte_rms_total"], rel=1e-12)
+    # point's dte_rms_m is the store's dte_rms (about the mean), dte_rms_total_m the RMS with the mean
+    assert ph["dte_rms_m"] == pytest.approx(q["dte_rms"], rel=1e-12)
+    assert ph["dte_rms_total_m"] == pytest.approx(q["dte_rms_total"], rel=1e-12)
     assert q["dte_rms"] < 0.6 * q["dte_rms_total"]          # the two differ by the mean: not one quantity
     assert ph["dte_mean_m"] == pytest.approx(q["mesh_deflection_mean"] + ph["half_backlash_m"], rel=1e-12)
     assert "about its mean" in results.VARIABLES["dte_rms"][0]

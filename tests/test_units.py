@@ -251,7 +251,7 @@ def test_point_physical_key(capsys):
     assert ph["mesh_frequency_hz"] == pytest.approx(60 * 3439.0 / 60, rel=1e-13)
     assert ph["dte_max_m"] == pytest.approx(out["contact_max"] * sc.length, rel=1e-15)
     assert ph["dte_min_m"] == pytest.approx(out["contact_min"] * sc.length, rel=1e-15)
-    assert ph["dte_rms_m"] == pytest.approx(out["rms"] * sc.length, rel=1e-15)
+    assert ph["dte_rms_total_m"] == pytest.approx(out["rms"] * sc.length, rel=1e-15)
     assert ph["max_mesh_force_n"] == pytest.approx(out["dlc"] * ph["static_mesh_force_n"], rel=1e-15)
     assert ph["kv"] == pytest.approx(out["dlc"], rel=1e-15)
     assert ph["dte_pp_m"] == pytest.approx((out["contact_max"] - out["contact_min"]) * sc.length, rel=1e-14)
@@ -347,5 +347,5 @@ def test_point_prints_an_si_table(capsys):
     assert f"static mesh force     {ph['static_mesh_force_n'] / 1e3:.4f} kN" in text
     assert (f"peak mesh force       {ph['max_mesh_force_n'] / 1e3:.4f} kN   "
             f"(K_v = peak / static = {ph['kv']:.4f})") in text
-    assert f"peak to peak {ph['dte_pp_m'] * 1e6:.4g} µm, RMS {ph['dte_rms_about_mean_m'] * 1e6:.4g} µm" in text
+    assert f"peak to peak {ph['dte_pp_m'] * 1e6:.4g} µm, RMS {ph['dte_rms_m'] * 1e6:.4g} µm" in text
     assert "pitch-line velocity 21.61 m/s" in text

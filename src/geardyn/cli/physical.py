@@ -136,15 +136,17 @@ def physical_record(scales, params, metrics) -> dict:
     one the DLC measures), its maximum = DLC fm k_m L; the static mesh force
     is F_m = fm k_m L.
     """
+    from geardyn.physical.results import dte_quantities
+
     static = params.fm * scales.force
     L = scales.length
     peak = metrics.dlc * static if math.isfinite(metrics.dlc) else None
+    # the DTE quantities by the map store's names and definitions (dte_rms about the mean)
+    dte = dte_quantities(metrics.rms, metrics.mean, metrics.contact_min, metrics.contact_max, L,
+                         params.b * L)
     return {"speed_rpm": scales.speed_rpm(params.omega),
             "mesh_frequency_hz": scales.mesh_frequency_hz(params.omega),
-            "dte_rms_m": metrics.rms * L, "dte_min_m": metrics.contact_min * L,
-            "dte_max_m": metrics.contact_max * L,
-            "dte_mean_m": metrics.mean * L, "dte_pp_m": (metrics.contact_max - metrics.contact_min) * L,
-            "dte_rms_about_mean_m": math.sqrt(max(metrics.rms ** 2 - metrics.mean ** 2, 0.0)) * L,
+            **{f"{name}_m": float(v) for name, v in dte.items()},
             "half_backlash_m": params.b * L, "static_deflection_m": params.fm * L,
             "max_mesh_force_n": peak, "static_mesh_force_n": static,
             "kv": peak / static if peak is not None and static != 0 else None, "scales": scales.as_dict()}
@@ -158,16 +160,20 @@ def physical_table(rec: dict) -> str:
     v = rec.get("pitch_line_velocity_m_per_s")
     speed = f"{rec['speed_rpm']:.6g} rpm   (mesh frequency {rec['mesh_frequency_hz']:.6g} Hz"
     speed += f", pitch-line velocity {v:.4g} m/s)" if v is not None else ")"
+    # the mean less the half backlash is a mesh deflection only where the drive flanks never part
+    mean_note = (f"the half backlash {rec['half_backlash_m'] * um:.4g} µm included: mean mesh deflection "
+                 f"{rec['mesh_deflection_mean_m'] * um:.4g} µm" if rec["dte_min_m"] >= rec["half_backlash_m"]
+                 else f"the half backlash {rec['half_backlash_m'] * um:.4g} µm included")
     return "\n".join([
         "", "  in SI units",
         f"  speed                 {speed}",
         f"  static mesh force     {rec['static_mesh_force_n'] * kn:.4f} kN   (static deflection "
         f"{rec['static_deflection_m'] * um:.4g} µm, half backlash {rec['half_backlash_m'] * um:.4g} µm)",
         f"  peak mesh force       {peak}   (K_v = peak / static = {kv})",
-        f"  DTE                   mean {rec['dte_mean_m'] * um:.4g} µm, in [{rec['dte_min_m'] * um:.4g}, "
-        f"{rec['dte_max_m'] * um:.4g}] µm",
+        f"  DTE                   mean {rec['dte_mean_m'] * um:.4g} µm ({mean_note}), in "
+        f"[{rec['dte_min_m'] * um:.4g}, {rec['dte_max_m'] * um:.4g}] µm",
         f"  DTE about its mean    peak to peak {rec['dte_pp_m'] * um:.4g} µm, "
-        f"RMS {rec['dte_rms_about_mean_m'] * um:.4g} µm"])
+        f"RMS {rec['dte_rms_m'] * um:.4g} µm"])
 
 
 def diagram_physical(args, d) -> dict | None:
