@@ -15,3 +15,8 @@ class ParameterError(GeardynError, ValueError):
 
 class ConvergenceError(GeardynError, RuntimeError):
     """An interactive computation did not converge; the message says what to change."""
+
+
+class StoreMismatch(GeardynError):
+    """An existing store (``--resume``) was begun with other settings or another pair than the
+    command's; a caller that owns the store (``geardyn report``'s work folder) may recompute it."""

@@ -32,7 +32,7 @@ from __future__ import annotations
 import json
 import math
 
-from geardyn.errors import GeardynError
+from geardyn.errors import GeardynError, StoreMismatch
 
 #: Physical axis name -> (dimensionless parameter, store coordinate, its unit, quantity of
 #: `geardyn.physical.plausible`, unit kind of `geardyn.physical.units` (None: a plain number in
@@ -128,7 +128,7 @@ def gear_pair(args):
     if recorded is not None and pair.as_dict() != recorded.as_dict():
         old, new = _flat(recorded.as_dict()), _flat(pair.as_dict())
         diff = sorted(k for k in old if old[k] != new.get(k))
-        raise GeardynError(f"--gear {args.gear}: not the pair {args.out!r} was begun with ({file}); they "
+        raise StoreMismatch(f"--gear {args.gear}: not the pair {args.out!r} was begun with ({file}); they "
                            f"differ in {', '.join(diff)}; leave out --gear to finish it with its own pair")
     args.gear_pair, args.gear_file = pair, str(args.gear)
     return pair

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from geardyn.cli.common import parse_range
 from geardyn.cli.verdict_options import backlash_length
-from geardyn.errors import GeardynError
+from geardyn.errors import GeardynError, StoreMismatch
 from geardyn.store.outputs import output_file
 
 UM = 1e6
@@ -163,12 +163,12 @@ def _run_map(steps: _Steps, argv: list[str], store: str, overwrite: bool) -> str
     what to do."""
     try:
         return steps.run("map", argv, always=True)
-    except GeardynError as exc:
-        if not (str(exc).startswith("--resume:") and Path(store).exists()):
+    except StoreMismatch as exc:
+        if not Path(store).exists():
             raise
         if not overwrite:
             raise GeardynError(f"report: the work folder's map {store!r} was computed with other settings "
-                               f"({str(exc).split(': ', 2)[-1]}); add --overwrite to recompute the report's "
+                               f"({exc}); add --overwrite to recompute the report's "
                                "work files, or give another --out") from None
     print(f"report: the work folder's map {store!r} was computed with other settings: recomputing it "
           "(--overwrite)", file=sys.stderr)

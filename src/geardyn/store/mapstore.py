@@ -25,7 +25,7 @@ from geardyn import __version__, models
 from geardyn.analyses.census_line import ATTRACTOR_FIELDS, POINT_FIELDS
 from geardyn.analyses.mapline import Axis, _exact
 from geardyn.analyses.sweep import FIELDS, VECTOR_FIELDS, MapOptions
-from geardyn.errors import GeardynError
+from geardyn.errors import GeardynError, StoreMismatch
 from geardyn.kernel._cache import CACHE_DIR
 from geardyn.status import flag_attrs
 from geardyn.store.schema import cf_attrs, long_name
@@ -325,7 +325,7 @@ def open_or_create(store: Path, omega, b, sweeps, attrs, resume: bool, overwrite
         stored = json.loads((store / ".zattrs").read_text())
         diff = differences(stored, attrs)
         if diff:
-            raise GeardynError(f"--resume: {name!r} was computed with other settings; refusing to "
+            raise StoreMismatch(f"--resume: {name!r} was computed with other settings; refusing to "
                                f"mix them: {'; '.join(diff)}")
         try:
             old = open_group(store)
