@@ -192,3 +192,27 @@ def test_summary_names_the_rigid_bearing_mesh_mode_and_the_pairs_own(cut_and_who
     assert (f"the pair's mesh mode on its bearings: {modes['frequency_hz'][k]:.5g} Hz (Omega "
             f"{modes['omega'][k]:.4g}, mode {k + 1} of {len(modes['omega'])} in contact), met by the mesh "
             f"frequency at {modes['speed_rpm'][k]:.5g} rpm") in out
+
+
+def test_summary_gives_the_whole_run_where_the_worst_dlc_is_taken_at_every_backlash():
+    """A motion without impact does not depend on the backlash: its worst DLC is taken at every
+    backlash of its speed, and the summary says so instead of naming one backlash picked by rounding."""
+    from geardyn.physical.summary import summary_text
+
+    b = np.linspace(0.0, 0.5, 5)
+    dlc = np.tile(np.array([1.0, 1.5, 1.7, 1.2]), (5, 1))
+    dlc[3, 2] = 1.7 * (1 - 1e-13)                    # the rounding that used to pick a backlash
+    dlc[:, 3] = [1.1, 1.9, 1.2, 1.3, 1.0]            # impacts: one backlash is the worst
+    impact = np.zeros((1, 5, 4), int)
+    impact[0, :, 3] = 1
+    ds = xr.Dataset({"impact": (("sweep", "b", "omega"), impact),
+                     "dlc": (("sweep", "b", "omega"), dlc[None]),
+                     "done": (("sweep", "b"), np.ones((1, 5), bool))},
+                    coords={"sweep": ["up"], "b": b, "omega": np.linspace(1, 2, 4),
+                            "speed_rpm": ("omega", np.linspace(3000, 6000, 4)),
+                            "backlash_um": ("b", b * 10)},
+                    attrs={"physical_axes": json.dumps({"omega": ["speed_rpm", "rpm"],
+                                                        "b": ["backlash_um", "um"]})})
+    text = summary_text(ds, "s.zarr")
+    assert "worst DLC 1.7 at 5000 rpm, 0 .. 5 um)" in text
+    assert "worst DLC 1.9 at 6000 rpm, 1.25 um)" in text

@@ -71,10 +71,35 @@ def _span(values, a, b, unit) -> str:
     return _fmt(values[a], unit, d) if a == b else f"{_fmt(values[a], digits=d)} .. {_fmt(values[b], unit, d)}"
 
 
+#: DLC values within this fraction of the worst are the worst too (a motion without impact does not
+#: depend on the backlash: its DLC is the same at every backlash of a speed, to rounding).
+TIE = 1e-9
+
+
+def _worst_place(worst, i, j, a, values, ovalues, unit, ounit, along_x) -> str:
+    """Where the worst of ``worst`` (other axis, this axis from its index a) is taken, "x, y": where
+    it is taken along a whole run of one axis at one value of the other (a tie, to TIE), that run,
+    not one of its points picked by rounding; where the ties are scattered, the first and how many
+    more."""
+    top = worst[i, j]
+    ti, tj = np.nonzero(worst >= top - TIE * abs(top))
+    this, that = _fmt(values[a + j], unit, grid_digits(values)), _fmt(ovalues[i], ounit, grid_digits(ovalues))
+    # a tie along one run of grid points: every point between the first and the last
+    one_column = bool(np.all(tj == j)) and ti.max() - ti.min() + 1 == ti.size
+    one_row = bool(np.all(ti == i)) and tj.max() - tj.min() + 1 == tj.size
+    if ti.size > 1 and one_column:
+        that = _span(ovalues, ti.min(), ti.max(), ounit)
+    elif ti.size > 1 and one_row:
+        this = _span(values, a + tj.min(), a + tj.max(), unit)
+    place = f"{this}, {that}" if along_x else f"{that}, {this}"          # always x, then y
+    if ti.size > 1 and not (one_column or one_row):
+        place += f" (and at {ti.size - 1} more points)"
+    return place
+
+
 def summarise(ds, sweep: int = 0) -> list[str]:
     """The summary lines of one sweep of a map Dataset (dims sweep, y, x)."""
     (_, xn, xv, xu), (_, yn, yv, yu) = axes(ds)
-    xd, yd = grid_digits(xv), grid_digits(yv)
     impact = ds["impact"].values[sweep]            # (y, x)
     dlc = ds["dlc"].values[sweep]
     force = ds["mesh_force_max"].values[sweep] if "mesh_force_max" in ds else None   # N, a --gear store
@@ -96,11 +121,10 @@ def summarise(ds, sweep: int = 0) -> list[str]:
                 rows = np.flatnonzero(sub.any(axis=1))
                 worst = np.where(sub, load[:, a:b + 1], -np.inf)
                 i, j = np.unravel_index(np.argmax(worst), worst.shape)
-                at = (values[a + j], ovalues[i]) if along_x else (ovalues[i], values[a + j])   # (x, y)
                 kn = "" if force is None else f" = {_fmt(force_t[:, a:b + 1][i, j] / 1e3, 'kN', 3)}"
                 parts.append(f"{_span(values, a, b, unit)} ({other} {_span(ovalues, rows[0], rows[-1], ounit)}; "
-                             f"worst DLC {_fmt(worst[i, j], digits=3)}{kn} at {_fmt(at[0], xu, xd)}, "
-                             f"{_fmt(at[1], yu, yd)})")
+                             f"worst DLC {_fmt(worst[i, j], digits=3)}{kn} at "
+                             f"{_worst_place(worst, i, j, a, values, ovalues, unit, ounit, along_x)})")
             if parts:
                 lines.append(f"    {words}: " + "; ".join(parts))
     for level in DLC_LEVELS:
