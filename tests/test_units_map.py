@@ -98,8 +98,9 @@ def test_summary_sentences_from_a_known_map():
             "worst DLC 2.4 at 1200 rpm, 10 um)") in lines
     assert ("    the back flank is hit (double-sided impact): 1100 .. 1200 rpm (half backlash 0 .. 5 um; "
             "worst DLC 3.9 at 1200 rpm, 5 um)") in lines
+    # DLC 1.1 at every backlash of 1000 rpm: the worst is that whole run, not one of its points
     assert ("    the teeth stay in contact (no impact): 1000 rpm (half backlash 0 .. 10 um; worst DLC 1.1 at "
-            "1000 rpm, 0 um); 1300 .. 1400 rpm (half backlash 0 .. 10 um; worst DLC 1.2 at 1300 rpm, 0 um)"
+            "1000 rpm, 0 .. 10 um); 1300 .. 1400 rpm (half backlash 0 .. 10 um; worst DLC 1.2 at 1300 rpm, 0 um)"
             ) in lines
     assert ("    the back flank is hit (double-sided impact): 0 .. 5 um (speed 1100 .. 1200 rpm; "
             "worst DLC 3.9 at 1200 rpm, 5 um)") in lines
