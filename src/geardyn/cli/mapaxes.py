@@ -159,11 +159,9 @@ def recorded_pair(store):
         return None, None            # not a store: refused where it is opened
     if "gear" not in attrs:
         return None, None
-    from geardyn.physical.gearpair import Gear, GearPair, Mesh
+    from geardyn.physical.gearpair import GearPair
     try:
-        d = json.loads(attrs["gear"])
-        pair = GearPair(pinion=Gear(name="pinion", **d["pinion"]), gear=Gear(name="gear", **d["gear"]),
-                        mesh=Mesh(**d["mesh"]), torque=d["torque"], speed=d["speed"], length=d["length"])
+        pair = GearPair.from_dict(json.loads(attrs["gear"]))
     except (ValueError, TypeError, KeyError) as exc:
         raise GeardynError(f"--resume: {str(store)!r} records an unreadable gear pair ({exc}); finish it "
                            "with --gear FILE, the file it was begun with") from None

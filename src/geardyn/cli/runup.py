@@ -58,21 +58,21 @@ def _cmd_runup(args) -> int:
         output_file("--out", args.out, overwrite=args.overwrite, suffixes=(".nc",))
     replaces = figure_file("--plot", args.plot)
     pair, _ = read_pair_and_backlash(args)
-    bars = {}
+    shown = {}        # the stage whose progress is shown, and its bar: one bar at a time
 
     def progress(stage, done, total):
-        if stage not in bars:
-            for bar in bars.values():
-                bar.__exit__(None, None, None)
-            bars[stage] = Progress(total=total, unit="mesh cycle" if stage == "run-up" else "sweep",
-                                   desc=f"runup: {stage}")
-        bars[stage].update(done - bars[stage].done)
+        if shown.get("stage") != stage:
+            if shown:
+                shown["bar"].__exit__(None, None, None)
+            shown.update(stage=stage, bar=Progress(total=total, desc=f"runup: {stage}",
+                                                   unit="mesh cycle" if stage == "run-up" else "sweep"))
+        shown["bar"].update(done - shown["bar"].done)
 
     try:
         rec = physical_runup(pair, rpm0, rpm1, args.rate, steady=args.steady, progress=progress)
     finally:
-        for bar in bars.values():
-            bar.__exit__(None, None, None)
+        if shown:
+            shown["bar"].__exit__(None, None, None)
     path = runup_figure(rec, args.plot)
     if args.out:
         save_runup(rec, args.out)

@@ -250,6 +250,13 @@ class GearPair:
         out["mesh"] = {k: list(v) if isinstance(v, tuple) else v for k, v in out["mesh"].items()}
         return out
 
+    @classmethod
+    def from_dict(cls, d: dict) -> GearPair:
+        """The pair of `as_dict`'s values (a map store's ``gear`` attribute): the same SI values and
+        scales, without the tooth geometry and derivation that `as_dict` leaves out."""
+        return cls(pinion=Gear(name="pinion", **d["pinion"]), gear=Gear(name="gear", **d["gear"]),
+                   mesh=Mesh(**d["mesh"]), torque=d["torque"], speed=d["speed"], length=d["length"])
+
     # -- the map onto the dimensionless model -----------------------------------
     def params(self, speed_rpm: float | None = None, base: GearParams | None = None) -> GearParams:
         """The dimensionless parameters at ``speed_rpm`` (default: ``speed``; else base's omega).
