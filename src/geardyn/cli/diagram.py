@@ -117,11 +117,15 @@ def diagram_table(d) -> str:
     for bif in sorted(d.bifurcations, key=lambda x: x.value):
         flag = "" if bif.located else f"   NOT LOCATED (residual {bif.residual:.1e})"
         lines.append(f"    {bif.type:8s} {d.parameter} = {bif.value:.7f}   P{bif.period:<3d} {bif.detail}{flag}")
-    for s in d.sweeps:
-        ch = ", ".join(f"{a}->{b} at {v:.4f}" for v, a, b in s.period_changes()) or "none"
-        lines.append(f"  brute force {s.direction}: period changes {ch}")
+    lines += _sweep_lines(d, lambda v: f"{v:.4f}")
     return "\n".join(lines)
 
+
+def _sweep_lines(d, where) -> list[str]:
+    """A line per brute-force sweep: its period changes, each at ``where(parameter value)``."""
+    return [f"  brute force {s.direction}: period changes "
+            + (", ".join(f"{a}->{b} at {where(v)}" for v, a, b in s.period_changes()) or "none")
+            for s in d.sweeps]
 
 
 def _sweeps_rpm(args, d) -> str:
@@ -130,8 +134,4 @@ def _sweeps_rpm(args, d) -> str:
     if pair is None or d.parameter != "omega" or not d.sweeps:
         return ""
     rpm = pair.scales().speed_rpm
-    lines = [""]
-    for s in d.sweeps:
-        ch = ", ".join(f"{a}->{b} at {rpm(v):.1f} rpm" for v, a, b in s.period_changes()) or "none"
-        lines.append(f"  brute force {s.direction}: period changes {ch}")
-    return "\n".join(lines)
+    return "\n".join([""] + _sweep_lines(d, lambda v: f"{rpm(v):.1f} rpm"))
